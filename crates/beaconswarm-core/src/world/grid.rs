@@ -1,0 +1,185 @@
+//! The building as a grid of 3 m x 3 m cells: walls, free floor and the base cell.
+//!
+//! Coordinates: column `c` grows east, row `r` grows south; row 0 is the north edge.
+//! World metres use the same axes (x east, y south), origin at the top-left corner.
+
+use serde::Serialize;
+
+/// Side of one grid cell in metres (the paper's 3 m cells).
+pub const CELL_M: f64 = 3.0;
+
+/// One cell of the building.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+pub enum Cell {
+    Wall,
+    Free,
+}
+
+/// A building: a rectangle of cells; everything outside it is wall.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct GridMap {
+    width: usize,
+    height: usize,
+    cells: Vec<Cell>,
+    base: (usize, usize),
+}
+
+/// The four cardinal directions in clockwise order from North.
+pub const DIRS: [(i64, i64); 4] = [(0, -1), (1, 0), (0, 1), (-1, 0)];
+
+impl GridMap {
+    /// A map of the given size, all wall, with the base at `base` (made free).
+    pub fn new_walled(width: usize, height: usize, base: (usize, usize)) -> Self {
+        let mut m = GridMap {
+            width,
+            height,
+            cells: vec![Cell::Wall; width * height],
+            base,
+        };
+        m.set(base.0, base.1, Cell::Free);
+        m
+    }
+
+    /// Builds a map from cells given row by row.
+    pub fn from_cells(width: usize, height: usize, cells: Vec<Cell>, base: (usize, usize)) -> Self {
+        assert_eq!(cells.len(), width * height);
+        GridMap {
+            width,
+            height,
+            cells,
+            base,
+        }
+    }
+
+    /// Width in cells.
+    pub fn width(&self) -> usize {
+        self.width
+    }
+
+    /// Height in cells.
+    pub fn height(&self) -> usize {
+        self.height
+    }
+
+    /// The base beacon's cell (column, row).
+    pub fn base(&self) -> (usize, usize) {
+        self.base
+    }
+
+    /// Moves the base to a free cell.
+    pub fn set_base(&mut self, base: (usize, usize)) {
+        assert!(self.is_free(base.0 as i64, base.1 as i64));
+        self.base = base;
+    }
+
+    /// The cell at (c, r); outside the rectangle is wall.
+    pub fn get(&self, c: i64, r: i64) -> Cell {
+        if c < 0 || r < 0 || c >= self.width as i64 || r >= self.height as i64 {
+            Cell::Wall
+        } else {
+            self.cells[r as usize * self.width + c as usize]
+        }
+    }
+
+    /// Whether (c, r) is free floor.
+    pub fn is_free(&self, c: i64, r: i64) -> bool {
+        self.get(c, r) == Cell::Free
+    }
+
+    /// Sets the cell at (c, r), which must be inside the rectangle.
+    pub fn set(&mut self, c: usize, r: usize, cell: Cell) {
+        self.cells[r * self.width + c] = cell;
+    }
+
+    /// All free cells in row-major order.
+    pub fn free_cells(&self) -> Vec<(usize, usize)> {
+        (0..self.height)
+            .flat_map(|r| (0..self.width).map(move |c| (c, r)))
+            .filter(|&(c, r)| self.is_free(c as i64, r as i64))
+            .collect()
+    }
+
+    /// Number of free cells.
+    pub fn free_count(&self) -> usize {
+        self.cells.iter().filter(|&&c| c == Cell::Free).count()
+    }
+
+    /// Number of free 4-neighbours of (c, r).
+    pub fn free_degree(&self, c: i64, r: i64) -> usize {
+        DIRS.iter()
+            .filter(|(dc, dr)| self.is_free(c + dc, r + dr))
+            .count()
+    }
+
+    /// Whether (c, r) has a free quadrant: two adjacent cardinal neighbours and
+    /// the diagonal between them all free. A beacon there is an open-space beacon.
+    pub fn has_free_quadrant(&self, c: i64, r: i64) -> bool {
+        (0..4).any(|i| {
+            let (a, b) = (DIRS[i], DIRS[(i + 1) % 4]);
+            self.is_free(c + a.0, r + a.1)
+                && self.is_free(c + b.0, r + b.1)
+                && self.is_free(c + a.0 + b.0, r + a.1 + b.1)
+        })
+    }
+
+    /// Breadth-first distances (in cells) from `from` over free cells; `u32::MAX` if unreachable.
+    pub fn bfs_distances(&self, from: (usize, usize)) -> Vec<u32> {
+        let mut dist = vec![u32::MAX; self.width * self.height];
+        let mut queue = std::collections::VecDeque::new();
+        dist[from.1 * self.width + from.0] = 0;
+        queue.push_back(from);
+        while let Some((c, r)) = queue.pop_front() {
+            let d = dist[r * self.width + c];
+            for (dc, dr) in DIRS {
+                let (nc, nr) = (c as i64 + dc, r as i64 + dr);
+                if self.is_free(nc, nr) {
+                    let i = nr as usize * self.width + nc as usize;
+                    if dist[i] == u32::MAX {
+                        dist[i] = d + 1;
+                        queue.push_back((nc as usize, nr as usize));
+                    }
+                }
+            }
+        }
+        dist
+    }
+
+    /// Free cells that cannot be reached from the base.
+    pub fn unreachable_cells(&self) -> Vec<(usize, usize)> {
+        let dist = self.bfs_distances(self.base);
+        self.free_cells()
+            .into_iter()
+            .filter(|&(c, r)| dist[r * self.width + c] == u32::MAX)
+            .collect()
+    }
+
+    /// Whether every free cell is reachable from the base.
+    pub fn is_connected(&self) -> bool {
+        self.unreachable_cells().is_empty()
+    }
+
+    /// Centre of cell (c, r) in world metres.
+    pub fn cell_centre(c: usize, r: usize) -> (f64, f64) {
+        ((c as f64 + 0.5) * CELL_M, (r as f64 + 0.5) * CELL_M)
+    }
+
+    /// Whether the point (x, y) in metres lies in a wall cell.
+    pub fn is_wall_at(&self, x: f64, y: f64) -> bool {
+        self.get((x / CELL_M).floor() as i64, (y / CELL_M).floor() as i64) == Cell::Wall
+    }
+
+    /// The same building cut to its free cells' bounding box plus a one-cell wall border.
+    pub fn cropped(&self) -> GridMap {
+        let free = self.free_cells();
+        let c0 = free.iter().map(|p| p.0).min().unwrap_or(0);
+        let c1 = free.iter().map(|p| p.0).max().unwrap_or(0);
+        let r0 = free.iter().map(|p| p.1).min().unwrap_or(0);
+        let r1 = free.iter().map(|p| p.1).max().unwrap_or(0);
+        let (w, h) = (c1 - c0 + 3, r1 - r0 + 3);
+        let mut cells = vec![Cell::Wall; w * h];
+        for &(c, r) in &free {
+            cells[(r - r0 + 1) * w + (c - c0 + 1)] = Cell::Free;
+        }
+        GridMap::from_cells(w, h, cells, (self.base.0 + 1 - c0, self.base.1 + 1 - r0))
+    }
+}

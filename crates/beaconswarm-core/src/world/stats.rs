@@ -1,0 +1,220 @@
+//! Measurements of buildings: branch counts, rooms, corridor cells, depth from the base.
+
+use super::grid::{GridMap, DIRS};
+
+/// Whether a free cell is corridor (no free quadrant) rather than open space.
+pub fn is_corridor_cell(map: &GridMap, c: i64, r: i64) -> bool {
+    map.is_free(c, r) && !map.has_free_quadrant(c, r)
+}
+
+/// Branches of the corridor graph: the edges of the graph whose nodes are the
+/// junctions (3+ corridor neighbours) and dead ends (1) of the corridor cells.
+/// A corridor cell next to open space counts that side as a neighbour, so a
+/// corridor that ends in a room ends at a node. A cycle with no node is 1 branch.
+pub fn branch_count(map: &GridMap) -> usize {
+    let corridor: Vec<(i64, i64)> = map
+        .free_cells()
+        .into_iter()
+        .map(|(c, r)| (c as i64, r as i64))
+        .filter(|&(c, r)| is_corridor_cell(map, c, r))
+        .collect();
+    let w = map.width();
+    let idx = |c: i64, r: i64| r as usize * w + c as usize;
+    let is_node = |c: i64, r: i64| map.free_degree(c, r) != 2;
+    let mut visited = vec![false; w * map.height()];
+    let mut ends = 0; // edge ends seen from nodes; each edge has two
+    for &(c, r) in &corridor {
+        if !is_node(c, r) {
+            continue;
+        }
+        for (dc, dr) in DIRS {
+            let (mut pc, mut pr, mut nc, mut nr) = (c, r, c + dc, r + dr);
+            if !is_corridor_cell(map, nc, nr) {
+                continue;
+            }
+            ends += 1;
+            while !is_node(nc, nr) {
+                visited[idx(nc, nr)] = true;
+                let next = DIRS
+                    .iter()
+                    .map(|&(ddc, ddr)| (nc + ddc, nr + ddr))
+                    .find(|&(xc, xr)| (xc, xr) != (pc, pr) && map.is_free(xc, xr));
+                let Some((xc, xr)) = next else { break };
+                (pc, pr, nc, nr) = (nc, nr, xc, xr);
+                if !is_corridor_cell(map, nc, nr) {
+                    ends += 1; // ran into open space: that end is a node too
+                    break;
+                }
+            }
+        }
+    }
+    let mut edges = ends / 2;
+    // Cycles made only of degree-2 cells have no node: count each once.
+    for &(c, r) in &corridor {
+        if !is_node(c, r) && !visited[idx(c, r)] {
+            edges += 1;
+            flood_degree2(map, c, r, &mut visited);
+        }
+    }
+    edges
+}
+
+fn flood_degree2(map: &GridMap, c: i64, r: i64, visited: &mut [bool]) {
+    let w = map.width();
+    let mut stack = vec![(c, r)];
+    while let Some((c, r)) = stack.pop() {
+        if visited[r as usize * w + c as usize] {
+            continue;
+        }
+        visited[r as usize * w + c as usize] = true;
+        for (dc, dr) in DIRS {
+            let (nc, nr) = (c + dc, r + dr);
+            if is_corridor_cell(map, nc, nr) && map.free_degree(nc, nr) == 2 {
+                stack.push((nc, nr));
+            }
+        }
+    }
+}
+
+/// Open-space regions: 4-connected components of cells that have a free quadrant.
+pub fn room_count(map: &GridMap) -> usize {
+    let w = map.width();
+    let mut seen = vec![false; w * map.height()];
+    let mut rooms = 0;
+    for (c, r) in map.free_cells() {
+        let (c, r) = (c as i64, r as i64);
+        if seen[r as usize * w + c as usize] || is_corridor_cell(map, c, r) {
+            continue;
+        }
+        rooms += 1;
+        let mut stack = vec![(c, r)];
+        while let Some((c, r)) = stack.pop() {
+            let i = r as usize * w + c as usize;
+            if seen[i] {
+                continue;
+            }
+            seen[i] = true;
+            for (dc, dr) in DIRS {
+                let (nc, nr) = (c + dc, r + dr);
+                if map.is_free(nc, nr) && !is_corridor_cell(map, nc, nr) {
+                    stack.push((nc, nr));
+                }
+            }
+        }
+    }
+    rooms
+}
+
+/// Number of corridor cells.
+pub fn corridor_cell_count(map: &GridMap) -> usize {
+    map.free_cells()
+        .into_iter()
+        .filter(|&(c, r)| is_corridor_cell(map, c as i64, r as i64))
+        .count()
+}
+
+/// Number of wall cells inside the bounding box of the free cells (obstacles of an open space).
+pub fn obstacle_count_in_bounds(map: &GridMap) -> usize {
+    let free = map.free_cells();
+    let (c0, c1) = (
+        free.iter().map(|p| p.0).min().unwrap_or(0),
+        free.iter().map(|p| p.0).max().unwrap_or(0),
+    );
+    let (r0, r1) = (
+        free.iter().map(|p| p.1).min().unwrap_or(0),
+        free.iter().map(|p| p.1).max().unwrap_or(0),
+    );
+    (r0..=r1)
+        .flat_map(|r| (c0..=c1).map(move |c| (c, r)))
+        .filter(|&(c, r)| !map.is_free(c as i64, r as i64))
+        .count()
+}
+
+/// The base's depth: the farthest free cell from the base, in cells.
+pub fn base_depth(map: &GridMap) -> u32 {
+    map.bfs_distances(map.base())
+        .into_iter()
+        .filter(|&d| d != u32::MAX)
+        .max()
+        .unwrap_or(0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::format::parse_map;
+
+    #[test]
+    fn branches_of_simple_shapes() {
+        let line = parse_map("#######\n#B....#\n#######\n").unwrap();
+        assert_eq!(branch_count(&line), 1);
+        let tee = parse_map("#######\n#B....#\n###.###\n###.###\n#######\n").unwrap();
+        assert_eq!(branch_count(&tee), 3);
+        let cross = parse_map("#######\n###.###\n#B....#\n###.###\n#######\n").unwrap();
+        assert_eq!(branch_count(&cross), 4);
+        let ring = parse_map("#####\n#B..#\n#.#.#\n#...#\n#####\n").unwrap();
+        assert_eq!(branch_count(&ring), 1);
+    }
+
+    #[test]
+    fn rooms_and_corridors_of_a_mixed_shape() {
+        let m = parse_map("#########\n#...#####\n#...#####\n#....B..#\n#########\n").unwrap();
+        assert_eq!(room_count(&m), 1);
+        assert_eq!(corridor_cell_count(&m), 4);
+    }
+}
+
+/// Summary statistics over generated buildings (`env stats`).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct Summary {
+    pub kind: String,
+    pub level: String,
+    pub samples: usize,
+    pub cells_mean: f64,
+    pub branches_mean: f64,
+    pub branches_std: f64,
+    pub obstacles_mean: f64,
+    pub rooms_mean: f64,
+    pub corridor_cells_mean: f64,
+    pub base_depth_mean: f64,
+    pub base_depth_std: f64,
+    pub base_depth_max: u32,
+}
+
+fn mean_std(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len().max(1) as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
+    (mean, var.sqrt())
+}
+
+/// Measures `samples` buildings generated with seeds `seed..seed + samples`.
+pub fn summarise(
+    kind: super::Kind,
+    level: super::Level,
+    size: &super::SizeParams,
+    samples: usize,
+    seed: u64,
+) -> Result<Summary, super::GenerateError> {
+    let maps: Vec<GridMap> = (0..samples as u64)
+        .map(|i| super::generate(kind, level, size, seed.wrapping_add(i)))
+        .collect::<Result<_, _>>()?;
+    let measure = |f: &dyn Fn(&GridMap) -> f64| -> Vec<f64> { maps.iter().map(f).collect() };
+    let (branches_mean, branches_std) = mean_std(&measure(&|m| branch_count(m) as f64));
+    let depths = measure(&|m| base_depth(m) as f64);
+    let (base_depth_mean, base_depth_std) = mean_std(&depths);
+    Ok(Summary {
+        kind: format!("{kind:?}").to_lowercase(),
+        level: format!("{level:?}").to_lowercase(),
+        samples,
+        cells_mean: mean_std(&measure(&|m| m.free_count() as f64)).0,
+        branches_mean,
+        branches_std,
+        obstacles_mean: mean_std(&measure(&|m| obstacle_count_in_bounds(m) as f64)).0,
+        rooms_mean: mean_std(&measure(&|m| room_count(m) as f64)).0,
+        corridor_cells_mean: mean_std(&measure(&|m| corridor_cell_count(m) as f64)).0,
+        base_depth_mean,
+        base_depth_std,
+        base_depth_max: depths.iter().fold(0.0f64, |a, &b| a.max(b)) as u32,
+    })
+}

@@ -1,0 +1,55 @@
+//! Thin PyO3 bindings: JSON strings in, JSON strings out; the GIL is released
+//! while the core works, so Python threads run trials in parallel.
+
+use beaconswarm_core::api;
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+
+fn to_py<T>(r: Result<T, String>) -> PyResult<T> {
+    r.map_err(PyValueError::new_err)
+}
+
+/// A generated building as map text.
+#[pyfunction]
+#[pyo3(signature = (kind, seed, complexity="medium", obstacles="medium", params_json=None))]
+fn generate_map(
+    py: Python<'_>,
+    kind: &str,
+    seed: u64,
+    complexity: &str,
+    obstacles: &str,
+    params_json: Option<&str>,
+) -> PyResult<String> {
+    to_py(py.detach(|| api::generate_map(kind, seed, complexity, obstacles, params_json)))
+}
+
+/// Validates map text and returns it in canonical form.
+#[pyfunction]
+#[pyo3(signature = (text, source="<map>"))]
+fn parse_map(text: &str, source: &str) -> PyResult<String> {
+    to_py(api::parse_map(text, source))
+}
+
+/// JSON statistics over generated buildings.
+#[pyfunction]
+#[pyo3(signature = (kind, samples, seed, complexity="medium", obstacles="medium", params_json=None))]
+fn map_stats(
+    py: Python<'_>,
+    kind: &str,
+    samples: usize,
+    seed: u64,
+    complexity: &str,
+    obstacles: &str,
+    params_json: Option<&str>,
+) -> PyResult<String> {
+    to_py(py.detach(|| api::map_stats(kind, samples, seed, complexity, obstacles, params_json)))
+}
+
+#[pymodule]
+fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(generate_map, m)?)?;
+    m.add_function(wrap_pyfunction!(parse_map, m)?)?;
+    m.add_function(wrap_pyfunction!(map_stats, m)?)?;
+    m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    Ok(())
+}

@@ -1,0 +1,7 @@
+"""`python -m beaconswarm` runs the command line."""
+
+import sys
+
+from beaconswarm.cli import main
+
+sys.exit(main())
