@@ -66,3 +66,83 @@ pub fn map_stats(
         world::stats::summarise(kind, level, &size, samples, seed).map_err(|e| e.to_string())?;
     serde_json::to_string(&summary).map_err(|e| e.to_string())
 }
+
+/// A trial's config as JSON (docs/core-api.md).
+#[derive(serde::Deserialize)]
+#[serde(deny_unknown_fields)]
+struct TrialConfigJson {
+    map: String,
+    #[serde(default = "default_robots")]
+    robots: usize,
+    #[serde(default = "default_ilp")]
+    ilp_s: f64,
+    #[serde(default)]
+    seed: u64,
+    #[serde(default)]
+    beacon_mode: crate::energy::BeaconMode,
+    #[serde(default = "default_time_cap")]
+    time_cap_s: f64,
+    #[serde(default)]
+    replay_hz: f64,
+}
+
+fn default_robots() -> usize {
+    20
+}
+
+fn default_ilp() -> f64 {
+    6.0
+}
+
+fn default_time_cap() -> f64 {
+    3600.0
+}
+
+/// Parses and checks a trial config.
+fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> {
+    let c: TrialConfigJson =
+        serde_json::from_str(config_json).map_err(|e| format!("bad trial config: {e}"))?;
+    let map = world::parse_map(&c.map).map_err(|e| format!("<map>:{e}"))?;
+    if !(c.ilp_s.is_finite() && c.ilp_s > 0.0) {
+        return Err(format!(
+            "ilp_s must be a positive number of seconds, not {}",
+            c.ilp_s
+        ));
+    }
+    if !(c.time_cap_s.is_finite() && c.time_cap_s > 0.0) {
+        return Err(format!("time_cap_s must be positive, not {}", c.time_cap_s));
+    }
+    if !(c.replay_hz.is_finite() && (0.0..=10.0).contains(&c.replay_hz)) {
+        return Err(format!(
+            "replay_hz must be between 0 and 10, not {}",
+            c.replay_hz
+        ));
+    }
+    Ok(crate::trial::TrialConfig {
+        map,
+        robots: c.robots,
+        ilp_s: c.ilp_s,
+        seed: c.seed,
+        beacon_mode: c.beacon_mode,
+        time_cap_s: c.time_cap_s,
+        replay_hz: c.replay_hz,
+        model: crate::trial::ModelParams::default(),
+    })
+}
+
+/// Runs one trial from its JSON config and returns its metrics as JSON.
+pub fn run_trial(config_json: &str) -> Result<String, String> {
+    let cfg = trial_config(config_json)?;
+    let result = crate::trial::run_trial(cfg);
+    serde_json::to_string(&result).map_err(|e| e.to_string())
+}
+
+/// Runs many trials on `threads` threads (0: all cores); results in input order.
+pub fn run_trials(configs: &[String], threads: usize) -> Result<Vec<String>, String> {
+    use rayon::prelude::*;
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    pool.install(|| configs.par_iter().map(|c| run_trial(c)).collect())
+}

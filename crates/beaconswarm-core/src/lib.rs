@@ -1,5 +1,18 @@
 //! beaconswarm-core: a simulator of flying-robot swarms that search buildings
 //! with no GPS, map or localisation (Stirling, Wischmann & Floreano 2010).
+//!
+//! Layout: `world` (buildings), `physics` (engines behind a trait), `sensing`
+//! (noisy sensors), `control` (the robots' controllers: local observations only),
+//! `energy`, `metrics`, `trial` (the loop), `replay`, `api` (JSON entry points).
 
 pub mod api;
+pub mod control;
+pub mod energy;
+pub mod geom;
+pub mod metrics;
+pub mod physics;
+pub mod replay;
+pub mod sensing;
+pub mod spatial;
+pub mod trial;
 pub mod world;

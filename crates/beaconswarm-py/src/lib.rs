@@ -45,11 +45,26 @@ fn map_stats(
     to_py(py.detach(|| api::map_stats(kind, samples, seed, complexity, obstacles, params_json)))
 }
 
+/// Runs one trial; config and result are JSON strings.
+#[pyfunction]
+fn run_trial(py: Python<'_>, config_json: &str) -> PyResult<String> {
+    to_py(py.detach(|| api::run_trial(config_json)))
+}
+
+/// Runs many trials in parallel; results in input order.
+#[pyfunction]
+#[pyo3(signature = (config_jsons, threads=0))]
+fn run_trials(py: Python<'_>, config_jsons: Vec<String>, threads: usize) -> PyResult<Vec<String>> {
+    to_py(py.detach(|| api::run_trials(&config_jsons, threads)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate_map, m)?)?;
     m.add_function(wrap_pyfunction!(parse_map, m)?)?;
     m.add_function(wrap_pyfunction!(map_stats, m)?)?;
+    m.add_function(wrap_pyfunction!(run_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(run_trials, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

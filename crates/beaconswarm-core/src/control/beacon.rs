@@ -1,0 +1,502 @@
+//! The beacon controller (Figs. 2 and 3): label the four directions, keep the
+//! searched-direction memory, relay the hop-count gradients, choose the phase
+//! and the desired direction, and decide when to detach.
+//!
+//! Decisions the paper leaves open (docs/model.md, "Beacon rules"):
+//! - open space iff some quadrant is free (two adjacent cardinals and the diagonal);
+//! - a direction is recorded as searched when the beacon there signals the
+//!   redeployment phase and has a forwards hop-count >= ours;
+//! - the reverse gradient is emitted by every frontier and relayed by every beacon
+//!   (it guides explorers to the nearest frontier); a second, room gradient is
+//!   emitted and relayed by open-space beacons only and ends a room's deployment;
+//! - in redeployment a beacon points to its highest-reverse neighbour while any
+//!   frontier exists, else to its lowest-forwards neighbour (home), and detaches
+//!   only while a frontier exists (there is somewhere to go).
+
+use super::message::{Dir, Message, HOP_MAX, ROOM_HOP_MAX};
+use super::Heard;
+
+/// Beacon settings (I_r from the paper; thresholds assumed, docs/model.md).
+#[derive(Clone, Debug)]
+pub struct BeaconParams {
+    /// A cardinal reading shorter than this is an obstacle (m).
+    pub obstacle_m: f64,
+    /// A diagonal reading at least this long is free (m).
+    pub diagonal_free_m: f64,
+    /// No explorer may be this close when a beacon detaches (m).
+    pub detach_clearance_m: f64,
+    /// The inter-launch period: how long a beacon waits before detaching (s).
+    pub ilp_s: f64,
+    /// A beacon labels a direction only if heard within this angle of it (degrees).
+    pub sector_half_width_deg: f64,
+}
+
+impl Default for BeaconParams {
+    fn default() -> Self {
+        BeaconParams {
+            obstacle_m: 2.25,
+            diagonal_free_m: 3.2,
+            detach_clearance_m: 2.0,
+            ilp_s: 6.0,
+            sector_half_width_deg: 35.0,
+        }
+    }
+}
+
+/// What a beacon senses in one control step.
+pub struct BeaconObs<'a> {
+    /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
+    pub dist: &'a [f64; 8],
+    /// Every robot heard this tick (beacons and explorers).
+    pub heard: &'a [Heard],
+    /// Control period (s).
+    pub dt: f64,
+}
+
+/// How a beacon labels one cardinal direction (Fig. 3).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Label {
+    Empty,
+    Obstacle,
+    /// A beacon there: its index in `BeaconObs::heard`.
+    Beacon(usize),
+}
+
+/// A beacon's own memory.
+#[derive(Clone, Debug)]
+pub struct BeaconMemory {
+    pub is_base: bool,
+    pub fwd: u8,
+    pub rev: u8,
+    pub room_rev: u8,
+    pub searched: [bool; 4],
+    pub redeploying: bool,
+    pub open_space: bool,
+    pub dir: Dir,
+    wait_s: f64,
+}
+
+/// What a beacon decided this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeaconDecision {
+    /// The message to broadcast.
+    pub msg: Message,
+    /// Detach now and fly again as an explorer.
+    pub detach: bool,
+    /// Waiting to detach (eligible; the inter-launch wait or a near explorer holds it).
+    pub wants_detach: bool,
+}
+
+impl BeaconMemory {
+    /// A new beacon; the base starts at forwards hop-count 1.
+    pub fn new(is_base: bool, fwd: u8) -> Self {
+        BeaconMemory {
+            is_base,
+            fwd: if is_base { 1 } else { fwd },
+            rev: 0,
+            room_rev: 0,
+            searched: [false; 4],
+            redeploying: false,
+            open_space: false,
+            dir: 0,
+            wait_s: 0.0,
+        }
+    }
+
+    /// The message this beacon broadcasts.
+    pub fn message(&self) -> Message {
+        Message {
+            beacon: true,
+            redeploying: self.redeploying,
+            dir: self.dir,
+            fwd: self.fwd,
+            rev: self.rev,
+            room_rev: self.room_rev,
+            goal_cm: 0,
+        }
+    }
+}
+
+/// The cardinal direction (0 N .. 3 W) a neighbour lies in, if within `half_width` of it.
+/// Neighbours near a diagonal label no direction (they still relay hop-counts).
+fn sector(h: &Heard, half_width: f64) -> Option<usize> {
+    let quarter = std::f64::consts::FRAC_PI_2;
+    let b = h.rel.bearing() + quarter / 2.0;
+    let d = ((b / quarter) as usize) % 4;
+    let off = (b.rem_euclid(quarter) - quarter / 2.0).abs();
+    (off <= half_width).then_some(d)
+}
+
+/// Labels the four directions: the nearest beacon in the sector, else obstacle or empty.
+pub fn label_directions(obs: &BeaconObs<'_>, p: &BeaconParams) -> [Label; 4] {
+    let mut labels = [Label::Empty; 4];
+    let mut best = [f64::INFINITY; 4];
+    for (k, h) in obs.heard.iter().enumerate() {
+        if !h.msg.beacon {
+            continue;
+        }
+        let Some(s) = sector(h, p.sector_half_width_deg.to_radians()) else {
+            continue;
+        };
+        let r = h.rel.norm();
+        if r < best[s] {
+            best[s] = r;
+            labels[s] = Label::Beacon(k);
+        }
+    }
+    for d in 0..4 {
+        if labels[d] == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
+            labels[d] = Label::Obstacle;
+        }
+    }
+    labels
+}
+
+/// Open space: some quadrant is free (two adjacent cardinals and the diagonal between).
+pub fn is_open_space(dist: &[f64; 8], p: &BeaconParams) -> bool {
+    (0..4).any(|q| {
+        let (a, diag, b) = (2 * q, 2 * q + 1, (2 * q + 2) % 8);
+        dist[a] >= p.obstacle_m && dist[b] >= p.obstacle_m && dist[diag] >= p.diagonal_free_m
+    })
+}
+
+/// The labelled beacon direction whose message maximises `key`; ties go clockwise from North.
+fn best_dir(
+    labels: &[Label; 4],
+    heard: &[Heard],
+    allowed: impl Fn(usize) -> bool,
+    key: impl Fn(&Message) -> i32,
+) -> Option<Dir> {
+    let mut best: Option<(i32, Dir)> = None;
+    for (d, label) in labels.iter().enumerate() {
+        if let Label::Beacon(k) = *label {
+            let v = key(&heard[k].msg);
+            if allowed(d) && best.is_none_or(|(bv, _)| v > bv) {
+                best = Some((v, d as Dir));
+            }
+        }
+    }
+    best.map(|(_, d)| d)
+}
+
+/// The messages of the lattice neighbours: the beacons that label a direction.
+/// The network is the paper's square lattice: a beacon heard near a diagonal
+/// (across a corner, say) is not one of its links.
+fn lattice<'a>(labels: &'a [Label; 4], heard: &'a [Heard]) -> impl Iterator<Item = Message> + 'a {
+    labels.iter().filter_map(move |l| match *l {
+        Label::Beacon(k) => Some(heard[k].msg),
+        _ => None,
+    })
+}
+
+/// Forwards hop-count from the neighbours: the smallest known plus one (the base: 1).
+fn forwards(mem: &BeaconMemory, links: impl Iterator<Item = Message>) -> u8 {
+    if mem.is_base {
+        return 1;
+    }
+    match links.filter(|m| m.fwd > 0).map(|m| m.fwd).min() {
+        Some(m) if m < HOP_MAX - 1 => m + 1,
+        _ => 0,
+    }
+}
+
+/// A relayed maximum-minus-one gradient, or `max` at a source.
+fn relay_max(
+    source: bool,
+    max: u8,
+    links: impl Iterator<Item = Message>,
+    value: impl Fn(&Message) -> u8,
+) -> u8 {
+    if source {
+        return max;
+    }
+    links
+        .map(|m| value(&m))
+        .max()
+        .unwrap_or(0)
+        .saturating_sub(1)
+}
+
+/// One control step of a beacon.
+pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> BeaconDecision {
+    let labels = label_directions(obs, p);
+    mem.open_space = is_open_space(obs.dist, p);
+    record_searched(mem, &labels, obs.heard);
+    let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;
+    let empty = (0..4).find(|&d| labels[d] == Label::Empty && !blocked(d));
+    let frontier = empty.is_some();
+
+    mem.fwd = forwards(mem, lattice(&labels, obs.heard));
+    mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels, obs.heard), |m| m.rev);
+    mem.room_rev = if mem.open_space {
+        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels, obs.heard), |m| {
+            m.room_rev
+        })
+    } else {
+        0
+    };
+    mem.redeploying = if mem.open_space {
+        mem.room_rev == 0
+    } else {
+        !frontier && !has_deeper_unblocked(mem, &labels, obs.heard, &blocked)
+    };
+    mem.dir = choose_direction(mem, &labels, obs.heard, empty, &blocked).unwrap_or(mem.dir);
+
+    let eligible = !mem.is_base
+        && mem.redeploying
+        && mem.rev > 0
+        && mem.fwd > 0
+        && lattice(&labels, obs.heard).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
+    mem.wait_s = if eligible { mem.wait_s + obs.dt } else { 0.0 };
+    let explorer_near = obs
+        .heard
+        .iter()
+        .any(|h| !h.msg.beacon && h.rel.norm() < p.detach_clearance_m);
+    BeaconDecision {
+        msg: mem.message(),
+        detach: eligible && mem.wait_s + 1e-9 >= p.ilp_s && !explorer_near,
+        wants_detach: eligible,
+    }
+}
+
+/// Records as searched each direction whose beacon is redeploying with forwards >= ours.
+fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], heard: &[Heard]) {
+    if mem.fwd == 0 {
+        return;
+    }
+    for (d, label) in labels.iter().enumerate() {
+        if let Label::Beacon(k) = *label {
+            let m = heard[k].msg;
+            if m.redeploying && m.fwd >= mem.fwd {
+                mem.searched[d] = true;
+            }
+        }
+    }
+}
+
+/// Whether an unblocked neighbour lies deeper (higher or unknown forwards hop-count).
+fn has_deeper_unblocked(
+    mem: &BeaconMemory,
+    labels: &[Label; 4],
+    heard: &[Heard],
+    blocked: &impl Fn(usize) -> bool,
+) -> bool {
+    labels.iter().enumerate().any(|(d, l)| match *l {
+        Label::Beacon(k) => !blocked(d) && (heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd),
+        _ => false,
+    })
+}
+
+/// The desired direction for the phase (Fig. 2), or `None` to keep the last one.
+fn choose_direction(
+    mem: &BeaconMemory,
+    labels: &[Label; 4],
+    heard: &[Heard],
+    empty: Option<usize>,
+    blocked: &impl Fn(usize) -> bool,
+) -> Option<Dir> {
+    let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
+    if !mem.redeploying {
+        if let Some(d) = empty {
+            return Some(d as Dir);
+        }
+        let deploy = if mem.open_space {
+            best_dir(labels, heard, |d| !blocked(d), |m| m.rev as i32)
+        } else {
+            best_dir(labels, heard, |d| !blocked(d), unknown_deepest)
+        };
+        if deploy.is_some() {
+            return deploy;
+        }
+    }
+    if mem.rev > 0 {
+        return best_dir(labels, heard, |_| true, |m| m.rev as i32);
+    }
+    best_dir(
+        labels,
+        heard,
+        |_| true,
+        |m| {
+            if m.fwd == 0 {
+                i32::MIN
+            } else {
+                -(m.fwd as i32)
+            }
+        },
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::geom::Vec2;
+
+    fn beacon_at(source: u32, rel: Vec2, msg: Message) -> Heard {
+        Heard {
+            source,
+            rel,
+            dz: 0.0,
+            msg,
+        }
+    }
+
+    fn msg(fwd: u8, dir: Dir, redeploying: bool) -> Message {
+        Message {
+            beacon: true,
+            redeploying,
+            dir,
+            fwd,
+            rev: 0,
+            room_rev: 0,
+            goal_cm: 0,
+        }
+    }
+
+    /// A corridor running north-south: walls east and west, open north and south.
+    const NS_CORRIDOR: [f64; 8] = [3.5, 2.1, 1.5, 2.1, 3.5, 2.1, 1.5, 2.1];
+
+    #[test]
+    fn fig3_north_neighbour_pointing_back_is_recorded_as_searched() {
+        // Beacon b (hop-count 4) with n north of it (hop-count 5) pointing south, redeploying.
+        let heard = [
+            beacon_at(1, Vec2::new(0.0, -3.0), msg(5, 2, true)),
+            beacon_at(2, Vec2::new(0.0, 3.0), msg(3, 0, false)),
+        ];
+        let mut mem = BeaconMemory::new(false, 4);
+        let obs = BeaconObs {
+            dist: &NS_CORRIDOR,
+            heard: &heard,
+            dt: 0.1,
+        };
+        let out = step(&mut mem, &obs, &BeaconParams::default());
+        assert!(mem.searched[0], "north is recorded as searched");
+        assert!(!mem.open_space);
+        assert!(mem.redeploying, "no deeper unblocked direction: redeploy");
+        assert_eq!(mem.fwd, 4);
+        assert_eq!(
+            out.msg.dir, 2,
+            "points back, to the lowest forwards neighbour"
+        );
+    }
+
+    #[test]
+    fn deployment_points_to_the_first_empty_direction_clockwise() {
+        // A junction: walls north only; beacon south (came from there), east and west empty.
+        let dist = [1.5, 2.1, 3.5, 3.5, 3.5, 3.5, 3.5, 2.1];
+        let dist = [dist[0], 2.1, dist[2], 2.1, dist[4], 2.1, dist[6], 2.1];
+        let heard = [beacon_at(1, Vec2::new(0.0, 3.0), msg(2, 0, false))];
+        let mut mem = BeaconMemory::new(false, 3);
+        let out = step(
+            &mut mem,
+            &BeaconObs {
+                dist: &dist,
+                heard: &heard,
+                dt: 0.1,
+            },
+            &BeaconParams::default(),
+        );
+        assert!(!mem.open_space, "a junction is a corridor beacon");
+        assert_eq!(
+            out.msg.dir, 1,
+            "east is the first empty direction clockwise from north"
+        );
+        assert_eq!(
+            out.msg.rev, HOP_MAX,
+            "a frontier emits the reverse gradient"
+        );
+    }
+
+    #[test]
+    fn dead_end_redeploys_and_detaches_after_the_wait() {
+        // Walls N, E, W; the only neighbour is south with a lower hop-count; a frontier exists elsewhere.
+        let dist = [1.5, 2.1, 1.5, 2.1, 3.5, 2.1, 1.5, 2.1];
+        let mut south = msg(7, 0, false);
+        south.rev = 100;
+        let heard = [beacon_at(1, Vec2::new(0.0, 3.0), south)];
+        let p = BeaconParams {
+            ilp_s: 1.0,
+            ..BeaconParams::default()
+        };
+        let mut mem = BeaconMemory::new(false, 8);
+        let mut detached_at = None;
+        for tick in 0..20 {
+            let out = step(
+                &mut mem,
+                &BeaconObs {
+                    dist: &dist,
+                    heard: &heard,
+                    dt: 0.1,
+                },
+                &p,
+            );
+            assert!(out.msg.redeploying);
+            assert_eq!(out.msg.dir, 2);
+            if out.detach && detached_at.is_none() {
+                detached_at = Some(tick);
+            }
+        }
+        assert_eq!(
+            detached_at,
+            Some(9),
+            "detaches once the inter-launch period has passed"
+        );
+    }
+
+    #[test]
+    fn a_beacon_with_a_deeper_neighbour_never_detaches() {
+        let dist = NS_CORRIDOR;
+        let mut deeper = msg(6, 0, false);
+        deeper.rev = 120;
+        let heard = [
+            beacon_at(1, Vec2::new(0.0, -3.0), deeper),
+            beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
+        ];
+        let mut mem = BeaconMemory::new(false, 5);
+        for _ in 0..200 {
+            let out = step(
+                &mut mem,
+                &BeaconObs {
+                    dist: &dist,
+                    heard: &heard,
+                    dt: 0.1,
+                },
+                &BeaconParams::default(),
+            );
+            assert!(!out.detach && !out.wants_detach);
+            assert_eq!(
+                out.msg.dir, 0,
+                "guides explorers deeper (higher forwards hop-count)"
+            );
+        }
+    }
+
+    #[test]
+    fn open_space_follows_the_reverse_gradient() {
+        let dist = [3.5; 8];
+        let mut north = msg(3, 0, false);
+        north.rev = 120;
+        north.room_rev = 60;
+        let mut east = msg(3, 0, false);
+        east.rev = 125;
+        east.room_rev = 62;
+        let heard = [
+            beacon_at(1, Vec2::new(0.0, -3.0), north),
+            beacon_at(2, Vec2::new(3.0, 0.0), east),
+            beacon_at(3, Vec2::new(0.0, 3.0), msg(2, 0, false)),
+            beacon_at(4, Vec2::new(-3.0, 0.0), msg(3, 0, false)),
+        ];
+        let mut mem = BeaconMemory::new(false, 3);
+        let out = step(
+            &mut mem,
+            &BeaconObs {
+                dist: &dist,
+                heard: &heard,
+                dt: 0.1,
+            },
+            &BeaconParams::default(),
+        );
+        assert!(mem.open_space);
+        assert_eq!((out.msg.rev, out.msg.room_rev), (124, 61));
+        assert_eq!(out.msg.dir, 1, "towards the highest reverse hop-count");
+    }
+}

@@ -1,0 +1,184 @@
+//! The explorer controller (Fig. 4): L = N + D, collision avoidance C, T = L + C;
+//! attach and become a beacon when |T| <= epsilon.
+
+use super::{dir_vec, Heard, Message};
+use crate::geom::Vec2;
+
+/// Explorer settings (I_r from the paper; the rest assumed, docs/model.md).
+#[derive(Clone, Debug)]
+pub struct ExplorerParams {
+    /// Beacon interspace distance I_r (m).
+    pub interspace_m: f64,
+    /// Attach threshold epsilon on |T| (m).
+    pub epsilon_m: f64,
+    /// Collision-avoidance gain (m^2): |C| = gain (1/s - 1/range) at surface distance s.
+    pub avoid_gain: f64,
+    /// Surface distance beyond which obstacles and robots do not repel (m).
+    pub avoid_range_m: f64,
+    /// Body radius (m), to turn centre distances into surface distances.
+    pub body_radius_m: f64,
+    /// Robots whose height differs by more than this are not avoided (m).
+    pub avoid_dz_m: f64,
+    /// Weight of a new reading in the smoothed nearest-beacon vector (0..1].
+    pub filter_alpha: f64,
+    /// Seconds with no beacon in range before an explorer lands where it is.
+    pub lost_land_s: f64,
+    /// Infrared range (m): a reading this long saw nothing.
+    pub ir_range_m: f64,
+}
+
+impl Default for ExplorerParams {
+    fn default() -> Self {
+        ExplorerParams {
+            interspace_m: 3.0,
+            epsilon_m: 0.3,
+            avoid_gain: 0.4,
+            avoid_range_m: 1.0,
+            body_radius_m: 0.25,
+            avoid_dz_m: 1.0,
+            filter_alpha: 0.3,
+            lost_land_s: 10.0,
+            ir_range_m: 3.5,
+        }
+    }
+}
+
+/// What an explorer senses in one control step.
+pub struct ExplorerObs<'a> {
+    /// The nearest beacon heard (by measured range), if any.
+    pub nearest: Option<Heard>,
+    /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
+    pub dist: &'a [f64; 8],
+    /// Unit vectors of those rays.
+    pub ray_dirs: &'a [Vec2; 8],
+    /// Robots heard in flight nearby (relative positions and heights).
+    pub flying: &'a [Heard],
+    /// Control period (s).
+    pub dt: f64,
+}
+
+/// An explorer's own memory.
+#[derive(Clone, Debug)]
+pub struct ExplorerMemory {
+    source: u32,
+    n_smooth: Vec2,
+    lost_s: f64,
+}
+
+impl Default for ExplorerMemory {
+    fn default() -> Self {
+        ExplorerMemory {
+            source: u32::MAX,
+            n_smooth: Vec2::default(),
+            lost_s: 0.0,
+        }
+    }
+}
+
+/// What the explorer does next.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum ExplorerAction {
+    /// Fly by translation vector T (m), telling neighbours how far its goal is (m).
+    Fly { t: Vec2, goal_m: f64 },
+    /// Ascend, attach and become a beacon with this forwards hop-count.
+    Attach { fwd: u8 },
+    /// Land where it is (the search is over, or it is lost).
+    Land,
+}
+
+/// The potential-field push away from something at surface distance `s` (m).
+fn push(s: f64, p: &ExplorerParams) -> f64 {
+    p.avoid_gain * (1.0 / s.max(0.05) - 1.0 / p.avoid_range_m)
+}
+
+/// The wall part of the collision-avoidance vector C: away from near walls (rays).
+/// Between two walls it cancels out, so it centres the explorer in a corridor.
+pub fn wall_avoidance(obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Vec2 {
+    let mut c = Vec2::default();
+    for (d, &u) in obs.dist.iter().zip(obs.ray_dirs) {
+        let s = d - p.body_radius_m;
+        if *d < p.ir_range_m && s < p.avoid_range_m {
+            c += u * -push(s, p);
+        }
+    }
+    c
+}
+
+/// The robot part of C: away from robots flying near. An explorer nearer its goal
+/// than another has way: the farther one avoids, the nearer does not, so explorers
+/// converging on one empty place cannot hold each other off for ever.
+pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -> Vec2 {
+    let mut c = Vec2::default();
+    for r in obs.flying {
+        let dist = r.rel.norm();
+        let s = dist - 2.0 * p.body_radius_m;
+        let gives_way = !r.msg.beacon && r.msg.goal_cm > goal_cm;
+        if !gives_way && r.dz.abs() < p.avoid_dz_m && s < p.avoid_range_m && dist > 1e-6 {
+            c += r.rel * (-push(s, p) / dist);
+        }
+    }
+    c
+}
+
+/// One control step of an explorer.
+pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> ExplorerAction {
+    let Some(beacon) = obs.nearest else {
+        mem.lost_s += obs.dt;
+        mem.source = u32::MAX;
+        let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p);
+        return if mem.lost_s > p.lost_land_s {
+            ExplorerAction::Land
+        } else {
+            ExplorerAction::Fly { t: c, goal_m: 9.9 }
+        };
+    };
+    mem.lost_s = 0.0;
+    if beacon.source != mem.source {
+        mem.source = beacon.source;
+        mem.n_smooth = beacon.rel;
+    } else {
+        mem.n_smooth = mem.n_smooth + (beacon.rel - mem.n_smooth) * p.filter_alpha;
+    }
+    let n = mem.n_smooth;
+    if beacon.msg.says_land_here() {
+        let c = wall_avoidance(obs, p) + robot_avoidance(obs, goal_cm(n.norm()), p);
+        return if n.norm() < 0.4 {
+            ExplorerAction::Land
+        } else {
+            ExplorerAction::Fly {
+                t: n + c,
+                goal_m: n.norm(),
+            }
+        };
+    }
+    let l = n + dir_vec(beacon.msg.dir) * p.interspace_m;
+    let walls = wall_avoidance(obs, p);
+    let robots = robot_avoidance(obs, goal_cm(l.norm()), p);
+    let t = l + walls + robots;
+    // |T| <= epsilon (Sect. 3.4.1), the walls allowed to centre the place; but a long L
+    // held off by other robots is a crowd, not a place for a beacon: robots' C must vanish.
+    let settled = (l + walls).norm() <= p.epsilon_m && robots.norm() <= p.epsilon_m;
+    if settled && n.norm() > p.interspace_m / 2.0 {
+        return ExplorerAction::Attach {
+            fwd: next_hop(beacon.msg),
+        };
+    }
+    ExplorerAction::Fly {
+        t,
+        goal_m: l.norm(),
+    }
+}
+
+/// A goal distance as sent in a message (cm, capped at 127).
+fn goal_cm(m: f64) -> u8 {
+    Message::explorer(m).goal_cm
+}
+
+/// The forwards hop-count a new beacon starts with: one more than the beacon it came from.
+fn next_hop(m: Message) -> u8 {
+    if m.fwd == 0 || m.fwd >= super::message::HOP_MAX {
+        0
+    } else {
+        m.fwd + 1
+    }
+}

@@ -1,0 +1,115 @@
+//! The 3-byte message every robot broadcasts at 10 Hz (Sect. 3.1: 240 bit/s).
+//!
+//! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24.
+
+/// A cardinal direction, clockwise from North: 0 N, 1 E, 2 S, 3 W.
+pub type Dir = u8;
+
+/// What a robot tells its radio neighbours.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Message {
+    /// True for a beacon, false for an explorer (explorers send only this).
+    pub beacon: bool,
+    /// True when the beacon is in its redeployment phase.
+    pub redeploying: bool,
+    /// The beacon's desired direction.
+    pub dir: Dir,
+    /// Forwards hop-count: 1 at the base, 0 = unknown (7 bits).
+    pub fwd: u8,
+    /// Reverse hop-count: 127 at a frontier, 0 = no frontier (7 bits).
+    pub rev: u8,
+    /// Room reverse hop-count: relayed by open-space beacons only, 63 at an open-space frontier (6 bits).
+    pub room_rev: u8,
+    /// An explorer's distance to its goal in centimetres, capped at 127; sent in the
+    /// forwards hop-count's bits (an explorer has none). Nearer explorers have way.
+    pub goal_cm: u8,
+}
+
+/// The largest forwards or reverse hop-count (7 bits).
+pub const HOP_MAX: u8 = 127;
+/// The largest room reverse hop-count (6 bits).
+pub const ROOM_HOP_MAX: u8 = 63;
+
+impl Message {
+    /// An explorer's message: "I am an explorer".
+    pub const EXPLORER: Message = Message {
+        beacon: false,
+        redeploying: false,
+        dir: 0,
+        fwd: 0,
+        rev: 0,
+        room_rev: 0,
+        goal_cm: 127,
+    };
+
+    /// An explorer's message with its distance to its goal (m).
+    pub fn explorer(goal_m: f64) -> Message {
+        Message {
+            goal_cm: (goal_m * 100.0).round().clamp(0.0, 127.0) as u8,
+            ..Message::EXPLORER
+        }
+    }
+
+    /// The message as the 24 bits sent over the radio.
+    pub fn pack(self) -> u32 {
+        (self.beacon as u32)
+            | (self.redeploying as u32) << 1
+            | ((self.dir & 3) as u32) << 2
+            | ((if self.beacon { self.fwd } else { self.goal_cm } & 0x7f) as u32) << 4
+            | ((self.rev & 0x7f) as u32) << 11
+            | ((self.room_rev & 0x3f) as u32) << 18
+    }
+
+    /// The message the 24 bits carry.
+    pub fn unpack(bits: u32) -> Message {
+        let beacon = bits & 1 != 0;
+        let hop = (bits >> 4 & 0x7f) as u8;
+        Message {
+            beacon,
+            redeploying: bits >> 1 & 1 != 0,
+            dir: (bits >> 2 & 3) as u8,
+            fwd: if beacon { hop } else { 0 },
+            rev: (bits >> 11 & 0x7f) as u8,
+            room_rev: (bits >> 18 & 0x3f) as u8,
+            goal_cm: if beacon { 0 } else { hop },
+        }
+    }
+
+    /// The base beacon's "search over: land here" signal (forwards 1, redeploying, no frontier).
+    pub fn says_land_here(self) -> bool {
+        self.beacon && self.fwd == 1 && self.redeploying && self.rev == 0
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn messages_fit_in_three_bytes_and_round_trip() {
+        let m = Message {
+            beacon: true,
+            redeploying: true,
+            dir: 3,
+            fwd: 127,
+            rev: 127,
+            room_rev: 63,
+            goal_cm: 0,
+        };
+        assert!(m.pack() < 1 << 24);
+        assert_eq!(Message::unpack(m.pack()), m);
+        let m = Message {
+            beacon: true,
+            redeploying: false,
+            dir: 1,
+            fwd: 5,
+            rev: 120,
+            room_rev: 7,
+            goal_cm: 0,
+        };
+        assert_eq!(Message::unpack(m.pack()), m);
+        let e = Message::explorer(0.42);
+        assert_eq!(Message::unpack(e.pack()), e);
+        assert_eq!(e.goal_cm, 42);
+    }
+}

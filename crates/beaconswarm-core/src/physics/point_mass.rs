@@ -1,0 +1,204 @@
+//! The point-mass engine: semi-implicit Euler, quadratic drag, cylinder bodies,
+//! impulse contacts with walls and between robots, each contact counted once.
+
+use super::{Body, BodyParams, Engine, Motion, StepReport};
+use crate::geom::{Vec2, Vec3};
+use crate::spatial::SpatialGrid;
+use crate::world::{GridMap, CELL_M};
+
+/// The point-mass engine and its contact memory.
+pub struct PointMass {
+    params: BodyParams,
+    grid: SpatialGrid,
+    wall_contact: Vec<bool>,
+    pairs_now: Vec<(u32, u32)>,
+    pairs_before: Vec<(u32, u32)>,
+}
+
+impl PointMass {
+    /// An engine for a building of `width` x `height` cells.
+    pub fn new(params: BodyParams, width: usize, height: usize) -> Self {
+        PointMass {
+            params,
+            grid: SpatialGrid::new(width, height),
+            wall_contact: Vec::new(),
+            pairs_now: Vec::new(),
+            pairs_before: Vec::new(),
+        }
+    }
+
+    fn integrate(&self, b: &mut Body, force: Vec3, dt: f64) {
+        let p = &self.params;
+        let speed = b.vel.norm();
+        let drag = b.vel * (-p.drag_k() * speed);
+        let gravity = Vec3::new(0.0, 0.0, -p.mass_kg * p.gravity);
+        let acc = (force + drag + gravity) * (1.0 / p.mass_kg);
+        b.vel += acc * dt;
+        b.pos += b.vel * dt;
+        let (floor, top) = (p.height_m / 2.0, p.ceiling_m - p.height_m / 2.0);
+        if b.pos.z < floor {
+            b.pos.z = floor;
+            b.vel.z = b.vel.z.max(0.0);
+        } else if b.pos.z > top {
+            b.pos.z = top;
+            b.vel.z = b.vel.z.min(0.0);
+        }
+    }
+
+    /// Pushes a body out of the wall cells it overlaps; true if it touched one.
+    fn resolve_walls(&self, map: &GridMap, b: &mut Body) -> bool {
+        let r = self.params.radius_m;
+        let mut touched = false;
+        let (c0, c1) = (
+            ((b.pos.x - r) / CELL_M).floor() as i64,
+            ((b.pos.x + r) / CELL_M).floor() as i64,
+        );
+        let (r0, r1) = (
+            ((b.pos.y - r) / CELL_M).floor() as i64,
+            ((b.pos.y + r) / CELL_M).floor() as i64,
+        );
+        for row in r0..=r1 {
+            for col in c0..=c1 {
+                if map.is_free(col, row) {
+                    continue;
+                }
+                let (x0, y0) = (col as f64 * CELL_M, row as f64 * CELL_M);
+                let q = Vec2::new(
+                    b.pos.x.clamp(x0, x0 + CELL_M),
+                    b.pos.y.clamp(y0, y0 + CELL_M),
+                );
+                let d = b.pos.xy() - q;
+                let dist = d.norm();
+                if dist >= r {
+                    continue;
+                }
+                touched = true;
+                let n = if dist > 1e-9 {
+                    d * (1.0 / dist)
+                } else {
+                    Vec2::new(0.0, 0.0)
+                };
+                if dist > 1e-9 {
+                    b.pos.x += n.x * (r - dist);
+                    b.pos.y += n.y * (r - dist);
+                    let vn = b.vel.x * n.x + b.vel.y * n.y;
+                    if vn < 0.0 {
+                        let k = (1.0 + self.params.restitution) * vn;
+                        b.vel.x -= k * n.x;
+                        b.vel.y -= k * n.y;
+                    }
+                }
+            }
+        }
+        touched
+    }
+
+    /// Separates two overlapping bodies and exchanges momentum along the normal.
+    fn resolve_pair(&self, a: &mut Body, b: &mut Body) -> bool {
+        let p = &self.params;
+        if (a.pos.z - b.pos.z).abs() >= p.height_m {
+            return false;
+        }
+        let d = a.pos.xy() - b.pos.xy();
+        let dist = d.norm();
+        let min = 2.0 * p.radius_m;
+        if dist >= min {
+            return false;
+        }
+        let n = if dist > 1e-9 {
+            d * (1.0 / dist)
+        } else {
+            Vec2::new(1.0, 0.0)
+        };
+        let inv = |m: Motion| {
+            if m == Motion::Free {
+                1.0 / p.mass_kg
+            } else {
+                0.0
+            }
+        };
+        let (inv_a, inv_b) = (inv(a.motion), inv(b.motion));
+        let total = inv_a + inv_b;
+        if total == 0.0 {
+            return true;
+        }
+        let overlap = min - dist;
+        let (wa, wb) = (inv_a / total, inv_b / total);
+        a.pos.x += n.x * overlap * wa;
+        a.pos.y += n.y * overlap * wa;
+        b.pos.x -= n.x * overlap * wb;
+        b.pos.y -= n.y * overlap * wb;
+        let rel = (a.vel.x - b.vel.x) * n.x + (a.vel.y - b.vel.y) * n.y;
+        if rel < 0.0 {
+            let impulse = -(1.0 + p.restitution) * rel / total;
+            a.vel.x += impulse * inv_a * n.x;
+            a.vel.y += impulse * inv_a * n.y;
+            b.vel.x -= impulse * inv_b * n.x;
+            b.vel.y -= impulse * inv_b * n.y;
+        }
+        true
+    }
+}
+
+impl Engine for PointMass {
+    fn step(&mut self, map: &GridMap, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
+        let mut report = StepReport::default();
+        self.wall_contact.resize(bodies.len(), false);
+        for (i, b) in bodies.iter_mut().enumerate() {
+            if b.motion != Motion::Free {
+                self.wall_contact[i] = false;
+                continue;
+            }
+            self.integrate(b, forces[i], dt);
+            let touching = self.resolve_walls(map, b);
+            if touching && !self.wall_contact[i] {
+                report.collisions += 1;
+            }
+            self.wall_contact[i] = touching;
+        }
+        self.pairs_now.clear();
+        self.grid
+            .rebuild(bodies.iter().map(|b| (b.pos.xy(), b.motion != Motion::Off)));
+        for i in 0..bodies.len() {
+            if bodies[i].motion != Motion::Free {
+                continue;
+            }
+            let at = bodies[i].pos.xy();
+            let mut near: [u32; 64] = [0; 64];
+            let mut count = 0;
+            self.grid.for_each_near(at, 1, |j| {
+                if j != i && count < near.len() && (bodies[j].motion == Motion::Fixed || j > i) {
+                    near[count] = j as u32;
+                    count += 1;
+                }
+            });
+            for &j in &near[..count] {
+                let j = j as usize;
+                let (a, b) = if i < j {
+                    let (lo, hi) = bodies.split_at_mut(j);
+                    (&mut lo[i], &mut hi[0])
+                } else {
+                    let (lo, hi) = bodies.split_at_mut(i);
+                    (&mut hi[0], &mut lo[j])
+                };
+                if self.resolve_pair(a, b) {
+                    self.pairs_now.push((i.min(j) as u32, i.max(j) as u32));
+                }
+            }
+        }
+        self.pairs_now.sort_unstable();
+        self.pairs_now.dedup();
+        for pair in &self.pairs_now {
+            if self.pairs_before.binary_search(pair).is_err() {
+                report.collisions += 2;
+            }
+        }
+        std::mem::swap(&mut self.pairs_now, &mut self.pairs_before);
+        for b in bodies.iter() {
+            if b.motion == Motion::Free && map.is_wall_at(b.pos.x, b.pos.y) {
+                report.wall_violations += 1;
+            }
+        }
+        report
+    }
+}

@@ -1,0 +1,127 @@
+//! A replay of a trial for the viewer: frames at a chosen rate (docs/core-api.md).
+
+use crate::geom::Vec3;
+use crate::metrics::Coverage;
+use crate::world::{print_map, GridMap, CELL_M};
+use serde::Serialize;
+
+/// The coverage raster's shape.
+#[derive(Clone, Debug, Serialize)]
+pub struct CoverageGrid {
+    pub res_m: f64,
+    pub cols: usize,
+    pub rows: usize,
+    pub free: usize,
+}
+
+/// One frame: every robot's position and state, and the swarm's totals so far.
+#[derive(Clone, Debug, Serialize)]
+pub struct Frame {
+    pub t: f64,
+    pub x: Vec<f32>,
+    pub y: Vec<f32>,
+    pub z: Vec<f32>,
+    pub state: Vec<u8>,
+    pub dir: Vec<i8>,
+    pub fwd: Vec<u8>,
+    pub rev: Vec<u8>,
+    pub cov_new: Vec<u32>,
+    pub coverage: f64,
+    pub collisions: u64,
+    pub energy_j: f64,
+    pub flying: u32,
+}
+
+fn cm(v: f64) -> f32 {
+    ((v * 100.0).round() / 100.0) as f32
+}
+
+impl Frame {
+    /// An empty frame at time `t` with the raster squares newly seen since the last.
+    pub fn new(t: f64, cov_new: Vec<u32>) -> Self {
+        Frame {
+            t: (t * 1000.0).round() / 1000.0,
+            x: Vec::new(),
+            y: Vec::new(),
+            z: Vec::new(),
+            state: Vec::new(),
+            dir: Vec::new(),
+            fwd: Vec::new(),
+            rev: Vec::new(),
+            cov_new,
+            coverage: 0.0,
+            collisions: 0,
+            energy_j: 0.0,
+            flying: 0,
+        }
+    }
+
+    /// Adds one robot (positions rounded to centimetres).
+    pub fn push_robot(&mut self, pos: Vec3, state: u8, dir: i8, fwd: u8, rev: u8) {
+        self.x.push(cm(pos.x));
+        self.y.push(cm(pos.y));
+        self.z.push(cm(pos.z));
+        self.state.push(state);
+        self.dir.push(dir);
+        self.fwd.push(fwd);
+        self.rev.push(rev);
+    }
+}
+
+/// A whole replay.
+#[derive(Clone, Debug, Serialize)]
+pub struct Replay {
+    pub version: u32,
+    pub hz: f64,
+    pub cell_m: f64,
+    pub map: Vec<String>,
+    pub coverage_grid: CoverageGrid,
+    pub robots: usize,
+    pub frames: Vec<Frame>,
+}
+
+/// Collects frames at a fixed rate of simulated time.
+pub struct Recorder {
+    replay: Replay,
+    next_t: f64,
+}
+
+impl Recorder {
+    /// A recorder for `robots` robots (the base included) at `hz` frames per second.
+    pub fn new(map: &GridMap, coverage: &Coverage, robots: usize, hz: f64) -> Self {
+        let (res_m, cols, rows, free) = coverage.shape();
+        Recorder {
+            replay: Replay {
+                version: 1,
+                hz,
+                cell_m: CELL_M,
+                map: print_map(map).lines().map(str::to_owned).collect(),
+                coverage_grid: CoverageGrid {
+                    res_m,
+                    cols,
+                    rows,
+                    free,
+                },
+                robots,
+                frames: Vec::new(),
+            },
+            next_t: 0.0,
+        }
+    }
+
+    /// Whether a frame is due at time `t`.
+    pub fn due(&self, t: f64) -> bool {
+        t + 1e-9 >= self.next_t
+    }
+
+    /// Adds a frame and schedules the next.
+    pub fn push(&mut self, frame: Frame) {
+        self.next_t = frame.t + 1.0 / self.replay.hz;
+        self.replay.frames.push(frame);
+    }
+
+    /// The finished replay.
+    pub fn finish(self) -> Replay {
+        self.replay
+    }
+}

@@ -1,0 +1,192 @@
+//! Sensors with the paper's noise: infrared distance rays, relative range and
+//! bearing, line-of-sight radio. Pure functions of the world's geometry; the
+//! trial feeds their readings to the controllers.
+
+use crate::geom::Vec2;
+use crate::world::{GridMap, CELL_M};
+use rand::Rng;
+use rand_distr::{Distribution, StandardNormal};
+
+/// Sensor figures (Sect. 3.1, Appendix B, issue text) and their noise.
+#[derive(Clone, Debug)]
+pub struct SensorParams {
+    /// Infrared distance sensor range S_r (m).
+    pub ir_range_m: f64,
+    /// Infrared distance noise (std, m).
+    pub ir_std_m: f64,
+    /// Radio and relative-positioning range C_r (m).
+    pub radio_range_m: f64,
+    /// Relative range noise (std, m) at `rb_ref_m`, growing with range.
+    pub range_std_m: f64,
+    /// Relative bearing noise (std, radians).
+    pub bearing_std_rad: f64,
+    /// The range at which the range noise was measured (m).
+    pub rb_ref_m: f64,
+    /// Ultrasound altitude noise (std, m).
+    pub altitude_std_m: f64,
+}
+
+impl Default for SensorParams {
+    fn default() -> Self {
+        SensorParams {
+            ir_range_m: 3.5,
+            ir_std_m: 0.05,
+            radio_range_m: 4.0,
+            range_std_m: 0.17,
+            bearing_std_rad: 6.1_f64.to_radians(),
+            rb_ref_m: 3.0,
+            altitude_std_m: 0.025,
+        }
+    }
+}
+
+/// The eight ray directions: N, NE, E, SE, S, SW, W, NW (clockwise from North).
+pub fn ray_dirs() -> [Vec2; 8] {
+    let d = std::f64::consts::FRAC_1_SQRT_2;
+    [
+        Vec2::new(0.0, -1.0),
+        Vec2::new(d, -d),
+        Vec2::new(1.0, 0.0),
+        Vec2::new(d, d),
+        Vec2::new(0.0, 1.0),
+        Vec2::new(-d, d),
+        Vec2::new(-1.0, 0.0),
+        Vec2::new(-d, -d),
+    ]
+}
+
+/// A standard normal sample.
+pub fn gauss<R: Rng>(rng: &mut R) -> f64 {
+    StandardNormal.sample(rng)
+}
+
+/// Distance from `from` along unit `dir` to the first wall, up to `max` (grid DDA).
+pub fn ray_to_wall(map: &GridMap, from: Vec2, dir: Vec2, max: f64) -> f64 {
+    let (mut c, mut r) = (
+        (from.x / CELL_M).floor() as i64,
+        (from.y / CELL_M).floor() as i64,
+    );
+    if !map.is_free(c, r) {
+        return 0.0;
+    }
+    let step_c = if dir.x > 0.0 { 1 } else { -1 };
+    let step_r = if dir.y > 0.0 { 1 } else { -1 };
+    let next_boundary = |p: f64, cell: i64, step: i64| {
+        let edge = if step > 0 {
+            (cell + 1) as f64 * CELL_M
+        } else {
+            cell as f64 * CELL_M
+        };
+        edge - p
+    };
+    let mut t_max_c = if dir.x.abs() < 1e-12 {
+        f64::INFINITY
+    } else {
+        next_boundary(from.x, c, step_c) / dir.x
+    };
+    let mut t_max_r = if dir.y.abs() < 1e-12 {
+        f64::INFINITY
+    } else {
+        next_boundary(from.y, r, step_r) / dir.y
+    };
+    let t_delta_c = if dir.x.abs() < 1e-12 {
+        f64::INFINITY
+    } else {
+        CELL_M / dir.x.abs()
+    };
+    let t_delta_r = if dir.y.abs() < 1e-12 {
+        f64::INFINITY
+    } else {
+        CELL_M / dir.y.abs()
+    };
+    loop {
+        let t = if t_max_c < t_max_r {
+            c += step_c;
+            let t = t_max_c;
+            t_max_c += t_delta_c;
+            t
+        } else {
+            r += step_r;
+            let t = t_max_r;
+            t_max_r += t_delta_r;
+            t
+        };
+        if t >= max {
+            return max;
+        }
+        if !map.is_free(c, r) {
+            return t;
+        }
+    }
+}
+
+/// Whether the straight segment from `a` to `b` stays in free cells.
+pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
+    let d = b - a;
+    let len = d.norm();
+    if len < 1e-9 {
+        return true;
+    }
+    let ca = ((a.x / CELL_M).floor() as i64, (a.y / CELL_M).floor() as i64);
+    let cb = ((b.x / CELL_M).floor() as i64, (b.y / CELL_M).floor() as i64);
+    if ca == cb {
+        return map.is_free(ca.0, ca.1);
+    }
+    ray_to_wall(map, a, d * (1.0 / len), len) >= len
+}
+
+/// A noisy infrared reading: the true distance plus Gaussian noise, within [0, range].
+pub fn noisy_distance<R: Rng>(truth: f64, p: &SensorParams, rng: &mut R) -> f64 {
+    if truth >= p.ir_range_m {
+        return p.ir_range_m;
+    }
+    (truth + p.ir_std_m * gauss(rng)).clamp(0.0, p.ir_range_m)
+}
+
+/// A noisy relative position (range and bearing noise) of a true horizontal offset.
+pub fn noisy_relative<R: Rng>(truth: Vec2, p: &SensorParams, rng: &mut R) -> Vec2 {
+    let range = truth.norm();
+    let range_std = p.range_std_m * (range / p.rb_ref_m).max(0.1);
+    let r = (range + range_std * gauss(rng)).max(0.0);
+    let b = truth.bearing() + p.bearing_std_rad * gauss(rng);
+    Vec2::from_bearing(b) * r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::world::parse_map;
+
+    #[test]
+    fn rays_hit_walls_at_the_right_distance() {
+        let map = parse_map("#####\n#B..#\n#####\n").unwrap();
+        let at = Vec2::new(4.5, 4.5); // centre of the base cell
+        let dirs = ray_dirs();
+        assert!((ray_to_wall(&map, at, dirs[0], 10.0) - 1.5).abs() < 1e-9);
+        assert!((ray_to_wall(&map, at, dirs[2], 10.0) - 7.5).abs() < 1e-9);
+        assert!((ray_to_wall(&map, at, dirs[6], 10.0) - 1.5).abs() < 1e-9);
+        assert!((ray_to_wall(&map, at, dirs[2], 3.5) - 3.5).abs() < 1e-9);
+    }
+
+    #[test]
+    fn walls_block_line_of_sight() {
+        let map = parse_map("#####\n#B..#\n###.#\n#...#\n#####\n").unwrap();
+        assert!(line_of_sight(
+            &map,
+            Vec2::new(4.5, 4.5),
+            Vec2::new(10.5, 4.5)
+        ));
+        assert!(!line_of_sight(
+            &map,
+            Vec2::new(4.5, 4.5),
+            Vec2::new(4.5, 10.5)
+        ));
+    }
+
+    #[test]
+    fn bearings_are_clockwise_from_north() {
+        assert!((Vec2::new(1.0, 0.0).bearing() - std::f64::consts::FRAC_PI_2).abs() < 1e-12);
+        let v = Vec2::from_bearing(std::f64::consts::PI);
+        assert!(v.x.abs() < 1e-12 && (v.y - 1.0).abs() < 1e-12);
+    }
+}

@@ -1,0 +1,578 @@
+//! One trial: the loop that ties world, physics, sensing, controllers, energy
+//! and metrics together. A trial is a pure function of its config and seed.
+
+use crate::control::beacon::{self, BeaconMemory, BeaconObs, BeaconParams};
+use crate::control::explorer::{self, ExplorerAction, ExplorerMemory, ExplorerObs, ExplorerParams};
+use crate::control::flight::{control_force, FlightParams};
+use crate::control::{Heard, Message};
+use crate::energy::{BeaconMode, EnergyLedger, EnergyState, EnergyTotals, PowerParams};
+use crate::geom::{Vec2, Vec3};
+use crate::metrics::Coverage;
+use crate::physics::point_mass::PointMass;
+use crate::physics::{Body, BodyParams, Engine, Motion};
+use crate::replay::{Frame, Recorder, Replay};
+use crate::sensing::{self, gauss, ray_dirs, SensorParams};
+use crate::spatial::SpatialGrid;
+use crate::world::GridMap;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use serde::Serialize;
+
+/// Every model figure of a trial; `Default` gives the documented defaults (docs/model.md).
+#[derive(Clone, Debug)]
+pub struct ModelParams {
+    pub body: BodyParams,
+    pub sensors: SensorParams,
+    pub beacon: BeaconParams,
+    pub explorer: ExplorerParams,
+    pub flight: FlightParams,
+    pub power: PowerParams,
+    /// Controller period (s): the paper's 10 Hz.
+    pub control_dt_s: f64,
+    /// Physics steps per control step.
+    pub physics_substeps: usize,
+    /// Explorers' flight altitude (m).
+    pub flight_altitude_m: f64,
+    /// Altitude at which hover-mode beacons hold (m).
+    pub hover_altitude_m: f64,
+    /// Std of the Gaussian body noise per control step and horizontal axis (m).
+    pub body_noise_m: f64,
+    /// Radius of a beacon's camera disc (m).
+    pub camera_radius_m: f64,
+    /// Side of a coverage raster square (m).
+    pub coverage_res_m: f64,
+}
+
+impl Default for ModelParams {
+    fn default() -> Self {
+        ModelParams {
+            body: BodyParams::default(),
+            sensors: SensorParams::default(),
+            beacon: BeaconParams::default(),
+            explorer: ExplorerParams::default(),
+            flight: FlightParams::default(),
+            power: PowerParams::default(),
+            control_dt_s: 0.1,
+            physics_substeps: 5,
+            flight_altitude_m: 1.5,
+            hover_altitude_m: 2.4,
+            body_noise_m: 0.025,
+            camera_radius_m: 3.5,
+            coverage_res_m: 0.5,
+        }
+    }
+}
+
+/// What a trial is asked to do.
+#[derive(Clone, Debug)]
+pub struct TrialConfig {
+    pub map: GridMap,
+    pub robots: usize,
+    pub ilp_s: f64,
+    pub seed: u64,
+    pub beacon_mode: BeaconMode,
+    pub time_cap_s: f64,
+    pub replay_hz: f64,
+    pub model: ModelParams,
+}
+
+/// Why a trial ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum EndReason {
+    /// Every free square was seen.
+    Complete,
+    /// No robot can change the network any more.
+    Finished,
+    /// The simulated-time cap was reached first.
+    TimeCap,
+}
+
+/// A trial's metrics (DESIGN.md's `run --json` fields and a few more).
+#[derive(Clone, Debug, Serialize)]
+pub struct TrialResult {
+    pub coverage: f64,
+    pub complete: bool,
+    pub coverage_time_s: f64,
+    pub end_reason: EndReason,
+    pub flight_time_s: f64,
+    pub collisions: u64,
+    pub energy_j: EnergyTotals,
+    pub robots: usize,
+    pub ilp_s: f64,
+    pub seed: u64,
+    pub beacon_mode: BeaconMode,
+    pub sim_time_s: f64,
+    /// Beacons that detached to fly again.
+    pub redeployments: u64,
+    /// Beacons at the end, the base included.
+    pub beacons_final: usize,
+    /// Robots that landed because the search was over or they were lost.
+    pub landed: usize,
+    /// Physics steps that found a robot's centre inside a wall (should be 0).
+    pub wall_violations: u64,
+    pub core_version: &'static str,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub replay: Option<Replay>,
+}
+
+/// Where a robot is in its life.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Life {
+    Waiting,
+    TakingOff,
+    Flying,
+    Attaching,
+    Beacon,
+    Detaching,
+    Landing,
+    Landed,
+}
+
+impl Life {
+    fn airborne(self) -> bool {
+        matches!(
+            self,
+            Life::TakingOff | Life::Flying | Life::Attaching | Life::Detaching | Life::Landing
+        )
+    }
+
+    fn heard(self) -> bool {
+        !matches!(self, Life::Waiting | Life::Landed)
+    }
+
+    fn energy_state(self) -> EnergyState {
+        match self {
+            Life::Waiting | Life::Landed => EnergyState::Ground,
+            Life::Beacon => EnergyState::Beacon,
+            _ => EnergyState::Flight,
+        }
+    }
+}
+
+enum Brain {
+    Idle,
+    Explorer(ExplorerMemory),
+    Beacon(BeaconMemory),
+}
+
+/// A running trial.
+pub struct Trial {
+    map: GridMap,
+    m: ModelParams,
+    robots: usize,
+    ilp_s: f64,
+    seed: u64,
+    mode: BeaconMode,
+    time_cap_s: f64,
+    rng: ChaCha8Rng,
+    engine: Box<dyn Engine>,
+    bodies: Vec<Body>,
+    life: Vec<Life>,
+    brains: Vec<Brain>,
+    msgs: Vec<Message>,
+    next_msgs: Vec<Message>,
+    targets: Vec<Vec2>,
+    rays: Vec<[f64; 8]>,
+    altimeter_noise: Vec<f64>,
+    forces: Vec<Vec3>,
+    grid: SpatialGrid,
+    coverage: Coverage,
+    energy: EnergyLedger,
+    recorder: Option<Recorder>,
+    collisions: u64,
+    wall_violations: u64,
+    redeployments: u64,
+    wants_detach: bool,
+    t: f64,
+    near_buf: Vec<usize>,
+    heard_buf: Vec<Heard>,
+    ray_dirs: [Vec2; 8],
+}
+
+impl Trial {
+    /// Sets up a trial: the base beacon pre-deployed, every robot waiting beneath it.
+    pub fn new(cfg: TrialConfig) -> Self {
+        let n = cfg.robots + 1;
+        let m = cfg.model;
+        let base = GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
+        let floor = m.body.height_m / 2.0;
+        let mut bodies = vec![
+            Body {
+                pos: Vec3::new(base.0, base.1, floor),
+                vel: Vec3::default(),
+                motion: Motion::Off
+            };
+            n
+        ];
+        let mut life = vec![Life::Waiting; n];
+        let mut brains: Vec<Brain> = (0..n).map(|_| Brain::Idle).collect();
+        bodies[0].pos.z = beacon_altitude(&m, cfg.beacon_mode);
+        bodies[0].motion = Motion::Fixed;
+        life[0] = Life::Beacon;
+        brains[0] = Brain::Beacon(BeaconMemory::new(true, 1));
+        let mut initial = vec![EnergyState::Ground; n];
+        initial[0] = EnergyState::Beacon;
+        let mut coverage = Coverage::new(&cfg.map, m.coverage_res_m);
+        coverage.see_disc(&cfg.map, Vec2::new(base.0, base.1), m.camera_radius_m);
+        let recorder =
+            (cfg.replay_hz > 0.0).then(|| Recorder::new(&cfg.map, &coverage, n, cfg.replay_hz));
+        let mut msgs = vec![Message::default(); n];
+        msgs[0] = Message {
+            beacon: true,
+            fwd: 1,
+            ..Message::default()
+        };
+        let mut beacon_params = m.beacon.clone();
+        beacon_params.ilp_s = cfg.ilp_s;
+        let m = ModelParams {
+            beacon: beacon_params,
+            ..m
+        };
+        let mut trial = Trial {
+            engine: Box::new(PointMass::new(
+                m.body.clone(),
+                cfg.map.width(),
+                cfg.map.height(),
+            )),
+            grid: SpatialGrid::new(cfg.map.width(), cfg.map.height()),
+            energy: EnergyLedger::new(m.power.clone(), cfg.beacon_mode, initial),
+            rng: ChaCha8Rng::seed_from_u64(cfg.seed),
+            robots: cfg.robots,
+            ilp_s: cfg.ilp_s,
+            seed: cfg.seed,
+            mode: cfg.beacon_mode,
+            time_cap_s: cfg.time_cap_s,
+            next_msgs: msgs.clone(),
+            msgs,
+            targets: vec![Vec2::default(); n],
+            rays: vec![[0.0; 8]; n],
+            altimeter_noise: vec![0.0; n],
+            forces: vec![Vec3::default(); n],
+            bodies,
+            life,
+            brains,
+            coverage,
+            recorder,
+            collisions: 0,
+            wall_violations: 0,
+            redeployments: 0,
+            wants_detach: false,
+            t: 0.0,
+            near_buf: Vec::new(),
+            heard_buf: Vec::new(),
+            ray_dirs: ray_dirs(),
+            map: cfg.map,
+            m,
+        };
+        trial.rays[0] = trial.read_rays(0);
+        trial
+    }
+
+    /// Runs the trial to its end and returns its metrics.
+    pub fn run(mut self) -> TrialResult {
+        self.record_frame();
+        let reason = loop {
+            self.control_step();
+            for _ in 0..self.m.physics_substeps {
+                self.physics_step();
+            }
+            self.t += self.m.control_dt_s;
+            self.record_frame();
+            if let Some(reason) = self.end_reason() {
+                break reason;
+            }
+        };
+        self.finish(reason)
+    }
+
+    fn end_reason(&self) -> Option<EndReason> {
+        if self.coverage.complete() {
+            return Some(EndReason::Complete);
+        }
+        let base_says_over = self.msgs[0].says_land_here();
+        let busy = self
+            .life
+            .iter()
+            .any(|l| l.airborne() || (*l == Life::Waiting && !base_says_over));
+        if !busy && !self.wants_detach {
+            return Some(EndReason::Finished);
+        }
+        (self.t >= self.time_cap_s - 1e-9).then_some(EndReason::TimeCap)
+    }
+
+    fn finish(mut self, reason: EndReason) -> TrialResult {
+        let (mut energy, mut flight_time) = self.energy.totals_at(self.t);
+        // The base beacon is pre-deployed infrastructure, not one of the swarm's robots.
+        let base = self.energy_of_base();
+        energy.beacon -= base;
+        energy.total -= base;
+        flight_time = flight_time.max(0.0);
+        let replay = self.recorder.take().map(|r| r.finish());
+        TrialResult {
+            coverage: self.coverage.fraction(),
+            complete: self.coverage.complete(),
+            coverage_time_s: self.t,
+            end_reason: reason,
+            flight_time_s: flight_time,
+            collisions: self.collisions,
+            energy_j: energy,
+            robots: self.robots,
+            ilp_s: self.ilp_s,
+            seed: self.seed,
+            beacon_mode: self.mode,
+            sim_time_s: self.t,
+            redeployments: self.redeployments,
+            beacons_final: self.life.iter().filter(|l| **l == Life::Beacon).count(),
+            landed: self.life.iter().filter(|l| **l == Life::Landed).count(),
+            wall_violations: self.wall_violations,
+            core_version: env!("CARGO_PKG_VERSION"),
+            replay,
+        }
+    }
+
+    fn energy_of_base(&self) -> f64 {
+        self.m.power.power(EnergyState::Beacon, self.mode) * self.t
+    }
+
+    fn read_rays(&mut self, i: usize) -> [f64; 8] {
+        let at = self.bodies[i].pos.xy();
+        let mut out = [0.0; 8];
+        for (k, d) in self.ray_dirs.iter().enumerate() {
+            let truth = sensing::ray_to_wall(&self.map, at, *d, self.m.sensors.ir_range_m);
+            out[k] = sensing::noisy_distance(truth, &self.m.sensors, &mut self.rng);
+        }
+        out
+    }
+
+    /// Fills `heard_buf` with what robot `i` hears: robots in radio range with line of sight.
+    fn hear(&mut self, i: usize) {
+        self.heard_buf.clear();
+        self.near_buf.clear();
+        let at = self.bodies[i].pos;
+        let near = &mut self.near_buf;
+        self.grid.for_each_near(at.xy(), 2, |j| near.push(j));
+        let range = self.m.sensors.radio_range_m;
+        for &j in &self.near_buf {
+            let other = self.bodies[j].pos;
+            if j == i
+                || (other - at).norm() > range
+                || !sensing::line_of_sight(&self.map, at.xy(), other.xy())
+            {
+                continue;
+            }
+            let rel = sensing::noisy_relative(other.xy() - at.xy(), &self.m.sensors, &mut self.rng);
+            self.heard_buf.push(Heard {
+                source: j as u32,
+                rel,
+                dz: other.z - at.z,
+                msg: self.msgs[j],
+            });
+        }
+    }
+
+    fn set_life(&mut self, i: usize, life: Life) {
+        self.life[i] = life;
+        self.energy.set(i, life.energy_state(), self.t);
+    }
+
+    fn launch_due(&mut self) {
+        if self.msgs[0].says_land_here() {
+            return; // the search is over: robots still on the ground stay there
+        }
+        for i in 1..self.life.len() {
+            if self.life[i] == Life::Waiting && self.t + 1e-9 >= i as f64 * self.ilp_s {
+                self.bodies[i].motion = Motion::Free;
+                self.brains[i] = Brain::Explorer(ExplorerMemory::default());
+                self.set_life(i, Life::TakingOff);
+            }
+        }
+    }
+
+    fn control_step(&mut self) {
+        self.launch_due();
+        let positions = self
+            .bodies
+            .iter()
+            .zip(&self.life)
+            .map(|(b, l)| (b.pos.xy(), l.heard()));
+        self.grid.rebuild(positions);
+        self.wants_detach = false;
+        for i in 0..self.bodies.len() {
+            self.next_msgs[i] = match self.life[i] {
+                Life::Beacon | Life::Attaching => self.beacon_step(i),
+                Life::Flying => self.explorer_step(i),
+                _ => Message::EXPLORER,
+            };
+            if self.life[i].airborne() {
+                self.altimeter_noise[i] = self.m.sensors.altitude_std_m * gauss(&mut self.rng);
+            }
+        }
+        std::mem::swap(&mut self.msgs, &mut self.next_msgs);
+        self.apply_body_noise();
+    }
+
+    fn beacon_step(&mut self, i: usize) -> Message {
+        self.hear(i);
+        let Brain::Beacon(mem) = &mut self.brains[i] else {
+            unreachable!("a beacon has a beacon brain")
+        };
+        let obs = BeaconObs {
+            dist: &self.rays[i],
+            heard: &self.heard_buf,
+            dt: self.m.control_dt_s,
+        };
+        let out = beacon::step(mem, &obs, &self.m.beacon);
+        self.wants_detach |= out.wants_detach;
+        if out.detach && self.life[i] == Life::Beacon {
+            self.redeployments += 1;
+            self.bodies[i].motion = Motion::Free;
+            self.brains[i] = Brain::Explorer(ExplorerMemory::default());
+            self.set_life(i, Life::Detaching);
+            return Message::EXPLORER;
+        }
+        out.msg
+    }
+
+    fn explorer_step(&mut self, i: usize) -> Message {
+        self.hear(i);
+        let dist = self.read_rays(i);
+        let nearest = self
+            .heard_buf
+            .iter()
+            .filter(|h| h.msg.beacon)
+            .min_by(|a, b| a.rel.norm().total_cmp(&b.rel.norm()))
+            .copied();
+        let Brain::Explorer(mem) = &mut self.brains[i] else {
+            unreachable!("an explorer has an explorer brain")
+        };
+        let obs = ExplorerObs {
+            nearest,
+            dist: &dist,
+            ray_dirs: &self.ray_dirs,
+            flying: &self.heard_buf,
+            dt: self.m.control_dt_s,
+        };
+        match explorer::step(mem, &obs, &self.m.explorer) {
+            ExplorerAction::Fly { t, goal_m } => {
+                self.targets[i] = t;
+                Message::explorer(goal_m)
+            }
+            ExplorerAction::Attach { fwd } => {
+                self.rays[i] = dist;
+                let mem = BeaconMemory::new(false, fwd);
+                let msg = mem.message();
+                self.brains[i] = Brain::Beacon(mem);
+                self.set_life(i, Life::Attaching);
+                msg
+            }
+            ExplorerAction::Land => {
+                self.set_life(i, Life::Landing);
+                Message::EXPLORER
+            }
+        }
+    }
+
+    fn apply_body_noise(&mut self) {
+        let s = self.m.body_noise_m;
+        for b in self.bodies.iter_mut().filter(|b| b.motion == Motion::Free) {
+            b.pos.x += s * gauss(&mut self.rng);
+            b.pos.y += s * gauss(&mut self.rng);
+        }
+    }
+
+    fn physics_step(&mut self) {
+        let dt = self.m.control_dt_s / self.m.physics_substeps as f64;
+        let weight = self.m.body.mass_kg * self.m.body.gravity;
+        let floor = self.m.body.height_m / 2.0;
+        let perch = beacon_altitude(&self.m, self.mode);
+        for i in 0..self.bodies.len() {
+            let (t, z) = match self.life[i] {
+                Life::Flying => (self.targets[i], self.m.flight_altitude_m),
+                Life::TakingOff | Life::Detaching => (Vec2::default(), self.m.flight_altitude_m),
+                Life::Attaching => (Vec2::default(), perch),
+                Life::Landing => (Vec2::default(), floor),
+                _ => {
+                    self.forces[i] = Vec3::default();
+                    continue;
+                }
+            };
+            let b = &self.bodies[i];
+            let reading = b.pos.z + self.altimeter_noise[i];
+            self.forces[i] = control_force(&self.m.flight, t, b.vel, reading, z, weight);
+        }
+        let report = self
+            .engine
+            .step(&self.map, &mut self.bodies, &self.forces, dt);
+        self.collisions += report.collisions;
+        self.wall_violations += report.wall_violations;
+        self.altitude_transitions(perch, floor);
+    }
+
+    fn altitude_transitions(&mut self, perch: f64, floor: f64) {
+        let alt = self.m.flight_altitude_m;
+        for i in 0..self.bodies.len() {
+            let z = self.bodies[i].pos.z;
+            match self.life[i] {
+                Life::TakingOff | Life::Detaching if (z - alt).abs() < 0.1 => {
+                    self.life[i] = Life::Flying
+                }
+                Life::Attaching if (z - perch).abs() < 0.05 => {
+                    self.bodies[i].motion = Motion::Fixed;
+                    self.bodies[i].vel = Vec3::default();
+                    self.set_life(i, Life::Beacon);
+                    let at = self.bodies[i].pos.xy();
+                    self.coverage
+                        .see_disc(&self.map, at, self.m.camera_radius_m);
+                }
+                Life::Landing if z <= floor + 0.02 => {
+                    self.bodies[i].motion = Motion::Off;
+                    self.set_life(i, Life::Landed);
+                }
+                _ => {}
+            }
+        }
+    }
+
+    fn record_frame(&mut self) {
+        let Some(rec) = self.recorder.as_mut() else {
+            return;
+        };
+        if !rec.due(self.t) {
+            return;
+        }
+        let (energy, _) = self.energy.totals_at(self.t);
+        let base = self.m.power.power(EnergyState::Beacon, self.mode) * self.t;
+        let mut frame = Frame::new(self.t, self.coverage.take_newly_seen());
+        for i in 0..self.bodies.len() {
+            let (state, dir, fwd, rev) = match (&self.brains[i], self.life[i]) {
+                (Brain::Beacon(m), Life::Beacon) => {
+                    (if m.redeploying { 3 } else { 2 }, m.dir as i8, m.fwd, m.rev)
+                }
+                (_, Life::Detaching) => (3, -1, 0, 0),
+                (_, l) if l.airborne() => (1, -1, 0, 0),
+                _ => (0, -1, 0, 0),
+            };
+            frame.push_robot(self.bodies[i].pos, state, dir, fwd, rev);
+        }
+        frame.coverage = self.coverage.fraction();
+        frame.collisions = self.collisions;
+        frame.energy_j = energy.total - base;
+        frame.flying = self.life.iter().filter(|l| l.airborne()).count() as u32;
+        rec.push(frame);
+    }
+}
+
+/// The altitude at which a beacon holds its place in `mode` (m).
+fn beacon_altitude(m: &ModelParams, mode: BeaconMode) -> f64 {
+    match mode {
+        BeaconMode::Ceiling => m.body.ceiling_m - m.body.height_m / 2.0,
+        BeaconMode::Hover => m.hover_altitude_m,
+        BeaconMode::Land => m.body.height_m / 2.0,
+    }
+}
+
+/// Runs one trial to its end.
+pub fn run_trial(cfg: TrialConfig) -> TrialResult {
+    Trial::new(cfg).run()
+}
