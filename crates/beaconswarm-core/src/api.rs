@@ -84,6 +84,12 @@ struct TrialConfigJson {
     time_cap_s: f64,
     #[serde(default)]
     replay_hz: f64,
+    #[serde(default = "default_true")]
+    stop_at_complete: bool,
+}
+
+fn default_true() -> bool {
+    true
 }
 
 fn default_robots() -> usize {
@@ -126,6 +132,7 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         beacon_mode: c.beacon_mode,
         time_cap_s: c.time_cap_s,
         replay_hz: c.replay_hz,
+        stop_at_complete: c.stop_at_complete,
         model: crate::trial::ModelParams::default(),
     })
 }

@@ -114,9 +114,22 @@ impl Recorder {
         t + 1e-9 >= self.next_t
     }
 
+    /// Makes the next call to `due` true (the final frame at the end time).
+    pub fn force_next(&mut self) {
+        self.next_t = f64::NEG_INFINITY;
+    }
+
     /// Adds a frame and schedules the next.
     pub fn push(&mut self, frame: Frame) {
         self.next_t = frame.t + 1.0 / self.replay.hz;
+        if self
+            .replay
+            .frames
+            .last()
+            .is_some_and(|last| last.t == frame.t)
+        {
+            self.replay.frames.pop();
+        }
         self.replay.frames.push(frame);
     }
 

@@ -73,6 +73,9 @@ pub struct TrialConfig {
     pub beacon_mode: BeaconMode,
     pub time_cap_s: f64,
     pub replay_hz: f64,
+    /// End the trial as soon as coverage is complete (the paper's coverage time);
+    /// false runs on until the algorithm has finished.
+    pub stop_at_complete: bool,
     pub model: ModelParams,
 }
 
@@ -107,13 +110,29 @@ pub struct TrialResult {
     pub redeployments: u64,
     /// Beacons at the end, the base included.
     pub beacons_final: usize,
-    /// Robots that landed because the search was over or they were lost.
+    /// Robots that landed: the search was over, they were lost, or their battery was spent.
     pub landed: usize,
+    /// Explorers that landed because their battery was spent (a sign of a stuck search).
+    pub spent_landings: u64,
     /// Physics steps that found a robot's centre inside a wall (should be 0).
     pub wall_violations: u64,
     pub core_version: &'static str,
+    /// The beacon network at the end, the base first.
+    pub beacons: Vec<BeaconState>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replay: Option<Replay>,
+}
+
+/// One beacon at the end of a trial.
+#[derive(Clone, Debug, Serialize)]
+pub struct BeaconState {
+    pub x: f64,
+    pub y: f64,
+    pub fwd: u8,
+    pub rev: u8,
+    pub dir: u8,
+    pub redeploying: bool,
+    pub open_space: bool,
 }
 
 /// Where a robot is in its life.
@@ -165,6 +184,7 @@ pub struct Trial {
     seed: u64,
     mode: BeaconMode,
     time_cap_s: f64,
+    stop_at_complete: bool,
     rng: ChaCha8Rng,
     engine: Box<dyn Engine>,
     bodies: Vec<Body>,
@@ -183,8 +203,10 @@ pub struct Trial {
     collisions: u64,
     wall_violations: u64,
     redeployments: u64,
+    spent_landings: u64,
     wants_detach: bool,
     t: f64,
+    ticks: u64,
     near_buf: Vec<usize>,
     heard_buf: Vec<Heard>,
     ray_dirs: [Vec2; 8],
@@ -243,6 +265,7 @@ impl Trial {
             seed: cfg.seed,
             mode: cfg.beacon_mode,
             time_cap_s: cfg.time_cap_s,
+            stop_at_complete: cfg.stop_at_complete,
             next_msgs: msgs.clone(),
             msgs,
             targets: vec![Vec2::default(); n],
@@ -257,8 +280,10 @@ impl Trial {
             collisions: 0,
             wall_violations: 0,
             redeployments: 0,
+            spent_landings: 0,
             wants_detach: false,
             t: 0.0,
+            ticks: 0,
             near_buf: Vec::new(),
             heard_buf: Vec::new(),
             ray_dirs: ray_dirs(),
@@ -277,17 +302,22 @@ impl Trial {
             for _ in 0..self.m.physics_substeps {
                 self.physics_step();
             }
-            self.t += self.m.control_dt_s;
+            self.ticks += 1;
+            self.t = self.ticks as f64 * self.m.control_dt_s;
             self.record_frame();
             if let Some(reason) = self.end_reason() {
                 break reason;
             }
         };
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.force_next();
+        }
+        self.record_frame();
         self.finish(reason)
     }
 
     fn end_reason(&self) -> Option<EndReason> {
-        if self.coverage.complete() {
+        if self.coverage.complete() && self.stop_at_complete {
             return Some(EndReason::Complete);
         }
         let base_says_over = self.msgs[0].says_land_here();
@@ -309,6 +339,7 @@ impl Trial {
         energy.total -= base;
         flight_time = flight_time.max(0.0);
         let replay = self.recorder.take().map(|r| r.finish());
+        let beacons = self.beacon_states();
         TrialResult {
             coverage: self.coverage.fraction(),
             complete: self.coverage.complete(),
@@ -325,10 +356,35 @@ impl Trial {
             redeployments: self.redeployments,
             beacons_final: self.life.iter().filter(|l| **l == Life::Beacon).count(),
             landed: self.life.iter().filter(|l| **l == Life::Landed).count(),
+            spent_landings: self.spent_landings,
             wall_violations: self.wall_violations,
-            core_version: env!("CARGO_PKG_VERSION"),
+            core_version: concat!(
+                env!("CARGO_PKG_VERSION"),
+                "+",
+                env!("BEACONSWARM_SOURCE_HASH")
+            ),
+            beacons,
             replay,
         }
+    }
+
+    fn beacon_states(&self) -> Vec<BeaconState> {
+        let attached = |i: &usize| self.life[*i] == Life::Beacon;
+        (0..self.bodies.len())
+            .filter(attached)
+            .filter_map(|i| match &self.brains[i] {
+                Brain::Beacon(m) => Some(BeaconState {
+                    x: self.bodies[i].pos.x,
+                    y: self.bodies[i].pos.y,
+                    fwd: m.fwd,
+                    rev: m.rev,
+                    dir: m.dir,
+                    redeploying: m.redeploying,
+                    open_space: m.open_space,
+                }),
+                _ => None,
+            })
+            .collect()
     }
 
     fn energy_of_base(&self) -> f64 {
@@ -467,6 +523,11 @@ impl Trial {
                 msg
             }
             ExplorerAction::Land => {
+                self.set_life(i, Life::Landing);
+                Message::EXPLORER
+            }
+            ExplorerAction::LandSpent => {
+                self.spent_landings += 1;
                 self.set_life(i, Life::Landing);
                 Message::EXPLORER
             }

@@ -27,8 +27,15 @@ pub struct BeaconParams {
     pub detach_clearance_m: f64,
     /// The inter-launch period: how long a beacon waits before detaching (s).
     pub ilp_s: f64,
-    /// A beacon labels a direction only if heard within this angle of it (degrees).
+    /// A beacon becomes the link in a direction when heard within this angle of it (degrees).
     pub sector_half_width_deg: f64,
+    /// A link stays while heard within this wider angle (degrees): hysteresis
+    /// against bearing noise flipping a neighbour in and out of a sector.
+    pub sector_keep_deg: f64,
+    /// Beacon interspace distance I_r (m): where a new beacon would go.
+    pub interspace_m: f64,
+    /// A direction is not empty if a beacon is heard this close to where a new one would go (m).
+    pub occupied_radius_m: f64,
 }
 
 impl Default for BeaconParams {
@@ -39,6 +46,9 @@ impl Default for BeaconParams {
             detach_clearance_m: 2.0,
             ilp_s: 6.0,
             sector_half_width_deg: 35.0,
+            sector_keep_deg: 50.0,
+            interspace_m: 3.0,
+            occupied_radius_m: 2.0,
         }
     }
 }
@@ -58,6 +68,8 @@ pub struct BeaconObs<'a> {
 pub enum Label {
     Empty,
     Obstacle,
+    /// No link, but a beacon is heard near where a new one would go (an irregular lattice).
+    Occupied,
     /// A beacon there: its index in `BeaconObs::heard`.
     Beacon(usize),
 }
@@ -73,6 +85,8 @@ pub struct BeaconMemory {
     pub redeploying: bool,
     pub open_space: bool,
     pub dir: Dir,
+    /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
+    pub links: [u32; 4],
     wait_s: f64,
 }
 
@@ -99,6 +113,7 @@ impl BeaconMemory {
             redeploying: false,
             open_space: false,
             dir: 0,
+            links: [u32::MAX; 4],
             wait_s: 0.0,
         }
     }
@@ -117,36 +132,57 @@ impl BeaconMemory {
     }
 }
 
-/// The cardinal direction (0 N .. 3 W) a neighbour lies in, if within `half_width` of it.
-/// Neighbours near a diagonal label no direction (they still relay hop-counts).
-fn sector(h: &Heard, half_width: f64) -> Option<usize> {
-    let quarter = std::f64::consts::FRAC_PI_2;
-    let b = h.rel.bearing() + quarter / 2.0;
-    let d = ((b / quarter) as usize) % 4;
-    let off = (b.rem_euclid(quarter) - quarter / 2.0).abs();
-    (off <= half_width).then_some(d)
+/// How far (radians) a relative bearing is from cardinal direction `d`.
+fn off_axis(h: &Heard, d: usize) -> f64 {
+    let axis = d as f64 * std::f64::consts::FRAC_PI_2;
+    let diff = (h.rel.bearing() - axis).rem_euclid(std::f64::consts::TAU);
+    diff.min(std::f64::consts::TAU - diff)
 }
 
-/// Labels the four directions: the nearest beacon in the sector, else obstacle or empty.
-pub fn label_directions(obs: &BeaconObs<'_>, p: &BeaconParams) -> [Label; 4] {
+/// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
+/// link is kept while heard within `sector_keep_deg`; an empty one takes the nearest
+/// beacon heard within `sector_half_width_deg`. Without a link: obstacle or empty.
+pub fn label_directions(
+    mem: &mut BeaconMemory,
+    obs: &BeaconObs<'_>,
+    p: &BeaconParams,
+) -> [Label; 4] {
     let mut labels = [Label::Empty; 4];
-    let mut best = [f64::INFINITY; 4];
-    for (k, h) in obs.heard.iter().enumerate() {
-        if !h.msg.beacon {
-            continue;
-        }
-        let Some(s) = sector(h, p.sector_half_width_deg.to_radians()) else {
-            continue;
-        };
-        let r = h.rel.norm();
-        if r < best[s] {
-            best[s] = r;
-            labels[s] = Label::Beacon(k);
+    let (strict, keep) = (
+        p.sector_half_width_deg.to_radians(),
+        p.sector_keep_deg.to_radians(),
+    );
+    let beacons = || obs.heard.iter().enumerate().filter(|(_, h)| h.msg.beacon);
+    for (d, label) in labels.iter_mut().enumerate() {
+        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && off_axis(h, d) <= keep);
+        if let Some((k, _)) = kept {
+            *label = Label::Beacon(k);
         }
     }
     for d in 0..4 {
-        if labels[d] == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
-            labels[d] = Label::Obstacle;
+        if labels[d] != Label::Empty {
+            continue;
+        }
+        let taken = |k: usize| labels.contains(&Label::Beacon(k));
+        let nearest = beacons()
+            .filter(|&(k, h)| !taken(k) && off_axis(h, d) <= strict)
+            .min_by(|a, b| a.1.rel.norm().total_cmp(&b.1.rel.norm()));
+        if let Some((k, _)) = nearest {
+            labels[d] = Label::Beacon(k);
+        }
+    }
+    for (d, label) in labels.iter_mut().enumerate() {
+        mem.links[d] = match *label {
+            Label::Beacon(k) => obs.heard[k].source,
+            _ => u32::MAX,
+        };
+        let spot = super::dir_vec(d as Dir) * p.interspace_m;
+        if *label == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
+            *label = Label::Obstacle;
+        } else if *label == Label::Empty
+            && beacons().any(|(_, h)| (h.rel - spot).norm() < p.occupied_radius_m)
+        {
+            *label = Label::Occupied;
         }
     }
     labels
@@ -219,7 +255,7 @@ fn relay_max(
 
 /// One control step of a beacon.
 pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> BeaconDecision {
-    let labels = label_directions(obs, p);
+    let labels = label_directions(mem, obs, p);
     mem.open_space = is_open_space(obs.dist, p);
     record_searched(mem, &labels, obs.heard);
     let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;

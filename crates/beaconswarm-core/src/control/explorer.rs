@@ -25,6 +25,9 @@ pub struct ExplorerParams {
     pub lost_land_s: f64,
     /// Infrared range (m): a reading this long saw nothing.
     pub ir_range_m: f64,
+    /// Flight endurance (s) of one battery charge; an explorer that has flown this
+    /// long in one sortie lands where it is (Sect. 1: 10-15 minutes).
+    pub endurance_s: f64,
 }
 
 impl Default for ExplorerParams {
@@ -39,6 +42,7 @@ impl Default for ExplorerParams {
             filter_alpha: 0.3,
             lost_land_s: 10.0,
             ir_range_m: 3.5,
+            endurance_s: 900.0,
         }
     }
 }
@@ -63,6 +67,7 @@ pub struct ExplorerMemory {
     source: u32,
     n_smooth: Vec2,
     lost_s: f64,
+    flown_s: f64,
 }
 
 impl Default for ExplorerMemory {
@@ -71,6 +76,7 @@ impl Default for ExplorerMemory {
             source: u32::MAX,
             n_smooth: Vec2::default(),
             lost_s: 0.0,
+            flown_s: 0.0,
         }
     }
 }
@@ -82,8 +88,10 @@ pub enum ExplorerAction {
     Fly { t: Vec2, goal_m: f64 },
     /// Ascend, attach and become a beacon with this forwards hop-count.
     Attach { fwd: u8 },
-    /// Land where it is (the search is over, or it is lost).
+    /// Land where it is: the search is over, or it is lost.
     Land,
+    /// Land where it is: the battery is spent.
+    LandSpent,
 }
 
 /// The potential-field push away from something at surface distance `s` (m).
@@ -122,6 +130,10 @@ pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -
 
 /// One control step of an explorer.
 pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> ExplorerAction {
+    mem.flown_s += obs.dt;
+    if mem.flown_s > p.endurance_s {
+        return ExplorerAction::LandSpent;
+    }
     let Some(beacon) = obs.nearest else {
         mem.lost_s += obs.dt;
         mem.source = u32::MAX;
