@@ -1,0 +1,153 @@
+"""Compact encoding of a core replay for embedding in the viewer page.
+
+The core's replay (docs/core-api.md) lists every robot in every frame. The page
+only needs what changes, so the encoding keeps, per frame:
+
+* ``pos``: ``[i, dx, dy, dz, ...]`` for robots whose position (in whole
+  centimetres) changed since the previous frame (frame 0 against zeros);
+* ``st``: ``[i, state, dir, fwd, rev, ...]`` for robots whose state, desired
+  direction or hop-counts changed (frame 0 lists every robot);
+* ``cov``: the newly seen raster cells, sorted, delta-encoded;
+
+and the per-frame scalars as delta-encoded integers: ``t`` in ms, ``coverage``
+in units of 1e-5, ``collisions``, ``energy`` in 0.1 J and ``flying``.
+viewer.js decodes it back.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+FORMAT_VERSION = 1
+_ROBOT_KEYS = ("x", "y", "z", "state", "dir", "fwd", "rev")
+_FRAME_KEYS = (*_ROBOT_KEYS, "t", "cov_new", "coverage", "collisions", "energy_j", "flying")
+_TOP_KEYS = ("version", "hz", "cell_m", "map", "coverage_grid", "robots", "frames")
+_GRID_KEYS = ("res_m", "cols", "rows", "free")
+
+
+def _require(mapping: dict[str, Any], keys: Iterable[str], where: str) -> None:
+    """Raise ValueError naming the first missing key."""
+    for key in keys:
+        if key not in mapping:
+            raise ValueError(f"replay {where} lacks '{key}'")
+
+
+def _check_frame(frame: dict[str, Any], index: int, robots: int, cells: int) -> None:
+    """Raise ValueError if one frame breaks the replay contract."""
+    _require(frame, _FRAME_KEYS, f"frame {index}")
+    for key in _ROBOT_KEYS:
+        if len(frame[key]) != robots:
+            raise ValueError(
+                f"replay frame {index}: '{key}' has {len(frame[key])} values, expected {robots}"
+            )
+    for cell in frame["cov_new"]:
+        if not 0 <= cell < cells:
+            raise ValueError(f"replay frame {index}: cov_new index {cell} outside the raster")
+
+
+def validate_replay(replay: dict[str, Any]) -> None:
+    """Raise ValueError if a replay does not follow the core's replay contract."""
+    _require(replay, _TOP_KEYS, "")
+    if replay["version"] != FORMAT_VERSION:
+        raise ValueError(f"replay version {replay['version']} is not supported (expected 1)")
+    _require(replay["coverage_grid"], _GRID_KEYS, "coverage_grid")
+    if not replay["frames"]:
+        raise ValueError("replay has no frames")
+    grid = replay["coverage_grid"]
+    cells = int(grid["cols"]) * int(grid["rows"])
+    for index, frame in enumerate(replay["frames"]):
+        _check_frame(frame, index, int(replay["robots"]), cells)
+
+
+def _deltas(values: Iterable[float], scale: float) -> list[int]:
+    """Quantise values to integers (value * scale) and delta-encode them."""
+    out: list[int] = []
+    previous = 0
+    for value in values:
+        current = round(value * scale)
+        out.append(current - previous)
+        previous = current
+    return out
+
+
+def _positions(frames: Sequence[dict[str, Any]], robots: int) -> list[list[int]]:
+    """Per-frame position changes in centimetres."""
+    previous = [(0, 0, 0)] * robots
+    out: list[list[int]] = []
+    for frame in frames:
+        changes: list[int] = []
+        current = list(zip(*(_centimetres(frame[k]) for k in ("x", "y", "z")), strict=True))
+        for i, (now, before) in enumerate(zip(current, previous, strict=True)):
+            if now != before:
+                changes += [i, now[0] - before[0], now[1] - before[1], now[2] - before[2]]
+        out.append(changes)
+        previous = current
+    return out
+
+
+def _centimetres(values: Iterable[float]) -> list[int]:
+    """Metres rounded to whole centimetres."""
+    return [round(v * 100) for v in values]
+
+
+def _states(frames: Sequence[dict[str, Any]], robots: int) -> list[list[int]]:
+    """Per-frame changes of (state, dir, fwd, rev); frame 0 lists every robot."""
+    previous: list[tuple[int, ...] | None] = [None] * robots
+    out: list[list[int]] = []
+    for frame in frames:
+        changes: list[int] = []
+        columns = (frame["state"], frame["dir"], frame["fwd"], frame["rev"])
+        current = [tuple(int(v) for v in row) for row in zip(*columns, strict=True)]
+        for i, (now, before) in enumerate(zip(current, previous, strict=True)):
+            if now != before:
+                changes += [i, *now]
+        out.append(changes)
+        previous = list(current)
+    return out
+
+
+def _coverage_cells(frames: Sequence[dict[str, Any]]) -> list[list[int]]:
+    """Per-frame newly seen raster cells, sorted and delta-encoded."""
+    return [_deltas(sorted(int(c) for c in frame["cov_new"]), 1) for frame in frames]
+
+
+def thin_frames(frames: Sequence[dict[str, Any]], step: int) -> list[dict[str, Any]]:
+    """Keep every step-th frame and the last one; kept frames gather the cells seen in between."""
+    if step <= 1:
+        return list(frames)
+    kept: list[dict[str, Any]] = []
+    pending: list[int] = []
+    last = len(frames) - 1
+    for k, frame in enumerate(frames):
+        pending += frame["cov_new"]
+        if k % step == 0 or k == last:
+            kept.append(dict(frame, cov_new=pending))
+            pending = []
+    return kept
+
+
+def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
+    """Return the compact encoding of a validated core replay, keeping every step-th frame."""
+    validate_replay(replay)
+    frames = thin_frames(replay["frames"], step)
+    robots = int(replay["robots"])
+    grid = replay["coverage_grid"]
+    return {
+        "v": FORMAT_VERSION,
+        "hz": float(replay["hz"]) / step,
+        "cell_m": float(replay["cell_m"]),
+        "map": list(replay["map"]),
+        "grid": {key: grid[key] for key in _GRID_KEYS},
+        "robots": robots,
+        "n": len(frames),
+        "step": step,
+        "t": _deltas((f["t"] for f in frames), 1000),
+        "pos": _positions(frames, robots),
+        "st": _states(frames, robots),
+        "cov": _coverage_cells(frames),
+        "coverage": _deltas((f["coverage"] for f in frames), 1e5),
+        "collisions": _deltas((f["collisions"] for f in frames), 1),
+        "energy": _deltas((f["energy_j"] for f in frames), 10),
+        "flying": _deltas((f["flying"] for f in frames), 1),
+    }

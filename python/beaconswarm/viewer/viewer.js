@@ -1,0 +1,661 @@
+/* beaconswarm replay viewer: decodes the embedded compact replay and plays it on a canvas.
+ * No external libraries, no network. Test hook: window.beaconswarmViewer (read-only + seek). */
+(function () {
+  "use strict";
+
+  var STATE_NAMES = ["waiting", "explorer", "beacon", "redeploying"];
+  var DIRS = [[0, -1], [1, 0], [0, 1], [-1, 0]]; /* N E S W; y grows southwards */
+  var CAMERA_R_M = 3.5;
+  var COLORS = {
+    background: "#e3e7ed",
+    floor: "#f8f6f1",
+    wall: "#2b303b",
+    grid: "rgba(43, 48, 59, 0.07)",
+    baseCell: "#ece8fb",
+    coverage: [32, 170, 160, 80],
+    camera: "rgba(124, 58, 237, 0.05)",
+    cameraEdge: "rgba(124, 58, 237, 0.18)",
+    waiting: "#8a929e",
+    explorer: "#1c7ed6",
+    beacon: "#7c3aed",
+    redeploying: "#f08c00",
+    baseRing: "#1f2430",
+    arrow: "rgba(31, 36, 48, 0.85)",
+    label: "#1f2430",
+    curveCoverage: "#20aaa0",
+    curveEnergy: "#e8590c"
+  };
+  var STATE_COLORS = [COLORS.waiting, COLORS.explorer, COLORS.beacon, COLORS.redeploying];
+
+  /* ---------- decoding ---------- */
+
+  function undelta(values, scale) {
+    var out = new Float64Array(values.length);
+    var acc = 0;
+    for (var k = 0; k < values.length; k++) {
+      acc += values[k];
+      out[k] = acc / scale;
+    }
+    return out;
+  }
+
+  function decodeRobots(c) {
+    var n = c.n, R = c.robots;
+    var X = new Int32Array(n * R), Y = new Int32Array(n * R), Z = new Int32Array(n * R);
+    var S = new Int8Array(n * R), D = new Int8Array(n * R);
+    var F = new Int16Array(n * R), V = new Int16Array(n * R);
+    var x = new Int32Array(R), y = new Int32Array(R), z = new Int32Array(R);
+    var s = new Int8Array(R), d = new Int8Array(R), f = new Int16Array(R), v = new Int16Array(R);
+    for (var k = 0; k < n; k++) {
+      var p = c.pos[k], q = c.st[k], j, i;
+      for (j = 0; j < p.length; j += 4) {
+        i = p[j]; x[i] += p[j + 1]; y[i] += p[j + 2]; z[i] += p[j + 3];
+      }
+      for (j = 0; j < q.length; j += 5) {
+        i = q[j]; s[i] = q[j + 1]; d[i] = q[j + 2]; f[i] = q[j + 3]; v[i] = q[j + 4];
+      }
+      var o = k * R;
+      X.set(x, o); Y.set(y, o); Z.set(z, o); S.set(s, o); D.set(d, o); F.set(f, o); V.set(v, o);
+    }
+    return { X: X, Y: Y, Z: Z, S: S, D: D, F: F, V: V };
+  }
+
+  function decodeCoverage(c) {
+    var cells = c.grid.cols * c.grid.rows;
+    var seenAt = new Int32Array(cells).fill(-1);
+    var perFrame = [];
+    for (var k = 0; k < c.n; k++) {
+      var list = undelta(c.cov[k], 1), fresh = [];
+      for (var j = 0; j < list.length; j++) {
+        var cell = list[j];
+        if (seenAt[cell] < 0) { seenAt[cell] = k; fresh.push(cell); }
+      }
+      perFrame.push(fresh);
+    }
+    return { seenAt: seenAt, perFrame: perFrame };
+  }
+
+  function decode(c) {
+    var width = 0;
+    for (var r = 0; r < c.map.length; r++) width = Math.max(width, c.map[r].length);
+    return {
+      n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, map: c.map, grid: c.grid,
+      widthCells: width, heightCells: c.map.length,
+      times: undelta(c.t, 1000),
+      coverage: undelta(c.coverage, 1e5),
+      collisions: undelta(c.collisions, 1),
+      energy: undelta(c.energy, 10),
+      flying: undelta(c.flying, 1),
+      robots: decodeRobots(c),
+      cov: decodeCoverage(c)
+    };
+  }
+
+  /* ---------- formatting ---------- */
+
+  function fmtTime(t) { return t.toFixed(1) + " s"; }
+  function fmtPct(x) { return (100 * x).toFixed(1) + " %"; }
+  function fmtEnergy(j) {
+    if (Math.abs(j) >= 1e6) return (j / 1e6).toFixed(2) + " MJ";
+    if (Math.abs(j) >= 1e3) return (j / 1e3).toFixed(1) + " kJ";
+    return j.toFixed(0) + " J";
+  }
+
+  /* ---------- setup ---------- */
+
+  var payload = JSON.parse(document.getElementById("bs-data").textContent);
+  var R = decode(payload.replay);
+  var el = function (id) { return document.getElementById(id); };
+  var view = el("view"), ctx = view.getContext("2d");
+  var ui = {
+    play: el("play"), speed: el("speed"), slider: el("slider"), clock: el("clock"),
+    time: el("p-time"), coverage: el("p-coverage"), collisions: el("p-collisions"),
+    flying: el("p-flying"), energy: el("p-energy"),
+    showCoverage: el("show-coverage"), showCameras: el("show-cameras"), showArrows: el("show-arrows")
+  };
+  var tStart = R.times[0], tEnd = R.times[R.n - 1];
+  var st = {
+    t: tStart, playing: false, speed: 8, hops: "none", lastTs: null,
+    geom: null, drawn: [], panel: {}, covFrame: -1, covCount: 0
+  };
+  var layers = { floor: null, walls: null };
+  var covCanvas = document.createElement("canvas");
+  covCanvas.width = R.grid.cols; covCanvas.height = R.grid.rows;
+  var covCtx = covCanvas.getContext("2d");
+  var covImg = covCtx.createImageData(R.grid.cols, R.grid.rows);
+
+  function frameAt(t) {
+    var lo = 0, hi = R.n - 1;
+    if (t <= R.times[0]) return 0;
+    while (lo < hi) {
+      var mid = (lo + hi + 1) >> 1;
+      if (R.times[mid] <= t + 1e-9) lo = mid; else hi = mid - 1;
+    }
+    return lo;
+  }
+
+  /* ---------- geometry & static layers ---------- */
+
+  function computeGeometry() {
+    var dpr = window.devicePixelRatio || 1;
+    var w = Math.max(view.clientWidth, 50), h = Math.max(view.clientHeight, 50);
+    view.width = Math.round(w * dpr); view.height = Math.round(h * dpr);
+    var box = viewBox(), pad = 12;
+    var wm = (box[2] - box[0]) * R.cell, hm = (box[3] - box[1]) * R.cell;
+    var scale = Math.min((w - 2 * pad) / wm, (h - 2 * pad) / hm);
+    st.geom = {
+      dpr: dpr, w: w, h: h, scale: scale,
+      ox: (w - wm * scale) / 2 - box[0] * R.cell * scale,
+      oy: (h - hm * scale) / 2 - box[1] * R.cell * scale
+    };
+    layers.floor = buildLayer(drawFloor);
+    layers.walls = buildLayer(drawWalls);
+  }
+
+  function viewBox() {
+    /* the cells to show: every non-wall cell and one cell of wall around them */
+    var box = [R.widthCells, R.heightCells, 0, 0];
+    eachCell(function (ch, col, row) {
+      if (ch === "#") return;
+      box = [Math.min(box[0], col), Math.min(box[1], row),
+             Math.max(box[2], col + 1), Math.max(box[3], row + 1)];
+    });
+    if (box[2] <= box[0]) return [0, 0, Math.max(R.widthCells, 1), Math.max(R.heightCells, 1)];
+    return [Math.max(0, box[0] - 1), Math.max(0, box[1] - 1),
+            Math.min(R.widthCells, box[2] + 1), Math.min(R.heightCells, box[3] + 1)];
+  }
+
+  function buildLayer(paint) {
+    var g = st.geom, c = document.createElement("canvas");
+    c.width = view.width; c.height = view.height;
+    var lc = c.getContext("2d");
+    lc.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+    paint(lc, g);
+    return c;
+  }
+
+  function cellRect(g, col, row) {
+    /* snapped to whole device pixels so neighbouring cells leave no seams */
+    var s = R.cell * g.scale, d = g.dpr;
+    var x0 = Math.floor((g.ox + col * s) * d) / d, y0 = Math.floor((g.oy + row * s) * d) / d;
+    var x1 = Math.floor((g.ox + (col + 1) * s) * d) / d, y1 = Math.floor((g.oy + (row + 1) * s) * d) / d;
+    return [x0, y0, x1 - x0, y1 - y0];
+  }
+
+  function eachCell(fn) {
+    for (var row = 0; row < R.map.length; row++) {
+      var line = R.map[row];
+      for (var col = 0; col < line.length; col++) fn(line.charAt(col), col, row);
+    }
+  }
+
+  function drawFloor(c, g) {
+    eachCell(function (ch, col, row) {
+      if (ch === "#") return;
+      var r = cellRect(g, col, row);
+      c.fillStyle = ch === "B" ? COLORS.baseCell : COLORS.floor;
+      c.fillRect(r[0], r[1], r[2], r[3]);
+    });
+  }
+
+  function drawWalls(c, g) {
+    c.strokeStyle = COLORS.grid; c.lineWidth = 1;
+    eachCell(function (ch, col, row) {
+      var r = cellRect(g, col, row);
+      if (ch === "#") {
+        c.fillStyle = COLORS.wall;
+        c.fillRect(r[0], r[1], r[2], r[3]);
+      } else {
+        c.strokeRect(r[0] + 0.5, r[1] + 0.5, r[2] - 1, r[3] - 1);
+      }
+    });
+  }
+
+  /* ---------- coverage overlay ---------- */
+
+  function setCell(cell, on) {
+    var o = cell * 4, col = COLORS.coverage;
+    covImg.data[o] = col[0]; covImg.data[o + 1] = col[1]; covImg.data[o + 2] = col[2];
+    covImg.data[o + 3] = on ? col[3] : 0;
+  }
+
+  function rebuildCoverage(k) {
+    var seen = R.cov.seenAt, count = 0;
+    for (var cell = 0; cell < seen.length; cell++) {
+      var on = seen[cell] >= 0 && seen[cell] <= k;
+      setCell(cell, on);
+      if (on) count++;
+    }
+    st.covCount = count;
+  }
+
+  function updateCoverage(k) {
+    if (k === st.covFrame) return;
+    if (k > st.covFrame && k - st.covFrame < 400) {
+      for (var f = st.covFrame + 1; f <= k; f++) {
+        var cells = R.cov.perFrame[f];
+        for (var j = 0; j < cells.length; j++) setCell(cells[j], true);
+        st.covCount += cells.length;
+      }
+    } else {
+      rebuildCoverage(k);
+    }
+    st.covFrame = k;
+    covCtx.putImageData(covImg, 0, 0);
+  }
+
+  function drawCoverage(g) {
+    var res = R.grid.res_m * g.scale;
+    ctx.imageSmoothingEnabled = false;
+    ctx.drawImage(covCanvas, g.ox, g.oy, R.grid.cols * res, R.grid.rows * res);
+    ctx.imageSmoothingEnabled = true;
+  }
+
+  /* ---------- robots ---------- */
+
+  function robotsAt(t, k) {
+    var n = R.n, N = R.R, rb = R.robots, o = k * N, out = [];
+    var a = 0, o2 = o;
+    if (k < n - 1 && t > R.times[k]) {
+      a = (t - R.times[k]) / (R.times[k + 1] - R.times[k]);
+      o2 = o + N;
+    }
+    for (var i = 0; i < N; i++) {
+      out.push({
+        i: i,
+        x: lerpCm(rb.X[o + i], rb.X[o2 + i], a),
+        y: lerpCm(rb.Y[o + i], rb.Y[o2 + i], a),
+        z: lerpCm(rb.Z[o + i], rb.Z[o2 + i], a),
+        state: rb.S[o + i], name: STATE_NAMES[rb.S[o + i]] || "unknown",
+        dir: rb.D[o + i], fwd: rb.F[o + i], rev: rb.V[o + i]
+      });
+    }
+    return out;
+  }
+
+  function lerpCm(a, b, w) { return (a + (b - a) * w) / 100; }
+
+  function isCeiling(r) { return r.state === 2 || r.state === 3; }
+
+  function radiusPx(r, g) {
+    /* exaggerated (an eye-bot's body radius is 0.25 m) so the swarm reads at any zoom */
+    var cell = R.cell * g.scale;
+    if (isCeiling(r)) return Math.max(0.2 * cell, 6);
+    if (r.state === 1) return Math.max(0.12 * cell, 4);
+    return Math.max(0.08 * cell, 3);
+  }
+
+  function place(robots, g) {
+    for (var j = 0; j < robots.length; j++) {
+      var r = robots[j];
+      r.px = g.ox + r.x * g.scale;
+      r.py = g.oy + r.y * g.scale;
+      r.r = radiusPx(r, g);
+      r.label = st.hops === "fwd" ? r.fwd : st.hops === "rev" ? r.rev : 0;
+    }
+  }
+
+  function drawCameras(robots, g) {
+    ctx.fillStyle = COLORS.camera; ctx.strokeStyle = COLORS.cameraEdge; ctx.lineWidth = 1;
+    robots.forEach(function (r) {
+      if (!isCeiling(r)) return;
+      ctx.beginPath(); ctx.arc(r.px, r.py, CAMERA_R_M * g.scale, 0, 2 * Math.PI);
+      ctx.fill(); ctx.stroke();
+    });
+  }
+
+  function disc(r, fill, edge, width) {
+    ctx.beginPath(); ctx.arc(r.px, r.py, r.r, 0, 2 * Math.PI);
+    ctx.fillStyle = fill; ctx.fill();
+    ctx.lineWidth = width; ctx.strokeStyle = edge; ctx.stroke();
+  }
+
+  function drawRobots(robots, states) {
+    states.forEach(function (state) {
+      robots.forEach(function (r) {
+        if (r.state !== state) return;
+        var base = r.i === 0 && isCeiling(r);
+        disc(r, STATE_COLORS[state], base ? COLORS.baseRing : "#ffffff", base ? 2.5 : 1.25);
+      });
+    });
+  }
+
+  function drawArrow(r, g) {
+    var v = DIRS[r.dir];
+    var len = Math.max(0.42 * R.cell * g.scale, r.r + 8);
+    var x0 = r.px + v[0] * r.r, y0 = r.py + v[1] * r.r;
+    var x1 = r.px + v[0] * len, y1 = r.py + v[1] * len, hd = Math.max(4, 0.12 * len);
+    ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1); ctx.stroke();
+    ctx.beginPath();
+    ctx.moveTo(x1 + v[0] * hd, y1 + v[1] * hd);
+    ctx.lineTo(x1 - v[1] * hd * 0.7, y1 + v[0] * hd * 0.7);
+    ctx.lineTo(x1 + v[1] * hd * 0.7, y1 - v[0] * hd * 0.7);
+    ctx.closePath(); ctx.fill();
+  }
+
+  function drawArrows(robots, g) {
+    ctx.strokeStyle = COLORS.arrow; ctx.fillStyle = COLORS.arrow; ctx.lineWidth = 1.6;
+    robots.forEach(function (r) { if (r.dir >= 0 && r.dir < 4) drawArrow(r, g); });
+  }
+
+  function drawLabels(robots) {
+    ctx.font = "600 11px system-ui, sans-serif";
+    ctx.textBaseline = "bottom"; ctx.lineJoin = "round";
+    robots.forEach(function (r) {
+      if (!(r.label > 0)) return;
+      var x = r.px + r.r * 0.7 + 1, y = r.py - r.r * 0.7 - 1, text = String(r.label);
+      ctx.lineWidth = 3; ctx.strokeStyle = "rgba(255,255,255,0.9)"; ctx.strokeText(text, x, y);
+      ctx.fillStyle = COLORS.label; ctx.fillText(text, x, y);
+    });
+  }
+
+  /* ---------- panel & curves ---------- */
+
+  var curves = {
+    coverage: makeCurve(el("curve-coverage"), R.coverage, 1, COLORS.curveCoverage, fmtPct),
+    energy: makeCurve(el("curve-energy"), R.energy, null, COLORS.curveEnergy, fmtEnergy)
+  };
+
+  function makeCurve(canvas, values, vmax, color, fmt) {
+    var dpr = window.devicePixelRatio || 1, w = canvas.width, h = canvas.height;
+    canvas.width = w * dpr; canvas.height = h * dpr;
+    var top = vmax;
+    if (top === null) { top = 0; for (var k = 0; k < values.length; k++) top = Math.max(top, values[k]); }
+    top = top > 0 ? top : 1;
+    var curve = { canvas: canvas, w: w, h: h, dpr: dpr, values: values, top: top,
+                  color: color, fmt: fmt, pad: { l: 4, r: 4, t: 14, b: 4 } };
+    curve.base = buildCurve(curve);
+    return curve;
+  }
+
+  function curveXY(c, t, v) {
+    var span = Math.max(tEnd - tStart, 1e-9);
+    var x = c.pad.l + (t - tStart) / span * (c.w - c.pad.l - c.pad.r);
+    var y = c.h - c.pad.b - v / c.top * (c.h - c.pad.t - c.pad.b);
+    return [x, y];
+  }
+
+  function buildCurve(c) {
+    var b = document.createElement("canvas");
+    b.width = c.canvas.width; b.height = c.canvas.height;
+    var g = b.getContext("2d");
+    g.setTransform(c.dpr, 0, 0, c.dpr, 0, 0);
+    g.fillStyle = "#f6f7f9"; g.fillRect(0, 0, c.w, c.h);
+    g.strokeStyle = "#e1e5ea"; g.lineWidth = 1;
+    g.beginPath(); g.moveTo(c.pad.l, c.h - c.pad.b + 0.5); g.lineTo(c.w - c.pad.r, c.h - c.pad.b + 0.5); g.stroke();
+    var step = Math.max(1, Math.floor(c.values.length / (2 * c.w)));
+    g.beginPath();
+    for (var k = 0; k < c.values.length; k += step) {
+      var p = curveXY(c, R.times[k], c.values[k]);
+      if (k === 0) g.moveTo(p[0], p[1]); else g.lineTo(p[0], p[1]);
+    }
+    var last = curveXY(c, R.times[c.values.length - 1], c.values[c.values.length - 1]);
+    g.lineTo(last[0], last[1]);
+    g.strokeStyle = c.color; g.lineWidth = 1.6; g.stroke();
+    g.fillStyle = "#6b7280"; g.font = "10px system-ui, sans-serif"; g.textBaseline = "top";
+    g.textAlign = "right"; g.fillText("max " + c.fmt(c.top), c.w - c.pad.r, 1);
+    return b;
+  }
+
+  function drawCurve(c, k) {
+    var g = c.canvas.getContext("2d");
+    g.setTransform(1, 0, 0, 1, 0, 0);
+    g.clearRect(0, 0, c.canvas.width, c.canvas.height);
+    g.drawImage(c.base, 0, 0);
+    g.setTransform(c.dpr, 0, 0, c.dpr, 0, 0);
+    var p = curveXY(c, R.times[k], c.values[k]);
+    g.strokeStyle = "rgba(31,36,48,0.35)"; g.lineWidth = 1;
+    g.beginPath(); g.moveTo(p[0] + 0.5, c.pad.t - 4); g.lineTo(p[0] + 0.5, c.h - c.pad.b); g.stroke();
+    g.fillStyle = c.color; g.beginPath(); g.arc(p[0], p[1], 3, 0, 2 * Math.PI); g.fill();
+    g.fillStyle = "#1f2430"; g.font = "600 10px system-ui, sans-serif";
+    g.textBaseline = "top"; g.textAlign = "left"; g.fillText(c.fmt(c.values[k]), c.pad.l, 1);
+  }
+
+  function setText(node, key, text) {
+    if (st.panel[key] !== text) { node.textContent = text; st.panel[key] = text; }
+  }
+
+  function updatePanel(k) {
+    setText(ui.time, "time", fmtTime(st.t));
+    setText(ui.coverage, "coverage", fmtPct(R.coverage[k]));
+    setText(ui.collisions, "collisions", String(Math.round(R.collisions[k])));
+    setText(ui.flying, "flying", String(Math.round(R.flying[k])));
+    setText(ui.energy, "energy", fmtEnergy(R.energy[k]));
+    setText(ui.clock, "clock", fmtTime(st.t) + " / " + fmtTime(tEnd));
+    if (String(k) !== ui.slider.value) ui.slider.value = String(k);
+    drawCurve(curves.coverage, k);
+    drawCurve(curves.energy, k);
+  }
+
+  /* ---------- render loop ---------- */
+
+  function render() {
+    var g = st.geom, k = frameAt(st.t);
+    var robots = robotsAt(st.t, k);
+    place(robots, g);
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.fillStyle = COLORS.background; ctx.fillRect(0, 0, view.width, view.height);
+    ctx.drawImage(layers.floor, 0, 0);
+    ctx.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+    updateCoverage(k);
+    if (ui.showCoverage.checked) drawCoverage(g);
+    if (ui.showCameras.checked) drawCameras(robots, g);
+    ctx.setTransform(1, 0, 0, 1, 0, 0);
+    ctx.drawImage(layers.walls, 0, 0);
+    ctx.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+    /* ceiling beacons with their arrows and labels first; robots on the ground and flyers on top */
+    drawRobots(robots, [2, 3]);
+    if (ui.showArrows.checked) drawArrows(robots, g);
+    drawLabels(robots);
+    drawRobots(robots, [0, 1]);
+    st.drawn = robots; st.frame = k;
+    updatePanel(k);
+  }
+
+  function setPlaying(on) {
+    if (on && st.t >= tEnd) st.t = tStart;
+    st.playing = on; st.lastTs = null;
+    ui.play.innerHTML = on ? "&#10074;&#10074;" : "&#9654;";
+    ui.play.setAttribute("aria-pressed", on ? "true" : "false");
+    if (on) requestAnimationFrame(tick);
+  }
+
+  function tick(ts) {
+    if (!st.playing) return;
+    if (st.lastTs !== null) st.t = Math.min(tEnd, st.t + (ts - st.lastTs) / 1000 * st.speed);
+    st.lastTs = ts;
+    if (st.t >= tEnd) setPlaying(false);
+    render();
+    if (st.playing) requestAnimationFrame(tick);
+  }
+
+  function seek(t) {
+    st.t = Math.max(tStart, Math.min(tEnd, Number(t)));
+    st.lastTs = null;
+    render();
+    return snapshot();
+  }
+
+  function stepFrames(delta) {
+    var k = Math.max(0, Math.min(R.n - 1, frameAt(st.t) + delta));
+    seek(R.times[k]);
+  }
+
+  /* ---------- controls ---------- */
+
+  function defaultSpeed() {
+    var opts = Array.prototype.map.call(ui.speed.options, function (o) { return Number(o.value); });
+    for (var j = 0; j < opts.length; j++) {
+      if (opts[j] >= 1 && (tEnd - tStart) / opts[j] <= 90) return opts[j];
+    }
+    return opts[opts.length - 1];
+  }
+
+  function onKey(e) {
+    var tag = e.target && e.target.tagName;
+    if (e.code === "Space" || e.key === " ") {
+      e.preventDefault();
+      if (e.type === "keydown" && !e.repeat) setPlaying(!st.playing);
+      return;
+    }
+    if (e.type !== "keydown" || tag === "INPUT" || tag === "SELECT") return;
+    if (e.key === "ArrowRight") stepFrames(e.shiftKey ? 10 : 1);
+    else if (e.key === "ArrowLeft") stepFrames(e.shiftKey ? -10 : -1);
+    else if (e.key === "Home") seek(tStart);
+    else if (e.key === "End") seek(tEnd);
+  }
+
+  function robotUnder(x, y) {
+    var best = null, bestD = Infinity;
+    st.drawn.forEach(function (r) {
+      var d = Math.hypot(r.px - x, r.py - y);
+      if (d <= r.r + 3 && d < bestD) { best = r; bestD = d; }
+    });
+    return best;
+  }
+
+  function describeRobot(r) {
+    var text = "robot " + r.i + (r.i === 0 ? " (base)" : "") + " \u00b7 " + r.name +
+      " \u00b7 (" + r.x.toFixed(1) + ", " + r.y.toFixed(1) + ", " + r.z.toFixed(1) + ") m";
+    if (isCeiling(r)) text += " \u00b7 fwd " + r.fwd + " rev " + r.rev;
+    if (r.dir >= 0 && r.dir < 4) text += " \u00b7 " + "NESW".charAt(r.dir);
+    return text;
+  }
+
+  function onHover(e) {
+    var rect = view.getBoundingClientRect(), tip = el("tip");
+    var x = e.clientX - rect.left, y = e.clientY - rect.top, r = robotUnder(x, y);
+    if (!r) { tip.hidden = true; return; }
+    tip.textContent = describeRobot(r);
+    tip.style.left = (view.offsetLeft + x + 14) + "px";
+    tip.style.top = (view.offsetTop + y + 10) + "px";
+    tip.hidden = false;
+  }
+
+  function bindControls() {
+    view.addEventListener("mousemove", onHover);
+    view.addEventListener("mouseleave", function () { el("tip").hidden = true; });
+    ui.slider.max = String(R.n - 1);
+    ui.play.addEventListener("click", function () { setPlaying(!st.playing); });
+    ui.slider.addEventListener("input", function () { seek(R.times[Number(ui.slider.value)]); });
+    ui.speed.value = String(defaultSpeed());
+    st.speed = Number(ui.speed.value);
+    ui.speed.addEventListener("change", function () { st.speed = Number(ui.speed.value); });
+    [ui.showCoverage, ui.showCameras, ui.showArrows].forEach(function (box) {
+      box.addEventListener("change", render);
+    });
+    Array.prototype.forEach.call(document.querySelectorAll("input[name=hops]"), function (radio) {
+      radio.addEventListener("change", function () { st.hops = radio.value; render(); });
+    });
+    document.addEventListener("keydown", onKey);
+    document.addEventListener("keyup", onKey);
+    new ResizeObserver(function () { computeGeometry(); render(); }).observe(el("view-wrap"));
+  }
+
+  /* ---------- header & legend ---------- */
+
+  function describe(s) {
+    var parts = [];
+    if (s.robots !== undefined) parts.push(s.robots + " robots");
+    if (s.ilp_s !== undefined) parts.push("ILP " + s.ilp_s + " s");
+    if (s.seed !== undefined) parts.push("seed " + s.seed);
+    if (s.end_reason !== undefined) {
+      var at = s.coverage_time_s !== undefined ? " at " + fmtTime(s.coverage_time_s) : "";
+      parts.push("ended: " + s.end_reason + at);
+    }
+    if (s.coverage !== undefined) parts.push("coverage " + fmtPct(s.coverage));
+    if (s.energy_j && s.energy_j.total !== undefined) parts.push("energy " + fmtEnergy(s.energy_j.total));
+    if (s.collisions !== undefined) parts.push(s.collisions + " collisions");
+    if (s.redeployments !== undefined) parts.push(s.redeployments + " redeployments");
+    if (s.beacon_mode !== undefined && s.beacon_mode !== "ceiling") parts.push(s.beacon_mode + " beacons");
+    if (payload.replay.step > 1) parts.push("replay thinned: 1 frame in " + payload.replay.step);
+    return parts.join(" \u00b7 ");
+  }
+
+  function legendItem(g, x, y, text, paint) {
+    paint(g, x + 9, y);
+    g.fillStyle = "#1f2430"; g.font = "12px system-ui, sans-serif"; g.textBaseline = "middle";
+    g.fillText(text, x + 24, y);
+  }
+
+  function legendDisc(rad, fill, edge, width) {
+    return function (g, x, y) {
+      g.beginPath(); g.arc(x, y, rad, 0, 2 * Math.PI); g.fillStyle = fill; g.fill();
+      g.lineWidth = width; g.strokeStyle = edge; g.stroke();
+    };
+  }
+
+  function legendSquare(fill) {
+    return function (g, x, y) { g.fillStyle = fill; g.fillRect(x - 7, y - 7, 14, 14); };
+  }
+
+  function legendArrow(g, x, y) {
+    g.strokeStyle = COLORS.arrow; g.fillStyle = COLORS.arrow; g.lineWidth = 1.6;
+    g.beginPath(); g.moveTo(x - 8, y); g.lineTo(x + 4, y); g.stroke();
+    g.beginPath(); g.moveTo(x + 9, y); g.lineTo(x + 3, y - 4); g.lineTo(x + 3, y + 4); g.fill();
+  }
+
+  function drawLegend() {
+    var c = el("legend"), dpr = window.devicePixelRatio || 1, w = c.width, h = c.height;
+    c.width = w * dpr; c.height = h * dpr;
+    var g = c.getContext("2d"), cov = COLORS.coverage;
+    g.setTransform(dpr, 0, 0, dpr, 0, 0);
+    var rows = [
+      ["beacon (ceiling)", legendDisc(6, COLORS.beacon, "#fff", 1.25)],
+      ["redeploying", legendDisc(6, COLORS.redeploying, "#fff", 1.25)],
+      ["explorer (flying)", legendDisc(4, COLORS.explorer, "#fff", 1.25)],
+      ["waiting (ground)", legendDisc(3, COLORS.waiting, "#fff", 1.25)],
+      ["base beacon", legendDisc(6, COLORS.beacon, COLORS.baseRing, 2.5)]
+    ];
+    var rows2 = [
+      ["camera 3.5 m", legendDisc(7, COLORS.camera, COLORS.cameraEdge, 1)],
+      ["desired dir.", legendArrow],
+      ["coverage", legendSquare("rgba(" + cov[0] + "," + cov[1] + "," + cov[2] + "," + cov[3] / 255 + ")")],
+      ["wall", legendSquare(COLORS.wall)]
+    ];
+    rows.forEach(function (r, j) { legendItem(g, 0, 12 + j * 28, r[0], r[1]); });
+    rows2.forEach(function (r, j) { legendItem(g, 148, 12 + j * 28, r[0], r[1]); });
+  }
+
+  /* ---------- test hook ---------- */
+
+  function snapshot() {
+    var k = frameAt(st.t);
+    return {
+      t: st.t, frame: k, frameTime: R.times[k], playing: st.playing, speed: st.speed,
+      hops: st.hops, duration: tEnd - tStart, frames: R.n,
+      coverage: R.coverage[k], collisions: R.collisions[k], energy_j: R.energy[k],
+      flying: R.flying[k], coverageCellsDrawn: st.covCount,
+      show: { coverage: ui.showCoverage.checked, cameras: ui.showCameras.checked,
+              arrows: ui.showArrows.checked },
+      panel: JSON.parse(JSON.stringify(st.panel)),
+      robots: st.drawn.map(function (r) { return Object.assign({}, r); })
+    };
+  }
+
+  function coverageLayerCells() {
+    var data = covCtx.getImageData(0, 0, R.grid.cols, R.grid.rows).data, count = 0;
+    for (var o = 3; o < data.length; o += 4) if (data[o] > 0) count++;
+    return count;
+  }
+
+  function init() {
+    el("summary").textContent = describe(payload.summary || {});
+    drawLegend();
+    bindControls();
+    computeGeometry();
+    render();
+    window.beaconswarmViewer = Object.freeze({
+      version: 1,
+      state: snapshot,
+      seek: seek,
+      play: function () { setPlaying(true); return snapshot(); },
+      pause: function () { setPlaying(false); return snapshot(); },
+      times: function () { return Array.prototype.slice.call(R.times); },
+      coverageLayerCells: coverageLayerCells,
+      colors: Object.freeze({ states: STATE_COLORS.slice(), names: STATE_NAMES.slice() })
+    });
+  }
+
+  init();
+})();
