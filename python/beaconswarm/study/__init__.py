@@ -1,0 +1,1 @@
+"""Studies: many trials over conditions, stored in SQLite, then reported and optimised."""

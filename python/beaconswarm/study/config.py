@@ -1,0 +1,268 @@
+"""Study files (TOML): named groups of conditions, trials per condition, a base seed."""
+
+from __future__ import annotations
+
+import hashlib
+import re
+import sys
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from beaconswarm.errors import UserError
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover - exercised on Python 3.10 only
+    import tomli as tomllib
+
+KINDS = ("corridor", "open", "mixed")
+LEVELS = ("low", "medium", "high")
+BEACON_MODES = ("ceiling", "hover", "land")
+TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "groups"}
+GROUP_KEYS = {
+    "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
+    "trials", "time_cap_s", "description", "size",
+}
+SIZE_KEYS = ("corridor_cells", "mixed_corridor_cells", "rooms", "room_side", "open_width",
+             "open_height", "obstacles", "grid")
+GROUP_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+
+
+@dataclass(frozen=True)
+class Condition:
+    """One cell of a study: an environment, a swarm, an inter-launch period, a beacon mode."""
+
+    group: str
+    kind: str
+    complexity: str
+    obstacles: str
+    map_path: str | None
+    map_text: str | None
+    robots: int
+    ilp_s: float
+    beacon_mode: str
+    time_cap_s: float | None
+    trials: int
+    size: tuple[tuple[str, int], ...] = ()
+
+    @property
+    def level(self) -> str:
+        """The environment's difficulty factor: complexity (corridor, mixed) or obstacles (open)."""
+        if self.map_path is not None:
+            return ""
+        return self.obstacles if self.kind == "open" else self.complexity
+
+    @property
+    def family(self) -> str:
+        """The environment family that figures and ANOVAs pool: the kind, or map-FILESTEM."""
+        return self.kind if self.map_path is None else f"map-{Path(self.map_path).stem}"
+
+    def spec(self, beacon_mode: bool = True) -> str:
+        """A canonical string of what is simulated (not the labels); seeds hash it."""
+        if self.map_text is not None:
+            digest = hashlib.blake2b(self.map_text.encode(), digest_size=8).hexdigest()
+            parts = [f"map={digest}"]
+        else:
+            parts = [f"kind={self.kind}", f"complexity={self.complexity}",
+                     f"obstacles={self.obstacles}"]
+            if self.size:
+                parts.append("size=" + ",".join(f"{k}:{v}" for k, v in self.size))
+        parts += [f"robots={self.robots}", f"ilp_s={self.ilp_s!r}"]
+        if beacon_mode:
+            parts.append(f"beacon_mode={self.beacon_mode}")
+        if self.time_cap_s is not None:
+            parts.append(f"time_cap_s={self.time_cap_s!r}")
+        return ";".join(parts)
+
+    def seed_spec(self) -> str:
+        """The spec that trial seeds hash: all but the beacon mode, so modes compare paired."""
+        return self.spec(beacon_mode=False)
+
+    @property
+    def key(self) -> str:
+        """The condition's key in the store: its group and its spec."""
+        return f"{self.group}|{self.spec()}"
+
+
+@dataclass(frozen=True)
+class Study:
+    """A parsed study file."""
+
+    name: str
+    path: str
+    base_seed: int
+    conditions: tuple[Condition, ...]
+    text: str
+
+    def groups(self) -> list[str]:
+        """The group names in file order."""
+        return list(dict.fromkeys(c.group for c in self.conditions))
+
+
+class _Checker:
+    """Validates values and names the file and key of what is wrong."""
+
+    def __init__(self, path: str) -> None:
+        self.path = path
+
+    def fail(self, key: str, message: str) -> UserError:
+        """An error naming the file and the key."""
+        return UserError(f"{self.path}: {key}: {message}")
+
+    def known_keys(self, table: dict[str, Any], allowed: set[str], where: str) -> None:
+        """Reject keys that the format does not know (typos)."""
+        for key in table:
+            if key not in allowed:
+                known = ", ".join(sorted(allowed))
+                raise self.fail(f"{where}{key}", f"unknown key (known keys: {known})")
+
+    def positive_int(self, value: Any, key: str) -> int:
+        """A positive integer."""
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise self.fail(key, f"expected a positive integer, got {value!r}")
+        return value
+
+    def positive_number(self, value: Any, key: str) -> float:
+        """A positive number."""
+        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
+            raise self.fail(key, f"expected a positive number, got {value!r}")
+        return float(value)
+
+    def choice(self, value: Any, options: tuple[str, ...], key: str) -> str:
+        """One of a few strings."""
+        if value not in options:
+            raise self.fail(key, f"expected one of {', '.join(options)}, got {value!r}")
+        return value
+
+    def ilps(self, value: Any, key: str) -> list[float]:
+        """A non-empty list of distinct positive inter-launch periods."""
+        if not isinstance(value, list) or not value:
+            raise self.fail(key, f"expected a non-empty list of seconds, got {value!r}")
+        ilps = [self.positive_number(v, f"{key}[{i}]") for i, v in enumerate(value)]
+        if len(set(ilps)) != len(ilps):
+            raise self.fail(key, f"inter-launch periods repeat: {value!r}")
+        return ilps
+
+
+def load_study(path: str | Path, trials_override: int | None = None) -> Study:
+    """Read and validate a study file; raise UserError naming file, key and problem."""
+    path = Path(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as exc:
+        raise UserError(f"{path}: cannot read study file: {exc.strerror or exc}") from exc
+    return parse_study(text, str(path), path.parent, trials_override)
+
+
+def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None,
+                trials_override: int | None = None) -> Study:
+    """Parse study TOML text; map paths are relative to base_dir."""
+    check = _Checker(source)
+    try:
+        doc = tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise UserError(f"{source}: invalid TOML: {exc}") from exc
+    check.known_keys(doc, TOP_KEYS, "")
+    name = doc.get("name", Path(source).stem)
+    if not isinstance(name, str) or not name:
+        raise check.fail("name", f"expected a non-empty string, got {name!r}")
+    base_seed = doc.get("base_seed")
+    if isinstance(base_seed, bool) or not isinstance(base_seed, int) or base_seed < 0:
+        raise check.fail("base_seed", f"expected a non-negative integer, got {base_seed!r}")
+    defaults = {
+        "trials": check.positive_int(doc.get("trials", 100), "trials"),
+        "time_cap_s": _optional_number(check, doc, "time_cap_s", None, ""),
+    }
+    if trials_override is not None:
+        defaults["trials"] = check.positive_int(trials_override, "--trials")
+    groups = doc.get("groups")
+    if not isinstance(groups, dict) or not groups:
+        raise check.fail("groups", "expected at least one [groups.NAME] table")
+    conditions: list[Condition] = []
+    for gname, table in groups.items():
+        conditions += _group_conditions(check, gname, table, defaults, base_dir,
+                                        trials_override is not None)
+    return Study(name=name, path=source, base_seed=base_seed,
+                 conditions=tuple(conditions), text=text)
+
+
+def _optional_number(check: _Checker, table: dict[str, Any], key: str,
+                     default: float | None, where: str) -> float | None:
+    """An optional positive number."""
+    if key not in table:
+        return default
+    return check.positive_number(table[key], f"{where}{key}")
+
+
+def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[str, Any],
+                      base_dir: Path | None, override: bool) -> list[Condition]:
+    """Expand one [groups.NAME] table into its conditions (one per ILP)."""
+    where = f"groups.{gname}."
+    if not GROUP_NAME.match(gname):
+        raise check.fail(f"groups.{gname}", "group names use letters, digits, '_', '.', '-'")
+    if not isinstance(table, dict):
+        raise check.fail(f"groups.{gname}", "expected a table")
+    check.known_keys(table, GROUP_KEYS, where)
+    kind, map_path, map_text = _environment(check, table, where, base_dir)
+    if "ilp_s" not in table:
+        raise check.fail(f"{where}ilp_s", "missing (a list of inter-launch periods, seconds)")
+    trials = defaults["trials"]
+    if "trials" in table and not override:
+        trials = check.positive_int(table["trials"], f"{where}trials")
+    common = {
+        "group": gname,
+        "kind": kind,
+        "complexity": check.choice(table.get("complexity", "medium"), LEVELS,
+                                   f"{where}complexity"),
+        "obstacles": check.choice(table.get("obstacles", "medium"), LEVELS,
+                                  f"{where}obstacles"),
+        "map_path": map_path,
+        "map_text": map_text,
+        "robots": check.positive_int(table.get("robots", 20), f"{where}robots"),
+        "beacon_mode": check.choice(table.get("beacon_mode", "ceiling"), BEACON_MODES,
+                                    f"{where}beacon_mode"),
+        "time_cap_s": _optional_number(check, table, "time_cap_s", defaults["time_cap_s"],
+                                       where),
+        "trials": trials,
+        "size": _size(check, table.get("size", {}), f"{where}size", map_text is not None),
+    }
+    return [Condition(ilp_s=ilp, **common) for ilp in check.ilps(table["ilp_s"], f"{where}ilp_s")]
+
+
+def _size(check: _Checker, table: Any, key: str, has_map: bool) -> tuple[tuple[str, int], ...]:
+    """The generator's size parameters (sorted), e.g. {corridor_cells = 10}."""
+    if not isinstance(table, dict):
+        raise check.fail(key, f"expected a table of generator sizes, got {table!r}")
+    if table and has_map:
+        raise check.fail(key, "not allowed together with 'map'")
+    for name in table:
+        if name not in SIZE_KEYS:
+            raise check.fail(f"{key}.{name}", f"unknown size (known: {', '.join(SIZE_KEYS)})")
+    return tuple(sorted((k, check.positive_int(v, f"{key}.{k}")) for k, v in table.items()))
+
+
+def _environment(check: _Checker, table: dict[str, Any], where: str,
+                 base_dir: Path | None) -> tuple[str, str | None, str | None]:
+    """The group's environment: a generated kind, or a map file (read and validated now)."""
+    if "map" in table:
+        for key in ("kind", "complexity", "obstacles"):
+            if key in table:
+                raise check.fail(f"{where}{key}", "not allowed together with 'map'")
+        value = table["map"]
+        if not isinstance(value, str) or not value:
+            raise check.fail(f"{where}map", f"expected a path to a map file, got {value!r}")
+        map_path = Path(value) if base_dir is None else base_dir / value
+        return "map", str(map_path), _read_map(check, map_path, f"{where}map")
+    if "kind" not in table:
+        raise check.fail(f"{where}kind", f"missing (one of {', '.join(KINDS)}, or give 'map')")
+    return check.choice(table["kind"], KINDS, f"{where}kind"), None, None
+
+
+def _read_map(check: _Checker, path: Path, key: str) -> str:
+    """Read a map file through the core, which validates it."""
+    if not path.is_file():
+        raise check.fail(key, f"map file not found: {path}")
+    from beaconswarm import core
+
+    return core.load_map(str(path))
