@@ -86,6 +86,9 @@ struct TrialConfigJson {
     replay_hz: f64,
     #[serde(default = "default_true")]
     stop_at_complete: bool,
+    /// The benchmark workload (docs/performance.md), not part of the model.
+    #[serde(default)]
+    bench_all_flying: bool,
 }
 
 fn default_true() -> bool {
@@ -133,6 +136,7 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         time_cap_s: c.time_cap_s,
         replay_hz: c.replay_hz,
         stop_at_complete: c.stop_at_complete,
+        bench_all_flying: c.bench_all_flying,
         model: crate::trial::ModelParams::default(),
     })
 }

@@ -14,7 +14,7 @@ use crate::replay::{Frame, Recorder, Replay};
 use crate::sensing::{self, gauss, ray_dirs, SensorParams};
 use crate::spatial::SpatialGrid;
 use crate::world::GridMap;
-use rand::SeedableRng;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 use serde::Serialize;
 
@@ -76,7 +76,29 @@ pub struct TrialConfig {
     /// End the trial as soon as coverage is complete (the paper's coverage time);
     /// false runs on until the algorithm has finished.
     pub stop_at_complete: bool,
+    /// Benchmark workload, not part of the model (docs/performance.md): every robot
+    /// takes off at once from a random spot of the building, and none ever attaches
+    /// or lands; the trial runs to its time cap.
+    pub bench_all_flying: bool,
     pub model: ModelParams,
+}
+
+impl TrialConfig {
+    /// The paper's trial on `map`: ILP 6 s, ceiling beacons, one-hour cap, no replay.
+    pub fn paper(map: GridMap, robots: usize, seed: u64) -> Self {
+        TrialConfig {
+            map,
+            robots,
+            ilp_s: 6.0,
+            seed,
+            beacon_mode: BeaconMode::Ceiling,
+            time_cap_s: 3600.0,
+            replay_hz: 0.0,
+            stop_at_complete: true,
+            bench_all_flying: false,
+            model: ModelParams::default(),
+        }
+    }
 }
 
 /// Why a trial ended.
@@ -116,6 +138,10 @@ pub struct TrialResult {
     pub spent_landings: u64,
     /// Physics steps that found a robot's centre inside a wall (should be 0).
     pub wall_violations: u64,
+    /// Control ticks simulated (0.1 s each by default).
+    pub ticks: u64,
+    /// Robot-steps simulated: robots airborne or attached as beacons, summed over ticks.
+    pub robot_steps: u64,
     pub core_version: &'static str,
     /// The beacon network at the end, the base first.
     pub beacons: Vec<BeaconState>,
@@ -207,6 +233,7 @@ pub struct Trial {
     wants_detach: bool,
     t: f64,
     ticks: u64,
+    robot_steps: u64,
     near_buf: Vec<usize>,
     heard_buf: Vec<Heard>,
     ray_dirs: [Vec2; 8],
@@ -216,7 +243,12 @@ impl Trial {
     /// Sets up a trial: the base beacon pre-deployed, every robot waiting beneath it.
     pub fn new(cfg: TrialConfig) -> Self {
         let n = cfg.robots + 1;
-        let m = cfg.model;
+        let bench = cfg.bench_all_flying;
+        let m = if bench {
+            bench_model(cfg.model)
+        } else {
+            cfg.model
+        };
         let base = GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
         let floor = m.body.height_m / 2.0;
         let mut bodies = vec![
@@ -265,7 +297,7 @@ impl Trial {
             seed: cfg.seed,
             mode: cfg.beacon_mode,
             time_cap_s: cfg.time_cap_s,
-            stop_at_complete: cfg.stop_at_complete,
+            stop_at_complete: cfg.stop_at_complete && !bench,
             next_msgs: msgs.clone(),
             msgs,
             targets: vec![Vec2::default(); n],
@@ -284,6 +316,7 @@ impl Trial {
             wants_detach: false,
             t: 0.0,
             ticks: 0,
+            robot_steps: 0,
             near_buf: Vec::new(),
             heard_buf: Vec::new(),
             ray_dirs: ray_dirs(),
@@ -291,7 +324,26 @@ impl Trial {
             m,
         };
         trial.rays[0] = trial.read_rays(0);
+        if bench {
+            trial.launch_all_spread();
+        }
         trial
+    }
+
+    /// The benchmark launch: every robot airborne at once, each over a random free cell.
+    /// Its own RNG, so the trial's stream of draws starts as in any other trial.
+    fn launch_all_spread(&mut self) {
+        let free = self.map.free_cells();
+        let mut rng = ChaCha8Rng::seed_from_u64(self.seed ^ BENCH_SEED_SALT);
+        for i in 1..self.bodies.len() {
+            let (c, r) = free[rng.gen_range(0..free.len())];
+            let (x, y) = GridMap::cell_centre(c, r);
+            self.bodies[i].pos.x = x + rng.gen_range(-1.0..1.0);
+            self.bodies[i].pos.y = y + rng.gen_range(-1.0..1.0);
+            self.bodies[i].motion = Motion::Free;
+            self.brains[i] = Brain::Explorer(ExplorerMemory::default());
+            self.set_life(i, Life::TakingOff);
+        }
     }
 
     /// Runs the trial to its end and returns its metrics.
@@ -358,6 +410,8 @@ impl Trial {
             landed: self.life.iter().filter(|l| **l == Life::Landed).count(),
             spent_landings: self.spent_landings,
             wall_violations: self.wall_violations,
+            ticks: self.ticks,
+            robot_steps: self.robot_steps,
             core_version: concat!(
                 env!("CARGO_PKG_VERSION"),
                 "+",
@@ -455,6 +509,9 @@ impl Trial {
         self.grid.rebuild(positions);
         self.wants_detach = false;
         for i in 0..self.bodies.len() {
+            if self.life[i].airborne() || self.life[i] == Life::Beacon {
+                self.robot_steps += 1;
+            }
             self.next_msgs[i] = match self.life[i] {
                 Life::Beacon | Life::Attaching => self.beacon_step(i),
                 Life::Flying => self.explorer_step(i),
@@ -622,6 +679,17 @@ impl Trial {
         frame.flying = self.life.iter().filter(|l| l.airborne()).count() as u32;
         rec.push(frame);
     }
+}
+
+/// Salt of the benchmark launch's RNG seed.
+const BENCH_SEED_SALT: u64 = 0x6265_6e63_685f_6c61;
+
+/// The benchmark workload's model: explorers that never attach, never land.
+fn bench_model(mut m: ModelParams) -> ModelParams {
+    m.explorer.epsilon_m = -1.0;
+    m.explorer.lost_land_s = f64::INFINITY;
+    m.explorer.endurance_s = f64::INFINITY;
+    m
 }
 
 /// The altitude at which a beacon holds its place in `mode` (m).

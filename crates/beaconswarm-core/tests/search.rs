@@ -1,22 +1,12 @@
 //! The search's behaviours, each on real simulated trials over several seeds.
 
 use beaconswarm_core::energy::BeaconMode;
-use beaconswarm_core::trial::{run_trial, EndReason, ModelParams, TrialConfig, TrialResult};
+use beaconswarm_core::trial::{run_trial, EndReason, TrialConfig, TrialResult};
 use beaconswarm_core::world::{self, parse_map, Kind, Level, SizeParams, CELL_M};
 use rayon::prelude::*;
 
 fn config(map: &str, robots: usize, seed: u64) -> TrialConfig {
-    TrialConfig {
-        map: parse_map(map).expect("test map parses"),
-        robots,
-        ilp_s: 6.0,
-        seed,
-        beacon_mode: BeaconMode::Ceiling,
-        time_cap_s: 3600.0,
-        replay_hz: 0.0,
-        stop_at_complete: true,
-        model: ModelParams::default(),
-    }
+    TrialConfig::paper(parse_map(map).expect("test map parses"), robots, seed)
 }
 
 /// A straight east-west corridor of `cells` cells with the base at the west end.
@@ -267,4 +257,39 @@ fn hovering_beacons_cost_more_energy_than_ceiling_beacons() {
             "seed {seed}"
         );
     }
+}
+
+#[test]
+fn the_all_flying_benchmark_keeps_every_robot_in_the_air_to_the_cap() {
+    let room = format!(
+        "{}\n{}",
+        "#".repeat(22),
+        "#....................#\n".repeat(20)
+    );
+    let room = format!("{room}{}\n", "#".repeat(22)).replacen('.', "B", 1);
+    let mut cfg = config(&room, 50, 3);
+    cfg.bench_all_flying = true;
+    cfg.time_cap_s = 60.0;
+    let r = run_trial(cfg);
+    assert_eq!(r.end_reason, EndReason::TimeCap);
+    assert_eq!(r.beacons.len(), 1, "only the base is a beacon");
+    assert_eq!(r.landed, 0);
+    assert_eq!(r.ticks, 600);
+    assert_eq!(
+        r.robot_steps,
+        600 * 51,
+        "every robot and the base, every tick"
+    );
+    assert!((r.flight_time_s - 50.0 * 60.0).abs() < 1e-6);
+    assert_eq!(r.wall_violations, 0);
+}
+
+#[test]
+fn robot_steps_count_only_robots_in_the_air_or_attached() {
+    let r = run_trial(config(&straight(8), 20, 1));
+    assert!(r.robot_steps > r.ticks, "the base and some explorers");
+    assert!(
+        r.robot_steps < r.ticks * 21,
+        "robots waiting on the ground are not counted"
+    );
 }
