@@ -23,9 +23,22 @@ impl Vec2 {
         Vec2 { x, y }
     }
 
-    /// Euclidean length.
+    /// Euclidean length (plain sqrt: `hypot`'s overflow guard is slow and never needed here).
+    #[inline]
     pub fn norm(self) -> f64 {
-        self.x.hypot(self.y)
+        (self.x * self.x + self.y * self.y).sqrt()
+    }
+
+    /// Dot product.
+    #[inline]
+    pub fn dot(self, o: Vec2) -> f64 {
+        self.x * o.x + self.y * o.y
+    }
+
+    /// This vector turned clockwise (screen axes: y south) by the angle whose sine and cosine are given.
+    #[inline]
+    pub fn turned(self, sin: f64, cos: f64) -> Self {
+        Vec2::new(self.x * cos - self.y * sin, self.y * cos + self.x * sin)
     }
 
     /// The unit vector at `angle` radians clockwise from North (screen axes: y south).

@@ -2,7 +2,7 @@
 //! Rebuilt by counting sort each step into reused buffers (no allocation once warm).
 
 use crate::geom::Vec2;
-use crate::world::CELL_M;
+use crate::world::cell_of;
 
 /// Robots bucketed by the 3 m map cell they are in.
 #[derive(Debug, Default)]
@@ -12,6 +12,7 @@ pub struct SpatialGrid {
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    fill: Vec<u32>,
 }
 
 impl SpatialGrid {
@@ -23,12 +24,13 @@ impl SpatialGrid {
             start: vec![0; width * height + 1],
             items: Vec::new(),
             cell_of: Vec::new(),
+            fill: Vec::new(),
         }
     }
 
     fn cell_index(&self, p: Vec2) -> u32 {
-        let c = ((p.x / CELL_M).floor() as i64).clamp(0, self.width - 1);
-        let r = ((p.y / CELL_M).floor() as i64).clamp(0, self.height - 1);
+        let c = cell_of(p.x).clamp(0, self.width - 1);
+        let r = cell_of(p.y).clamp(0, self.height - 1);
         (r * self.width + c) as u32
     }
 
@@ -54,25 +56,39 @@ impl SpatialGrid {
         self.items.clear();
         self.items
             .resize(self.start[self.start.len() - 1] as usize, 0);
-        let mut fill = self.start.clone();
+        self.fill.clear();
+        self.fill.extend_from_slice(&self.start);
         for (i, &cell) in self.cell_of.iter().enumerate().take(n) {
             if cell != u32::MAX {
-                self.items[fill[cell as usize] as usize] = i as u32;
-                fill[cell as usize] += 1;
+                self.items[self.fill[cell as usize] as usize] = i as u32;
+                self.fill[cell as usize] += 1;
             }
         }
     }
 
-    /// Calls `f(j)` for every bucketed robot within `reach` cells of point `p` (in index order per cell).
-    pub fn for_each_near(&self, p: Vec2, reach: i64, mut f: impl FnMut(usize)) {
-        let c = ((p.x / CELL_M).floor() as i64).clamp(0, self.width - 1);
-        let r = ((p.y / CELL_M).floor() as i64).clamp(0, self.height - 1);
-        for rr in (r - reach).max(0)..=(r + reach).min(self.height - 1) {
-            for cc in (c - reach).max(0)..=(c + reach).min(self.width - 1) {
-                let cell = (rr * self.width + cc) as usize;
-                for &j in &self.items[self.start[cell] as usize..self.start[cell + 1] as usize] {
-                    f(j as usize);
-                }
+    /// Calls `f(j)` for every bucketed robot in a cell that the square of half-side
+    /// `radius` around `p` touches: a superset of the robots within `radius` of `p`,
+    /// row by row, in index order per cell (at most 4 x 4 cells for the radio's 4 m).
+    #[inline]
+    pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize)) {
+        let (c0, c1) = (
+            cell_of(p.x - radius).max(0),
+            cell_of(p.x + radius).min(self.width - 1),
+        );
+        let (r0, r1) = (
+            cell_of(p.y - radius).max(0),
+            cell_of(p.y + radius).min(self.height - 1),
+        );
+        if c0 > c1 {
+            return;
+        }
+        for rr in r0..=r1 {
+            let row = rr * self.width;
+            // The cells of one row are contiguous in `items`: one slice per row.
+            let first = self.start[(row + c0) as usize] as usize;
+            let last = self.start[(row + c1 + 1) as usize] as usize;
+            for &j in &self.items[first..last] {
+                f(j as usize);
             }
         }
     }

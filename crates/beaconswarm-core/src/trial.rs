@@ -461,8 +461,8 @@ impl Trial {
         self.near_buf.clear();
         let at = self.bodies[i].pos;
         let near = &mut self.near_buf;
-        self.grid.for_each_near(at.xy(), 2, |j| near.push(j));
         let range = self.m.sensors.radio_range_m;
+        self.grid.for_each_within(at.xy(), range, |j| near.push(j));
         for &j in &self.near_buf {
             let other = self.bodies[j].pos;
             if j == i

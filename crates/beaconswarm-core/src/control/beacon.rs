@@ -132,11 +132,14 @@ impl BeaconMemory {
     }
 }
 
-/// How far (radians) a relative bearing is from cardinal direction `d`.
-fn off_axis(h: &Heard, d: usize) -> f64 {
-    let axis = d as f64 * std::f64::consts::FRAC_PI_2;
-    let diff = (h.rel.bearing() - axis).rem_euclid(std::f64::consts::TAU);
-    diff.min(std::f64::consts::TAU - diff)
+/// Whether `h` is heard within the angle whose cosine is `cos_limit` of cardinal
+/// direction `d` (a dot product: no atan2 per neighbour and direction).
+fn within(h: &Heard, d: usize, cos_limit: f64) -> bool {
+    let len = h.rel.norm();
+    if len == 0.0 {
+        return d == 2; // a zero vector's bearing is pi: South
+    }
+    h.rel.dot(super::dir_vec(d as Dir)) >= cos_limit * len
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
@@ -149,12 +152,12 @@ pub fn label_directions(
 ) -> [Label; 4] {
     let mut labels = [Label::Empty; 4];
     let (strict, keep) = (
-        p.sector_half_width_deg.to_radians(),
-        p.sector_keep_deg.to_radians(),
+        p.sector_half_width_deg.to_radians().cos(),
+        p.sector_keep_deg.to_radians().cos(),
     );
     let beacons = || obs.heard.iter().enumerate().filter(|(_, h)| h.msg.beacon);
     for (d, label) in labels.iter_mut().enumerate() {
-        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && off_axis(h, d) <= keep);
+        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && within(h, d, keep));
         if let Some((k, _)) = kept {
             *label = Label::Beacon(k);
         }
@@ -165,7 +168,7 @@ pub fn label_directions(
         }
         let taken = |k: usize| labels.contains(&Label::Beacon(k));
         let nearest = beacons()
-            .filter(|&(k, h)| !taken(k) && off_axis(h, d) <= strict)
+            .filter(|&(k, h)| !taken(k) && within(h, d, strict))
             .min_by(|a, b| a.1.rel.norm().total_cmp(&b.1.rel.norm()));
         if let Some((k, _)) = nearest {
             labels[d] = Label::Beacon(k);

@@ -4,7 +4,10 @@
 use super::{Body, BodyParams, Engine, Motion, StepReport};
 use crate::geom::{Vec2, Vec3};
 use crate::spatial::SpatialGrid;
-use crate::world::{GridMap, CELL_M};
+use crate::world::{cell_of, GridMap, CELL_M};
+
+/// Extra reach of the contact search beyond touching distance (m).
+const CONTACT_MARGIN_M: f64 = 0.5;
 
 /// The point-mass engine and its contact memory.
 pub struct PointMass {
@@ -49,14 +52,8 @@ impl PointMass {
     fn resolve_walls(&self, map: &GridMap, b: &mut Body) -> bool {
         let r = self.params.radius_m;
         let mut touched = false;
-        let (c0, c1) = (
-            ((b.pos.x - r) / CELL_M).floor() as i64,
-            ((b.pos.x + r) / CELL_M).floor() as i64,
-        );
-        let (r0, r1) = (
-            ((b.pos.y - r) / CELL_M).floor() as i64,
-            ((b.pos.y + r) / CELL_M).floor() as i64,
-        );
+        let (c0, c1) = (cell_of(b.pos.x - r), cell_of(b.pos.x + r));
+        let (r0, r1) = (cell_of(b.pos.y - r), cell_of(b.pos.y + r));
         for row in r0..=r1 {
             for col in c0..=c1 {
                 if map.is_free(col, row) {
@@ -159,6 +156,8 @@ impl Engine for PointMass {
         self.pairs_now.clear();
         self.grid
             .rebuild(bodies.iter().map(|b| (b.pos.xy(), b.motion != Motion::Off)));
+        // Contacts are at 2r; the margin covers bodies moved by earlier contacts this step.
+        let reach = 2.0 * self.params.radius_m + CONTACT_MARGIN_M;
         for i in 0..bodies.len() {
             if bodies[i].motion != Motion::Free {
                 continue;
@@ -166,7 +165,7 @@ impl Engine for PointMass {
             let at = bodies[i].pos.xy();
             let mut near: [u32; 64] = [0; 64];
             let mut count = 0;
-            self.grid.for_each_near(at, 1, |j| {
+            self.grid.for_each_within(at, reach, |j| {
                 if j != i && count < near.len() && (bodies[j].motion == Motion::Fixed || j > i) {
                     near[count] = j as u32;
                     count += 1;

@@ -3,7 +3,7 @@
 //! trial feeds their readings to the controllers.
 
 use crate::geom::Vec2;
-use crate::world::{GridMap, CELL_M};
+use crate::world::{cell_of, GridMap, CELL_M};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -62,10 +62,7 @@ pub fn gauss<R: Rng>(rng: &mut R) -> f64 {
 
 /// Distance from `from` along unit `dir` to the first wall, up to `max` (grid DDA).
 pub fn ray_to_wall(map: &GridMap, from: Vec2, dir: Vec2, max: f64) -> f64 {
-    let (mut c, mut r) = (
-        (from.x / CELL_M).floor() as i64,
-        (from.y / CELL_M).floor() as i64,
-    );
+    let (mut c, mut r) = (cell_of(from.x), cell_of(from.y));
     if !map.is_free(c, r) {
         return 0.0;
     }
@@ -127,8 +124,8 @@ pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
     if len < 1e-9 {
         return true;
     }
-    let ca = ((a.x / CELL_M).floor() as i64, (a.y / CELL_M).floor() as i64);
-    let cb = ((b.x / CELL_M).floor() as i64, (b.y / CELL_M).floor() as i64);
+    let ca = (cell_of(a.x), cell_of(a.y));
+    let cb = (cell_of(b.x), cell_of(b.y));
     if ca == cb {
         return map.is_free(ca.0, ca.1);
     }
@@ -148,8 +145,14 @@ pub fn noisy_relative<R: Rng>(truth: Vec2, p: &SensorParams, rng: &mut R) -> Vec
     let range = truth.norm();
     let range_std = p.range_std_m * (range / p.rb_ref_m).max(0.1);
     let r = (range + range_std * gauss(rng)).max(0.0);
-    let b = truth.bearing() + p.bearing_std_rad * gauss(rng);
-    Vec2::from_bearing(b) * r
+    let (sin, cos) = (p.bearing_std_rad * gauss(rng)).sin_cos();
+    // The true direction turned by the bearing noise: no atan2, one sin_cos.
+    let unit = if range > 0.0 {
+        truth * (1.0 / range)
+    } else {
+        Vec2::new(0.0, 1.0) // the bearing atan2 gives a zero vector (pi)
+    };
+    unit.turned(sin, cos) * r
 }
 
 #[cfg(test)]

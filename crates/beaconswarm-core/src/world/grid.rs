@@ -8,6 +8,15 @@ use serde::Serialize;
 /// Side of one grid cell in metres (the paper's 3 m cells).
 pub const CELL_M: f64 = 3.0;
 
+/// The column (or row) of the cell that a coordinate in metres falls in: floor(m / CELL_M).
+/// Done by hand because `f64::floor` is a libm call on baseline x86-64 (no SSE4.1).
+#[inline]
+pub fn cell_of(m: f64) -> i64 {
+    let q = m / CELL_M;
+    let t = q as i64;
+    t - i64::from((t as f64) > q)
+}
+
 /// One cell of the building.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize)]
 pub enum Cell {
@@ -165,7 +174,7 @@ impl GridMap {
 
     /// Whether the point (x, y) in metres lies in a wall cell.
     pub fn is_wall_at(&self, x: f64, y: f64) -> bool {
-        self.get((x / CELL_M).floor() as i64, (y / CELL_M).floor() as i64) == Cell::Wall
+        self.get(cell_of(x), cell_of(y)) == Cell::Wall
     }
 
     /// The same building cut to its free cells' bounding box plus a one-cell wall border.

@@ -7,7 +7,7 @@ pub mod stats;
 
 pub use format::{parse_map, print_map, MapError};
 pub use generate::{GenerateError, Level, SizeParams};
-pub use grid::{Cell, GridMap, CELL_M, DIRS};
+pub use grid::{cell_of, Cell, GridMap, CELL_M, DIRS};
 
 /// The three kinds of building of the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
