@@ -1,6 +1,7 @@
 //! Workloads for profilers (perf, callgrind) and quick timings.
 //! Usage: profile trials [corridor|open|mixed] [count]
 //!        profile flying [robots] [simulated s]   (the benchmark workload, sized building)
+//!        profile stats [corridor|open|mixed] [count]   (means and standard errors, seeds 1000...)
 
 use beaconswarm_core::trial::{run_trial, TrialConfig};
 use beaconswarm_core::world::{self, Kind, Level, SizeParams};
@@ -44,10 +45,50 @@ fn all_flying(robots: usize, sim_s: f64) {
     );
 }
 
+fn mean_se(xs: &[f64]) -> (f64, f64) {
+    let n = xs.len() as f64;
+    let mean = xs.iter().sum::<f64>() / n;
+    let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0);
+    (mean, (var / n).sqrt())
+}
+
+fn study_stats(kind: Kind, count: u64) {
+    use rayon::prelude::*;
+    let results: Vec<_> = (1000..1000 + count)
+        .into_par_iter()
+        .map(|seed| {
+            let map = world::generate(kind, Level::Medium, &SizeParams::default(), seed).unwrap();
+            let robots = if kind == Kind::Open { 18 } else { 20 };
+            run_trial(TrialConfig::paper(map, robots, seed))
+        })
+        .collect();
+    let metrics: [(&str, fn(&beaconswarm_core::trial::TrialResult) -> f64); 5] = [
+        ("coverage", |r| r.coverage),
+        ("coverage_time_s", |r| r.coverage_time_s),
+        ("flight_time_s", |r| r.flight_time_s),
+        ("energy_total_j", |r| r.energy_j.total),
+        ("collisions", |r| r.collisions as f64),
+    ];
+    for (name, get) in metrics {
+        let xs: Vec<f64> = results.iter().map(get).collect();
+        let (m, se) = mean_se(&xs);
+        let mut sorted = xs.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = sorted[sorted.len() / 2];
+        println!("{kind:?} {name}: {m:.4} +- {se:.4} (median {median:.4})");
+    }
+    let long = results.iter().filter(|r| r.coverage_time_s > 600.0).count();
+    println!("{kind:?} trials over 600 s: {long} of {count}");
+}
+
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let arg = |i: usize, default: &str| args.get(i).cloned().unwrap_or(default.into());
     match arg(1, "trials").as_str() {
+        "stats" => study_stats(
+            Kind::parse(&arg(2, "mixed")).expect("a building kind"),
+            arg(3, "300").parse().unwrap(),
+        ),
         "flying" => all_flying(
             arg(2, "200").parse().unwrap(),
             arg(3, "120").parse().unwrap(),

@@ -1,14 +1,42 @@
-//! A uniform bucket grid over the building's cells: which robots are near which.
-//! Rebuilt by counting sort each step into reused buffers (no allocation once warm).
+//! Which robots are near which. `SpatialGrid` buckets moving robots by the 3 m
+//! map cell they are in, rebuilt by counting sort each step into reused buffers
+//! (no allocation once warm). `StaticIndex` keeps robots that stay put (attached
+//! beacons) per cell and is updated on arrival and departure only, so a still
+//! network costs nothing per step.
 
 use crate::geom::Vec2;
 use crate::world::cell_of;
 
+/// The map's cell rectangle: which cells a point or a square around it falls in.
+#[derive(Clone, Copy, Debug, Default)]
+struct Cells {
+    width: i64,
+    height: i64,
+}
+
+impl Cells {
+    fn index(self, p: Vec2) -> u32 {
+        let c = cell_of(p.x).clamp(0, self.width - 1);
+        let r = cell_of(p.y).clamp(0, self.height - 1);
+        (r * self.width + c) as u32
+    }
+
+    /// The columns and rows (inclusive) that the square of half-side `radius` around `p` touches.
+    #[inline]
+    fn around(self, p: Vec2, radius: f64) -> (i64, i64, i64, i64) {
+        (
+            cell_of(p.x - radius).max(0),
+            cell_of(p.x + radius).min(self.width - 1),
+            cell_of(p.y - radius).max(0),
+            cell_of(p.y + radius).min(self.height - 1),
+        )
+    }
+}
+
 /// Robots bucketed by the 3 m map cell they are in.
 #[derive(Debug, Default)]
 pub struct SpatialGrid {
-    width: i64,
-    height: i64,
+    cells: Cells,
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
@@ -19,29 +47,22 @@ impl SpatialGrid {
     /// An empty grid for a map of `width` x `height` cells.
     pub fn new(width: usize, height: usize) -> Self {
         SpatialGrid {
-            width: width as i64,
-            height: height as i64,
+            cells: Cells {
+                width: width as i64,
+                height: height as i64,
+            },
             start: vec![0; width * height + 1],
-            items: Vec::new(),
-            cell_of: Vec::new(),
-            fill: Vec::new(),
+            ..SpatialGrid::default()
         }
-    }
-
-    fn cell_index(&self, p: Vec2) -> u32 {
-        let c = cell_of(p.x).clamp(0, self.width - 1);
-        let r = cell_of(p.y).clamp(0, self.height - 1);
-        (r * self.width + c) as u32
     }
 
     /// Rebuilds the buckets from the robots' positions; `include[i]` false leaves robot i out.
     pub fn rebuild(&mut self, positions: impl ExactSizeIterator<Item = (Vec2, bool)>) {
-        let n = positions.len();
         self.cell_of.clear();
         self.start.iter_mut().for_each(|s| *s = 0);
         for (p, include) in positions {
             let cell = if include {
-                self.cell_index(p)
+                self.cells.index(p)
             } else {
                 u32::MAX
             };
@@ -58,7 +79,7 @@ impl SpatialGrid {
             .resize(self.start[self.start.len() - 1] as usize, 0);
         self.fill.clear();
         self.fill.extend_from_slice(&self.start);
-        for (i, &cell) in self.cell_of.iter().enumerate().take(n) {
+        for (i, &cell) in self.cell_of.iter().enumerate() {
             if cell != u32::MAX {
                 self.items[self.fill[cell as usize] as usize] = i as u32;
                 self.fill[cell as usize] += 1;
@@ -71,19 +92,12 @@ impl SpatialGrid {
     /// row by row, in index order per cell (at most 4 x 4 cells for the radio's 4 m).
     #[inline]
     pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize)) {
-        let (c0, c1) = (
-            cell_of(p.x - radius).max(0),
-            cell_of(p.x + radius).min(self.width - 1),
-        );
-        let (r0, r1) = (
-            cell_of(p.y - radius).max(0),
-            cell_of(p.y + radius).min(self.height - 1),
-        );
+        let (c0, c1, r0, r1) = self.cells.around(p, radius);
         if c0 > c1 {
             return;
         }
         for rr in r0..=r1 {
-            let row = rr * self.width;
+            let row = rr * self.cells.width;
             // The cells of one row are contiguous in `items`: one slice per row.
             let first = self.start[(row + c0) as usize] as usize;
             let last = self.start[(row + c1 + 1) as usize] as usize;
@@ -91,5 +105,90 @@ impl SpatialGrid {
                 f(j as usize);
             }
         }
+    }
+}
+
+/// Robots that stay put, per cell, in the order they arrived.
+#[derive(Debug, Default)]
+pub struct StaticIndex {
+    cells: Cells,
+    lists: Vec<Vec<u32>>,
+    cell_of: Vec<u32>,
+}
+
+impl StaticIndex {
+    /// An empty index for a map of `width` x `height` cells.
+    pub fn new(width: usize, height: usize) -> Self {
+        StaticIndex {
+            cells: Cells {
+                width: width as i64,
+                height: height as i64,
+            },
+            lists: vec![Vec::new(); width * height],
+            cell_of: Vec::new(),
+        }
+    }
+
+    /// Puts robot `i` (at `p`) in the index if `inside`, else takes it out; true if that changed.
+    pub fn sync(&mut self, i: usize, p: Vec2, inside: bool) -> bool {
+        if self.cell_of.len() <= i {
+            self.cell_of.resize(i + 1, u32::MAX);
+        }
+        let cell = self.cell_of[i];
+        if inside == (cell != u32::MAX) {
+            return false;
+        }
+        if inside {
+            let cell = self.cells.index(p);
+            self.lists[cell as usize].push(i as u32);
+            self.cell_of[i] = cell;
+        } else {
+            self.lists[cell as usize].retain(|&j| j != i as u32);
+            self.cell_of[i] = u32::MAX;
+        }
+        true
+    }
+
+    /// Calls `f(j)` for every indexed robot in a cell that the square of half-side
+    /// `radius` around `p` touches.
+    #[inline]
+    pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize)) {
+        let (c0, c1, r0, r1) = self.cells.around(p, radius);
+        for rr in r0..=r1 {
+            for cc in c0..=c1 {
+                for &j in &self.lists[(rr * self.cells.width + cc) as usize] {
+                    f(j as usize);
+                }
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn queries_find_every_robot_in_reach_and_the_index_follows_arrivals() {
+        let at = [
+            Vec2::new(1.0, 1.0),
+            Vec2::new(7.5, 1.0),
+            Vec2::new(20.0, 20.0),
+        ];
+        let mut grid = SpatialGrid::new(10, 10);
+        grid.rebuild(at.iter().map(|&p| (p, true)));
+        let mut near = Vec::new();
+        grid.for_each_within(Vec2::new(4.0, 1.0), 4.0, |j| near.push(j));
+        assert_eq!(near, vec![0, 1]);
+        let mut index = StaticIndex::new(10, 10);
+        assert!(index.sync(2, at[2], true));
+        assert!(!index.sync(2, at[2], true), "already in");
+        let mut found = Vec::new();
+        index.for_each_within(Vec2::new(19.0, 19.0), 1.0, |j| found.push(j));
+        assert_eq!(found, vec![2]);
+        assert!(index.sync(2, at[2], false));
+        found.clear();
+        index.for_each_within(Vec2::new(19.0, 19.0), 1.0, |j| found.push(j));
+        assert!(found.is_empty());
     }
 }

@@ -12,7 +12,7 @@ use crate::physics::point_mass::PointMass;
 use crate::physics::{Body, BodyParams, Engine, Motion};
 use crate::replay::{Frame, Recorder, Replay};
 use crate::sensing::{self, gauss, ray_dirs, SensorParams};
-use crate::spatial::SpatialGrid;
+use crate::spatial::{SpatialGrid, StaticIndex};
 use crate::world::GridMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -222,7 +222,13 @@ pub struct Trial {
     rays: Vec<[f64; 8]>,
     altimeter_noise: Vec<f64>,
     forces: Vec<Vec3>,
-    grid: SpatialGrid,
+    /// Robots heard that move (all but attached beacons), rebuilt each tick.
+    flying: SpatialGrid,
+    /// Attached beacons, updated when one attaches or detaches.
+    beacons: StaticIndex,
+    /// Per attached beacon: the attached beacons it hears (in range, line of sight).
+    /// Neither moves, so this is worked out once, when either attaches.
+    beacon_links: Vec<Vec<u32>>,
     coverage: Coverage,
     energy: EnergyLedger,
     recorder: Option<Recorder>,
@@ -289,7 +295,9 @@ impl Trial {
                 cfg.map.width(),
                 cfg.map.height(),
             )),
-            grid: SpatialGrid::new(cfg.map.width(), cfg.map.height()),
+            flying: SpatialGrid::new(cfg.map.width(), cfg.map.height()),
+            beacons: StaticIndex::new(cfg.map.width(), cfg.map.height()),
+            beacon_links: vec![Vec::new(); n],
             energy: EnergyLedger::new(m.power.clone(), cfg.beacon_mode, initial),
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             robots: cfg.robots,
@@ -456,21 +464,29 @@ impl Trial {
     }
 
     /// Fills `heard_buf` with what robot `i` hears: robots in radio range with line of sight.
+    /// An attached beacon hears the attached ones from its cached links.
     fn hear(&mut self, i: usize) {
         self.heard_buf.clear();
         self.near_buf.clear();
         let at = self.bodies[i].pos;
-        let near = &mut self.near_buf;
         let range = self.m.sensors.radio_range_m;
-        self.grid.for_each_within(at.xy(), range, |j| near.push(j));
-        for &j in &self.near_buf {
-            let other = self.bodies[j].pos;
-            if j == i
-                || (other - at).norm() > range
-                || !sensing::line_of_sight(&self.map, at.xy(), other.xy())
-            {
+        let near = &mut self.near_buf;
+        let cached = if self.life[i] == Life::Beacon {
+            near.extend(self.beacon_links[i].iter().map(|&j| j as usize));
+            near.len()
+        } else {
+            self.beacons
+                .for_each_within(at.xy(), range, |j| near.push(j));
+            0
+        };
+        self.flying
+            .for_each_within(at.xy(), range, |j| near.push(j));
+        for k in 0..self.near_buf.len() {
+            let j = self.near_buf[k];
+            if k >= cached && (j == i || !self.in_radio_reach(at, self.bodies[j].pos)) {
                 continue;
             }
+            let other = self.bodies[j].pos;
             let rel = sensing::noisy_relative(other.xy() - at.xy(), &self.m.sensors, &mut self.rng);
             self.heard_buf.push(Heard {
                 source: j as u32,
@@ -479,6 +495,51 @@ impl Trial {
                 msg: self.msgs[j],
             });
         }
+    }
+
+    fn in_radio_reach(&self, a: Vec3, b: Vec3) -> bool {
+        (b - a).norm() <= self.m.sensors.radio_range_m
+            && sensing::line_of_sight(&self.map, a.xy(), b.xy())
+    }
+
+    /// Brings the beacon index and links up to date with who is attached.
+    fn sync_beacons(&mut self) {
+        for i in 0..self.life.len() {
+            let attached = self.life[i] == Life::Beacon;
+            if !self.beacons.sync(i, self.bodies[i].pos.xy(), attached) {
+                continue;
+            }
+            if attached {
+                self.link_beacon(i);
+            } else {
+                self.unlink_beacon(i);
+            }
+        }
+    }
+
+    fn link_beacon(&mut self, i: usize) {
+        let at = self.bodies[i].pos;
+        let mut near = std::mem::take(&mut self.near_buf);
+        near.clear();
+        let range = self.m.sensors.radio_range_m;
+        self.beacons
+            .for_each_within(at.xy(), range, |j| near.push(j));
+        for &j in &near {
+            if j != i && self.in_radio_reach(at, self.bodies[j].pos) {
+                self.beacon_links[i].push(j as u32);
+                self.beacon_links[j].push(i as u32);
+            }
+        }
+        self.near_buf = near;
+    }
+
+    fn unlink_beacon(&mut self, i: usize) {
+        let mut links = std::mem::take(&mut self.beacon_links[i]);
+        for &j in &links {
+            self.beacon_links[j as usize].retain(|&k| k as usize != i);
+        }
+        links.clear();
+        self.beacon_links[i] = links;
     }
 
     fn set_life(&mut self, i: usize, life: Life) {
@@ -501,12 +562,13 @@ impl Trial {
 
     fn control_step(&mut self) {
         self.launch_due();
+        self.sync_beacons();
         let positions = self
             .bodies
             .iter()
             .zip(&self.life)
-            .map(|(b, l)| (b.pos.xy(), l.heard()));
-        self.grid.rebuild(positions);
+            .map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon));
+        self.flying.rebuild(positions);
         self.wants_detach = false;
         for i in 0..self.bodies.len() {
             if self.life[i].airborne() || self.life[i] == Life::Beacon {

@@ -3,7 +3,7 @@
 
 use super::{Body, BodyParams, Engine, Motion, StepReport};
 use crate::geom::{Vec2, Vec3};
-use crate::spatial::SpatialGrid;
+use crate::spatial::{SpatialGrid, StaticIndex};
 use crate::world::{cell_of, GridMap, CELL_M};
 
 /// Extra reach of the contact search beyond touching distance (m).
@@ -12,7 +12,11 @@ const CONTACT_MARGIN_M: f64 = 0.5;
 /// The point-mass engine and its contact memory.
 pub struct PointMass {
     params: BodyParams,
+    /// Free bodies, rebuilt each step.
     grid: SpatialGrid,
+    /// Fixed bodies, updated only when one is fixed or freed.
+    fixed: StaticIndex,
+    near: Vec<u32>,
     wall_contact: Vec<bool>,
     pairs_now: Vec<(u32, u32)>,
     pairs_before: Vec<(u32, u32)>,
@@ -24,6 +28,8 @@ impl PointMass {
         PointMass {
             params,
             grid: SpatialGrid::new(width, height),
+            fixed: StaticIndex::new(width, height),
+            near: Vec::new(),
             wall_contact: Vec::new(),
             pairs_now: Vec::new(),
             pairs_before: Vec::new(),
@@ -154,24 +160,31 @@ impl Engine for PointMass {
             self.wall_contact[i] = touching;
         }
         self.pairs_now.clear();
-        self.grid
-            .rebuild(bodies.iter().map(|b| (b.pos.xy(), b.motion != Motion::Off)));
+        for (i, b) in bodies.iter().enumerate() {
+            self.fixed.sync(i, b.pos.xy(), b.motion == Motion::Fixed);
+        }
+        self.grid.rebuild(
+            bodies
+                .iter()
+                .map(|b| (b.pos.xy(), b.motion == Motion::Free)),
+        );
         // Contacts are at 2r; the margin covers bodies moved by earlier contacts this step.
         let reach = 2.0 * self.params.radius_m + CONTACT_MARGIN_M;
+        let mut near = std::mem::take(&mut self.near);
         for i in 0..bodies.len() {
             if bodies[i].motion != Motion::Free {
                 continue;
             }
             let at = bodies[i].pos.xy();
-            let mut near: [u32; 64] = [0; 64];
-            let mut count = 0;
+            near.clear();
+            self.fixed
+                .for_each_within(at, reach, |j| near.push(j as u32));
             self.grid.for_each_within(at, reach, |j| {
-                if j != i && count < near.len() && (bodies[j].motion == Motion::Fixed || j > i) {
-                    near[count] = j as u32;
-                    count += 1;
+                if j > i {
+                    near.push(j as u32);
                 }
             });
-            for &j in &near[..count] {
+            for &j in &near {
                 let j = j as usize;
                 let (a, b) = if i < j {
                     let (lo, hi) = bodies.split_at_mut(j);
@@ -185,6 +198,7 @@ impl Engine for PointMass {
                 }
             }
         }
+        self.near = near;
         self.pairs_now.sort_unstable();
         self.pairs_now.dedup();
         for pair in &self.pairs_now {
