@@ -1,8 +1,8 @@
 //! Which robots are near which. `SpatialGrid` buckets moving robots by the 3 m
 //! map cell they are in, rebuilt by counting sort each step into reused buffers
-//! (no allocation once warm). `StaticIndex` keeps robots that stay put (attached
-//! beacons) per cell and is updated on arrival and departure only, so a still
-//! network costs nothing per step.
+//! (no allocation once warm). `StaticIndex` holds robots that stay put (attached
+//! beacons) and is rebuilt on arrival and departure only, so a still network
+//! costs nothing per step.
 
 use crate::geom::Vec2;
 use crate::world::cell_of;
@@ -108,59 +108,50 @@ impl SpatialGrid {
     }
 }
 
-/// Robots that stay put, per cell, in the order they arrived.
+/// Robots that stay put: a `SpatialGrid` rebuilt only when one arrives or leaves.
 #[derive(Debug, Default)]
 pub struct StaticIndex {
-    cells: Cells,
-    lists: Vec<Vec<u32>>,
-    cell_of: Vec<u32>,
+    grid: SpatialGrid,
+    member: Vec<bool>,
+    dirty: bool,
 }
 
 impl StaticIndex {
     /// An empty index for a map of `width` x `height` cells.
     pub fn new(width: usize, height: usize) -> Self {
         StaticIndex {
-            cells: Cells {
-                width: width as i64,
-                height: height as i64,
-            },
-            lists: vec![Vec::new(); width * height],
-            cell_of: Vec::new(),
+            grid: SpatialGrid::new(width, height),
+            member: Vec::new(),
+            dirty: false,
         }
     }
 
-    /// Puts robot `i` (at `p`) in the index if `inside`, else takes it out; true if that changed.
-    pub fn sync(&mut self, i: usize, p: Vec2, inside: bool) -> bool {
-        if self.cell_of.len() <= i {
-            self.cell_of.resize(i + 1, u32::MAX);
+    /// Puts robot `i` in the index if `inside`, else takes it out; true if that changed.
+    /// Queries see the change after the next `refresh`.
+    pub fn set(&mut self, i: usize, inside: bool) -> bool {
+        if self.member.len() <= i {
+            self.member.resize(i + 1, false);
         }
-        let cell = self.cell_of[i];
-        if inside == (cell != u32::MAX) {
-            return false;
+        let changed = self.member[i] != inside;
+        self.member[i] = inside;
+        self.dirty |= changed;
+        changed
+    }
+
+    /// Rebuilds the buckets if membership changed; `position(i)` is robot i's place.
+    pub fn refresh(&mut self, position: impl Fn(usize) -> Vec2) {
+        if std::mem::take(&mut self.dirty) {
+            let member = &self.member;
+            self.grid
+                .rebuild(member.iter().enumerate().map(|(i, &m)| (position(i), m)));
         }
-        if inside {
-            let cell = self.cells.index(p);
-            self.lists[cell as usize].push(i as u32);
-            self.cell_of[i] = cell;
-        } else {
-            self.lists[cell as usize].retain(|&j| j != i as u32);
-            self.cell_of[i] = u32::MAX;
-        }
-        true
     }
 
     /// Calls `f(j)` for every indexed robot in a cell that the square of half-side
-    /// `radius` around `p` touches.
+    /// `radius` around `p` touches, in index order per cell.
     #[inline]
-    pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize)) {
-        let (c0, c1, r0, r1) = self.cells.around(p, radius);
-        for rr in r0..=r1 {
-            for cc in c0..=c1 {
-                for &j in &self.lists[(rr * self.cells.width + cc) as usize] {
-                    f(j as usize);
-                }
-            }
-        }
+    pub fn for_each_within(&self, p: Vec2, radius: f64, f: impl FnMut(usize)) {
+        self.grid.for_each_within(p, radius, f);
     }
 }
 
@@ -181,12 +172,14 @@ mod tests {
         grid.for_each_within(Vec2::new(4.0, 1.0), 4.0, |j| near.push(j));
         assert_eq!(near, vec![0, 1]);
         let mut index = StaticIndex::new(10, 10);
-        assert!(index.sync(2, at[2], true));
-        assert!(!index.sync(2, at[2], true), "already in");
+        assert!(index.set(2, true));
+        assert!(!index.set(2, true), "already in");
+        index.refresh(|i| at[i]);
         let mut found = Vec::new();
         index.for_each_within(Vec2::new(19.0, 19.0), 1.0, |j| found.push(j));
         assert_eq!(found, vec![2]);
-        assert!(index.sync(2, at[2], false));
+        assert!(index.set(2, false));
+        index.refresh(|i| at[i]);
         found.clear();
         index.for_each_within(Vec2::new(19.0, 19.0), 1.0, |j| found.push(j));
         assert!(found.is_empty());

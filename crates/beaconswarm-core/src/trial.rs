@@ -241,6 +241,7 @@ pub struct Trial {
     ticks: u64,
     robot_steps: u64,
     near_buf: Vec<usize>,
+    added_buf: Vec<usize>,
     heard_buf: Vec<Heard>,
     ray_dirs: [Vec2; 8],
 }
@@ -326,6 +327,7 @@ impl Trial {
             ticks: 0,
             robot_steps: 0,
             near_buf: Vec::new(),
+            added_buf: Vec::new(),
             heard_buf: Vec::new(),
             ray_dirs: ray_dirs(),
             map: cfg.map,
@@ -504,20 +506,28 @@ impl Trial {
 
     /// Brings the beacon index and links up to date with who is attached.
     fn sync_beacons(&mut self) {
+        let mut added = std::mem::take(&mut self.added_buf);
+        added.clear();
         for i in 0..self.life.len() {
             let attached = self.life[i] == Life::Beacon;
-            if !self.beacons.sync(i, self.bodies[i].pos.xy(), attached) {
-                continue;
-            }
-            if attached {
-                self.link_beacon(i);
-            } else {
-                self.unlink_beacon(i);
+            if self.beacons.set(i, attached) {
+                if attached {
+                    added.push(i);
+                } else {
+                    self.unlink_beacon(i);
+                }
             }
         }
+        let bodies = &self.bodies;
+        self.beacons.refresh(|i| bodies[i].pos.xy());
+        for &i in &added {
+            self.link_beacon(i, &added);
+        }
+        self.added_buf = added;
     }
 
-    fn link_beacon(&mut self, i: usize) {
+    /// Links new beacon `i` with the beacons it hears; `added` (sorted) link themselves.
+    fn link_beacon(&mut self, i: usize, added: &[usize]) {
         let at = self.bodies[i].pos;
         let mut near = std::mem::take(&mut self.near_buf);
         near.clear();
@@ -527,7 +537,9 @@ impl Trial {
         for &j in &near {
             if j != i && self.in_radio_reach(at, self.bodies[j].pos) {
                 self.beacon_links[i].push(j as u32);
-                self.beacon_links[j].push(i as u32);
+                if added.binary_search(&j).is_err() {
+                    self.beacon_links[j].push(i as u32);
+                }
             }
         }
         self.near_buf = near;

@@ -161,8 +161,9 @@ impl Engine for PointMass {
         }
         self.pairs_now.clear();
         for (i, b) in bodies.iter().enumerate() {
-            self.fixed.sync(i, b.pos.xy(), b.motion == Motion::Fixed);
+            self.fixed.set(i, b.motion == Motion::Fixed);
         }
+        self.fixed.refresh(|i| bodies[i].pos.xy());
         self.grid.rebuild(
             bodies
                 .iter()
