@@ -243,17 +243,21 @@ fn same_seed_same_bits_other_seed_other_trial() {
 
 #[test]
 fn hovering_beacons_cost_more_energy_than_ceiling_beacons() {
+    // Compared as mean power (energy per simulated second): one trial in twenty or so
+    // runs long (the search stalls until batteries are spent), and its length, not
+    // its beacons, would decide a comparison of energies.
+    let power = |r: &TrialResult, joules: f64| joules / r.sim_time_s;
     for seed in SEEDS {
         let ceiling = run_trial(generated(Kind::Mixed, Level::Medium, seed));
         let mut cfg = generated(Kind::Mixed, Level::Medium, seed);
         cfg.beacon_mode = BeaconMode::Hover;
         let hover = run_trial(cfg);
         assert!(
-            hover.energy_j.total > 2.0 * ceiling.energy_j.total,
+            power(&hover, hover.energy_j.total) > 2.0 * power(&ceiling, ceiling.energy_j.total),
             "seed {seed}"
         );
         assert!(
-            hover.energy_j.beacon > 10.0 * ceiling.energy_j.beacon,
+            power(&hover, hover.energy_j.beacon) > 10.0 * power(&ceiling, ceiling.energy_j.beacon),
             "seed {seed}"
         );
     }
