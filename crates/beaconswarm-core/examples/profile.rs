@@ -1,6 +1,6 @@
 //! Workloads for profilers (perf, callgrind) and quick timings.
 //! Usage: profile trials [corridor|open|mixed] [count]
-//!        profile flying [robots] [simulated s]   (the benchmark workload, sized building)
+//!        profile flying [robots] [simulated s] [room]   (the benchmark workload: a sized building, or the 60 m room)
 //!        profile stats [corridor|open|mixed] [count]   (means and standard errors, seeds 1000...)
 
 use beaconswarm_core::trial::{run_trial, TrialConfig};
@@ -25,13 +25,25 @@ fn paper_trials(kind: Kind, count: u64) {
     );
 }
 
-fn all_flying(robots: usize, sim_s: f64) {
+/// DESIGN.md's walled 60 m x 60 m building: a 20 x 20-cell room.
+fn room() -> world::GridMap {
+    let wall = "#".repeat(22);
+    let row = format!("#{}#\n", ".".repeat(20));
+    let text = format!("{wall}\n{}{wall}\n", row.repeat(20)).replacen('.', "B", 1);
+    world::parse_map(&text).unwrap()
+}
+
+fn all_flying(robots: usize, sim_s: f64, in_room: bool) {
     let size = SizeParams {
         rooms: (robots / 50).max(2),
         mixed_corridor_cells: 2 * robots,
         ..SizeParams::default()
     };
-    let map = world::generate(Kind::Mixed, Level::Medium, &size, 1).unwrap();
+    let map = if in_room {
+        room()
+    } else {
+        world::generate(Kind::Mixed, Level::Medium, &size, 1).unwrap()
+    };
     let mut cfg = TrialConfig::paper(map, robots, 1);
     cfg.bench_all_flying = true;
     cfg.time_cap_s = sim_s;
@@ -92,6 +104,7 @@ fn main() {
         "flying" => all_flying(
             arg(2, "200").parse().unwrap(),
             arg(3, "120").parse().unwrap(),
+            arg(4, "") == "room",
         ),
         _ => paper_trials(
             Kind::parse(&arg(2, "mixed")).expect("a building kind"),

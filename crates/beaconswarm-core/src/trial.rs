@@ -11,7 +11,7 @@ use crate::metrics::Coverage;
 use crate::physics::point_mass::PointMass;
 use crate::physics::{Body, BodyParams, Engine, Motion};
 use crate::replay::{Frame, Recorder, Replay};
-use crate::sensing::{self, gauss, ray_dirs, SensorParams};
+use crate::sensing::{self, gauss, ray_dirs, OpenCells, SensorParams, OPEN_REACH_M};
 use crate::spatial::{SpatialGrid, StaticIndex};
 use crate::world::GridMap;
 use rand::{Rng, SeedableRng};
@@ -240,6 +240,8 @@ pub struct Trial {
     t: f64,
     ticks: u64,
     robot_steps: u64,
+    /// Where rays and radio links cannot meet a wall (None if the ranges are too long).
+    open: Option<OpenCells>,
     near_buf: Vec<usize>,
     added_buf: Vec<usize>,
     heard_buf: Vec<Heard>,
@@ -326,6 +328,8 @@ impl Trial {
             t: 0.0,
             ticks: 0,
             robot_steps: 0,
+            open: (m.sensors.ir_range_m <= OPEN_REACH_M && m.sensors.radio_range_m <= OPEN_REACH_M)
+                .then(|| OpenCells::new(&cfg.map)),
             near_buf: Vec::new(),
             added_buf: Vec::new(),
             heard_buf: Vec::new(),
@@ -457,6 +461,9 @@ impl Trial {
 
     fn read_rays(&mut self, i: usize) -> [f64; 8] {
         let at = self.bodies[i].pos.xy();
+        if self.is_open(at) {
+            return [self.m.sensors.ir_range_m; 8]; // what noisy_distance gives a clear ray
+        }
         let mut out = [0.0; 8];
         for (k, d) in self.ray_dirs.iter().enumerate() {
             let truth = sensing::ray_to_wall(&self.map, at, *d, self.m.sensors.ir_range_m);
@@ -501,7 +508,11 @@ impl Trial {
 
     fn in_radio_reach(&self, a: Vec3, b: Vec3) -> bool {
         (b - a).norm() <= self.m.sensors.radio_range_m
-            && sensing::line_of_sight(&self.map, a.xy(), b.xy())
+            && (self.is_open(a.xy()) || sensing::line_of_sight(&self.map, a.xy(), b.xy()))
+    }
+
+    fn is_open(&self, p: Vec2) -> bool {
+        self.open.as_ref().is_some_and(|o| o.at(p))
     }
 
     /// Brings the beacon index and links up to date with who is attached.

@@ -6,14 +6,17 @@ use crate::geom::{Vec2, Vec3};
 use crate::spatial::{SpatialGrid, StaticIndex};
 use crate::world::{cell_of, GridMap, CELL_M};
 
-/// Extra reach of the contact search beyond touching distance (m).
+/// Extra reach of the contact search beyond touching distance (m). The grid of free
+/// bodies is rebuilt only once one has moved half of this since the last build.
 const CONTACT_MARGIN_M: f64 = 0.5;
 
 /// The point-mass engine and its contact memory.
 pub struct PointMass {
     params: BodyParams,
-    /// Free bodies, rebuilt each step.
+    /// Free bodies, by where they were at the last build.
     grid: SpatialGrid,
+    built_at: Vec<Vec2>,
+    built_free: Vec<bool>,
     /// Fixed bodies, updated only when one is fixed or freed.
     fixed: StaticIndex,
     near: Vec<u32>,
@@ -28,6 +31,8 @@ impl PointMass {
         PointMass {
             params,
             grid: SpatialGrid::new(width, height),
+            built_at: Vec::new(),
+            built_free: Vec::new(),
             fixed: StaticIndex::new(width, height),
             near: Vec::new(),
             wall_contact: Vec::new(),
@@ -57,6 +62,12 @@ impl PointMass {
     /// Pushes a body out of the wall cells it overlaps; true if it touched one.
     fn resolve_walls(&self, map: &GridMap, b: &mut Body) -> bool {
         let r = self.params.radius_m;
+        let (cx, cy) = (cell_of(b.pos.x), cell_of(b.pos.y));
+        let (fx, fy) = (b.pos.x - cx as f64 * CELL_M, b.pos.y - cy as f64 * CELL_M);
+        let inside = fx >= r && fx <= CELL_M - r && fy >= r && fy <= CELL_M - r;
+        if inside && map.is_free(cx, cy) {
+            return false; // wholly inside one free cell: no wall within reach
+        }
         let mut touched = false;
         let (c0, c1) = (cell_of(b.pos.x - r), cell_of(b.pos.x + r));
         let (r0, r1) = (cell_of(b.pos.y - r), cell_of(b.pos.y + r));
@@ -94,6 +105,30 @@ impl PointMass {
             }
         }
         touched
+    }
+
+    /// Rebuilds the free bodies' grid if the free set changed or one of them moved
+    /// more than half the margin since the last build: then no contact is missed.
+    fn refresh_grid(&mut self, bodies: &[Body]) {
+        let half = CONTACT_MARGIN_M / 2.0;
+        let stale = self.built_at.len() != bodies.len()
+            || bodies.iter().zip(&self.built_at).zip(&self.built_free).any(
+                |((b, &at), &was_free)| {
+                    let free = b.motion == Motion::Free;
+                    free != was_free || (free && (b.pos.xy() - at).norm() > half)
+                },
+            );
+        if !stale {
+            return;
+        }
+        self.built_at.clear();
+        self.built_at.extend(bodies.iter().map(|b| b.pos.xy()));
+        self.built_free.clear();
+        self.built_free
+            .extend(bodies.iter().map(|b| b.motion == Motion::Free));
+        let free = &self.built_free;
+        self.grid
+            .rebuild(self.built_at.iter().zip(free).map(|(&p, &f)| (p, f)));
     }
 
     /// Separates two overlapping bodies and exchanges momentum along the normal.
@@ -164,12 +199,8 @@ impl Engine for PointMass {
             self.fixed.set(i, b.motion == Motion::Fixed);
         }
         self.fixed.refresh(|i| bodies[i].pos.xy());
-        self.grid.rebuild(
-            bodies
-                .iter()
-                .map(|b| (b.pos.xy(), b.motion == Motion::Free)),
-        );
-        // Contacts are at 2r; the margin covers bodies moved by earlier contacts this step.
+        self.refresh_grid(bodies);
+        // Contacts are at 2r; the margin covers moves since the grid's build.
         let reach = 2.0 * self.params.radius_m + CONTACT_MARGIN_M;
         let mut near = std::mem::take(&mut self.near);
         for i in 0..bodies.len() {

@@ -132,6 +132,48 @@ pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
     ray_to_wall(map, a, d * (1.0 / len), len) >= len
 }
 
+/// The cells from which nothing within `OPEN_REACH_M` can be a wall: their 5 x 5
+/// block of cells is all free. From a point in one, every ray shorter than that
+/// runs its full length and every segment that short has line of sight.
+#[derive(Clone, Debug)]
+pub struct OpenCells {
+    width: i64,
+    height: i64,
+    open: Vec<bool>,
+}
+
+/// The reach that a free 5 x 5 block guarantees from anywhere in its middle cell (m).
+pub const OPEN_REACH_M: f64 = 2.0 * CELL_M;
+
+impl OpenCells {
+    /// Finds the open cells of `map`.
+    pub fn new(map: &GridMap) -> Self {
+        let (w, h) = (map.width() as i64, map.height() as i64);
+        let block_free =
+            |c: i64, r: i64| (-2..=2).all(|dr| (-2..=2).all(|dc| map.is_free(c + dc, r + dr)));
+        let open = (0..h)
+            .flat_map(|r| (0..w).map(move |c| (c, r)))
+            .map(|(c, r)| block_free(c, r))
+            .collect();
+        OpenCells {
+            width: w,
+            height: h,
+            open,
+        }
+    }
+
+    /// Whether `p` lies in an open cell.
+    #[inline]
+    pub fn at(&self, p: Vec2) -> bool {
+        let (c, r) = (cell_of(p.x), cell_of(p.y));
+        c >= 0
+            && r >= 0
+            && c < self.width
+            && r < self.height
+            && self.open[(r * self.width + c) as usize]
+    }
+}
+
 /// A noisy infrared reading: the true distance plus Gaussian noise, within [0, range].
 pub fn noisy_distance<R: Rng>(truth: f64, p: &SensorParams, rng: &mut R) -> f64 {
     if truth >= p.ir_range_m {
@@ -184,6 +226,21 @@ mod tests {
             Vec2::new(4.5, 4.5),
             Vec2::new(4.5, 10.5)
         ));
+    }
+
+    #[test]
+    fn open_cells_have_five_by_five_free_blocks() {
+        let room = format!("{}\n", "#".repeat(9)) + &"#.......#\n".repeat(7) + &"#".repeat(9);
+        let map = parse_map(&room.replacen('.', "B", 1)).unwrap();
+        let open = OpenCells::new(&map);
+        assert!(open.at(Vec2::new(4.0 * CELL_M + 0.1, 4.0 * CELL_M + 2.9)));
+        assert!(
+            !open.at(Vec2::new(2.5 * CELL_M, 4.5 * CELL_M)),
+            "a wall two cells west"
+        );
+        let at = Vec2::new(4.0 * CELL_M + 0.01, 4.5 * CELL_M);
+        let west = Vec2::new(-1.0, 0.0);
+        assert_eq!(ray_to_wall(&map, at, west, OPEN_REACH_M), OPEN_REACH_M);
     }
 
     #[test]
