@@ -3,7 +3,7 @@
 //!        profile flying [robots] [simulated s] [room]   (the benchmark workload: a sized building, or the 60 m room)
 //!        profile stats [corridor|open|mixed] [count]   (means and standard errors, seeds 1000...)
 
-use beaconswarm_core::trial::{run_trial, TrialConfig};
+use beaconswarm_core::trial::{run_trial, TrialConfig, TrialResult};
 use beaconswarm_core::world::{self, Kind, Level, SizeParams};
 use std::time::Instant;
 
@@ -64,6 +64,9 @@ fn mean_se(xs: &[f64]) -> (f64, f64) {
     (mean, (var / n).sqrt())
 }
 
+/// How to read one figure off a trial's result.
+type Metric = fn(&TrialResult) -> f64;
+
 fn study_stats(kind: Kind, count: u64) {
     use rayon::prelude::*;
     let results: Vec<_> = (1000..1000 + count)
@@ -74,7 +77,7 @@ fn study_stats(kind: Kind, count: u64) {
             run_trial(TrialConfig::paper(map, robots, seed))
         })
         .collect();
-    let metrics: [(&str, fn(&beaconswarm_core::trial::TrialResult) -> f64); 5] = [
+    let metrics: [(&str, Metric); 5] = [
         ("coverage", |r| r.coverage),
         ("coverage_time_s", |r| r.coverage_time_s),
         ("flight_time_s", |r| r.flight_time_s),

@@ -364,13 +364,7 @@ impl Trial {
     pub fn run(mut self) -> TrialResult {
         self.record_frame();
         let reason = loop {
-            self.control_step();
-            for _ in 0..self.m.physics_substeps {
-                self.physics_step();
-            }
-            self.ticks += 1;
-            self.t = self.ticks as f64 * self.m.control_dt_s;
-            self.record_frame();
+            self.tick();
             if let Some(reason) = self.end_reason() {
                 break reason;
             }
@@ -380,6 +374,18 @@ impl Trial {
         }
         self.record_frame();
         self.finish(reason)
+    }
+
+    /// One control tick: every robot senses, talks and decides, then the physics
+    /// substeps move them (public for the benchmarks).
+    pub fn tick(&mut self) {
+        self.control_step();
+        for _ in 0..self.m.physics_substeps {
+            self.physics_step();
+        }
+        self.ticks += 1;
+        self.t = self.ticks as f64 * self.m.control_dt_s;
+        self.record_frame();
     }
 
     fn end_reason(&self) -> Option<EndReason> {
