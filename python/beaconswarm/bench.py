@@ -1,0 +1,228 @@
+"""`beaconswarm bench`: fixed, seeded workloads that measure the core's speed and scaling."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import platform
+import resource
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass
+from typing import Any
+
+from beaconswarm import core
+
+# The paper's defaults per building kind: (complexity or obstacle density, robots).
+PAPER_KINDS = {"corridor": 20, "open": 18, "mixed": 20}
+ILP_S = 6.0
+# ARGoS 3, one thread, 20 and 200 eye-bots (DESIGN.md): simulated robot-seconds per second.
+ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}
+ALL_FLYING_ROOM_CELLS = 20  # 20 x 20 cells of 3 m: the 60 m x 60 m building
+
+
+@dataclass(frozen=True)
+class Plan:
+    """How much of each workload to run."""
+
+    trials_per_kind: int
+    scaling_robots: tuple[int, ...]
+    scaling_steps: int  # robot-steps to aim at per swarm size (repeats over seeds)
+    big_swarm_s: float  # simulated seconds for swarms over 200 robots
+    small_swarm_s: float
+    all_flying_s: float
+
+
+FULL = Plan(60, (20, 200, 2000, 10000), 1_000_000, 120.0, 600.0, 600.0)
+QUICK = Plan(2, (20, 200), 5_000, 10.0, 10.0, 10.0)
+
+
+@dataclass
+class Run:
+    """What a batch of trials cost: wall seconds, simulated robot-steps and seconds."""
+
+    trials: int = 0
+    wall_s: float = 0.0
+    robot_steps: int = 0
+    robot_seconds: float = 0.0
+
+    def add(self, result: dict[str, Any], wall_s: float) -> None:
+        """Adds one trial's result and wall time."""
+        tick_s = result["sim_time_s"] / max(result["ticks"], 1)
+        self.trials += 1
+        self.wall_s += wall_s
+        self.robot_steps += result["robot_steps"]
+        self.robot_seconds += result["robot_steps"] * tick_s
+
+
+def timed_trials(configs: Iterable[dict[str, Any]]) -> Run:
+    """Runs trials one after another on this thread (one core) and times each."""
+    run = Run()
+    for config in configs:
+        start = time.perf_counter()
+        result = core.run_trial(config)
+        run.add(result, time.perf_counter() - start)
+    return run
+
+
+def paper_configs(kind: str, trials: int) -> list[dict[str, Any]]:
+    """The paper's default trials of one building kind, seeds 1..trials."""
+    return [
+        {"map": core.generate_map(kind, seed), "robots": PAPER_KINDS[kind], "ilp_s": ILP_S,
+         "seed": seed}
+        for seed in range(1, trials + 1)
+    ]
+
+
+def swarm_map(robots: int) -> str:
+    """A generated mixed building sized to the swarm: 2 corridor cells a robot, a room per 50."""
+    return core.generate_map(
+        "mixed", 1, rooms=max(2, robots // 50), mixed_corridor_cells=2 * robots
+    )
+
+
+def open_room_map(side: int) -> str:
+    """A walled square room of `side` x `side` free cells, the base in the middle."""
+    wall = "#" * (side + 2)
+    rows = ["#" + "." * side + "#" for _ in range(side)]
+    mid = side // 2
+    rows[mid] = "#" + "." * mid + "B" + "." * (side - mid - 1) + "#"
+    return "\n".join([wall, *rows, wall]) + "\n"
+
+
+def flying_config(map_text: str, robots: int, sim_s: float, seed: int) -> dict[str, Any]:
+    """The benchmark workload: every robot airborne the whole time, none attaching."""
+    return {"map": map_text, "robots": robots, "ilp_s": ILP_S, "seed": seed,
+            "time_cap_s": sim_s, "bench_all_flying": True}
+
+
+def bench_paper(plan: Plan) -> dict[str, Run]:
+    """Times the paper's default trials per building kind."""
+    return {kind: timed_trials(paper_configs(kind, plan.trials_per_kind)) for kind in PAPER_KINDS}
+
+
+def bench_scaling(plan: Plan) -> list[dict[str, Any]]:
+    """Cost per robot-step as the swarm grows, in buildings sized to the swarm."""
+    rows = []
+    for robots in plan.scaling_robots:
+        sim_s = plan.small_swarm_s if robots <= 200 else plan.big_swarm_s
+        repeats = max(1, math.ceil(plan.scaling_steps / (robots * sim_s * 10)))
+        map_text = swarm_map(robots)
+        run = timed_trials(
+            flying_config(map_text, robots, sim_s, seed) for seed in range(1, repeats + 1)
+        )
+        rows.append({"robots": robots, "ns_per_robot_step": 1e9 * run.wall_s / run.robot_steps,
+                     "simulated_s": sim_s, "trials": repeats, "robot_steps": run.robot_steps,
+                     "free_cells": map_text.count(".") + 1})
+    return rows
+
+
+def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
+    """DESIGN.md's comparison with ARGoS: N robots flying in a walled 60 m x 60 m room."""
+    rows = []
+    room = open_room_map(ALL_FLYING_ROOM_CELLS)
+    for robots in (20, 200):
+        run = timed_trials([flying_config(room, robots, plan.all_flying_s, 1)])
+        # The N flying robots only (the base beacon's steps are left out, as in ARGoS).
+        robot_s = robots * plan.all_flying_s / run.wall_s
+        rows.append({"robots": robots, "robot_seconds_per_s": robot_s,
+                     "robot_steps_per_s": robot_s * 10,
+                     "argos_robot_seconds_per_s": ARGOS_ROBOT_SECONDS_PER_S[robots],
+                     "vs_argos": robot_s / ARGOS_ROBOT_SECONDS_PER_S[robots]})
+    return rows
+
+
+def bench_parallel(plan: Plan) -> dict[str, Any]:
+    """Trials per second on one thread and on all cores, through core.run_trials.
+
+    Each rate is the best of two rounds, taken in turn, against a noisy machine.
+    """
+    configs = paper_configs("mixed", max(4, 2 * plan.trials_per_kind))
+    threads = os.cpu_count() or 1
+
+    def rate(n: int) -> float:
+        """Trials per wall second on `n` threads."""
+        start = time.perf_counter()
+        core.run_trials(configs, threads=n)
+        return len(configs) / (time.perf_counter() - start)
+
+    rounds = [(rate(1), rate(threads)) for _ in range(2)]
+    one, many = max(r[0] for r in rounds), max(r[1] for r in rounds)
+    return {"threads": threads, "trials_per_s_1": one, "trials_per_s_n": many,
+            "speedup": many / one}
+
+
+def peak_rss_mb() -> float:
+    """This process's peak resident set size (MB; Linux reports kB)."""
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
+
+
+def cpu_model() -> str:
+    """The CPU model from /proc/cpuinfo, or the platform's name for it."""
+    try:
+        with open("/proc/cpuinfo", encoding="utf-8") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or "unknown"
+
+
+def run_bench(plan: Plan) -> dict[str, Any]:
+    """Runs every workload of `plan` and gathers the figures."""
+    paper = bench_paper(plan)
+    total = Run()
+    for run in paper.values():
+        total.trials += run.trials
+        total.wall_s += run.wall_s
+        total.robot_steps += run.robot_steps
+        total.robot_seconds += run.robot_seconds
+    return {
+        "robot_seconds_per_s_per_core": total.robot_seconds / total.wall_s,
+        "robot_steps_per_s_per_core": total.robot_steps / total.wall_s,
+        "trials_per_s": {kind: run.trials / run.wall_s for kind, run in paper.items()},
+        "scaling": bench_scaling(plan),
+        "all_flying": bench_all_flying(plan),
+        "parallel": bench_parallel(plan),
+        "peak_rss_mb": peak_rss_mb(),
+        "quick": plan is QUICK,
+        "machine": {"nproc": os.cpu_count(), "cpu": cpu_model()},
+    }
+
+
+def format_report(r: dict[str, Any]) -> str:
+    """The figures as a short human-readable report."""
+    lines = [
+        f"paper trials, one core: {r['robot_steps_per_s_per_core']:,.0f} robot-steps/s, "
+        f"{r['robot_seconds_per_s_per_core']:,.0f} robot-seconds/s",
+        "trials/s: " + ", ".join(f"{k} {v:.1f}" for k, v in r["trials_per_s"].items()),
+        "cost per robot-step as the swarm grows:",
+        *(f"  {s['robots']:>6} robots: {s['ns_per_robot_step']:,.0f} ns" for s in r["scaling"]),
+        "all flying in a 60 m x 60 m room (robot-seconds/s, and against ARGoS):",
+        *(f"  {a['robots']:>6} robots: {a['robot_seconds_per_s']:,.0f} ({a['vs_argos']:.0f}x)"
+          for a in r["all_flying"]),
+        f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
+        f"peak RSS: {r['peak_rss_mb']:.0f} MB",
+    ]
+    return "\n".join(lines)
+
+
+def cmd_bench(args: argparse.Namespace) -> int:
+    """Runs the benchmark and prints its figures (JSON with --json)."""
+    report = run_bench(QUICK if args.quick else FULL)
+    emit: Callable[[dict[str, Any]], str] = json.dumps if args.json else format_report
+    print(emit(report))
+    return 0
+
+
+def add_bench_parser(subparsers: Any) -> None:
+    """Adds the `bench` sub-command."""
+    p = subparsers.add_parser(
+        "bench", help="fixed seeded workloads: speed and scaling figures (about a minute)"
+    )
+    p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
+    p.add_argument("--quick", action="store_true", help="tiny workloads (for tests; no figures)")
+    p.set_defaults(func=cmd_bench)
