@@ -21,16 +21,26 @@ impl Cells {
         (r * self.width + c) as u32
     }
 
-    /// The columns and rows (inclusive) that the square of half-side `radius` around `p` touches.
+    /// The cells that the square of half-side `radius` around `p` touches.
     #[inline]
-    fn around(self, p: Vec2, radius: f64) -> (i64, i64, i64, i64) {
-        (
-            cell_of(p.x - radius).max(0),
-            cell_of(p.x + radius).min(self.width - 1),
-            cell_of(p.y - radius).max(0),
-            cell_of(p.y + radius).min(self.height - 1),
-        )
+    fn around(self, p: Vec2, radius: f64) -> Block {
+        Block {
+            c0: cell_of(p.x - radius).max(0),
+            c1: cell_of(p.x + radius).min(self.width - 1),
+            r0: cell_of(p.y - radius).max(0),
+            r1: cell_of(p.y + radius).min(self.height - 1),
+        }
     }
+}
+
+/// A block of cells (columns and rows inclusive): what a query visits. Any grid of
+/// the same map can be asked about it, so two grids share one block's arithmetic.
+#[derive(Clone, Copy, Debug)]
+pub struct Block {
+    c0: i64,
+    c1: i64,
+    r0: i64,
+    r1: i64,
 }
 
 /// Robots bucketed by the 3 m map cell they are in.
@@ -91,8 +101,20 @@ impl SpatialGrid {
     /// `radius` around `p` touches: a superset of the robots within `radius` of `p`,
     /// row by row, in index order per cell (at most 4 x 4 cells for the radio's 4 m).
     #[inline]
-    pub fn for_each_within(&self, p: Vec2, radius: f64, mut f: impl FnMut(usize)) {
-        let (c0, c1, r0, r1) = self.cells.around(p, radius);
+    pub fn for_each_within(&self, p: Vec2, radius: f64, f: impl FnMut(usize)) {
+        self.for_each_in(self.block(p, radius), f);
+    }
+
+    /// The block of cells that the square of half-side `radius` around `p` touches.
+    #[inline]
+    pub fn block(&self, p: Vec2, radius: f64) -> Block {
+        self.cells.around(p, radius)
+    }
+
+    /// Calls `f(j)` for every bucketed robot in `block`, row by row, in index order per cell.
+    #[inline]
+    pub fn for_each_in(&self, block: Block, mut f: impl FnMut(usize)) {
+        let Block { c0, c1, r0, r1 } = block;
         if c0 > c1 {
             return;
         }
@@ -152,6 +174,12 @@ impl StaticIndex {
     #[inline]
     pub fn for_each_within(&self, p: Vec2, radius: f64, f: impl FnMut(usize)) {
         self.grid.for_each_within(p, radius, f);
+    }
+
+    /// Calls `f(j)` for every indexed robot in `block`.
+    #[inline]
+    pub fn for_each_in(&self, block: Block, f: impl FnMut(usize)) {
+        self.grid.for_each_in(block, f);
     }
 }
 

@@ -486,16 +486,15 @@ impl Trial {
         let at = self.bodies[i].pos;
         let range = self.m.sensors.radio_range_m;
         let near = &mut self.near_buf;
+        let block = self.flying.block(at.xy(), range);
         let cached = if self.life[i] == Life::Beacon {
             near.extend(self.beacon_links[i].iter().map(|&j| j as usize));
             near.len()
         } else {
-            self.beacons
-                .for_each_within(at.xy(), range, |j| near.push(j));
+            self.beacons.for_each_in(block, |j| near.push(j));
             0
         };
-        self.flying
-            .for_each_within(at.xy(), range, |j| near.push(j));
+        self.flying.for_each_in(block, |j| near.push(j));
         for k in 0..self.near_buf.len() {
             let j = self.near_buf[k];
             if k >= cached && (j == i || !self.in_radio_reach(at, self.bodies[j].pos)) {

@@ -13,6 +13,10 @@ const CONTACT_MARGIN_M: f64 = 0.5;
 /// The point-mass engine and its contact memory.
 pub struct PointMass {
     params: BodyParams,
+    /// Constants of `params`, worked out once: 1/m (1/kg), the drag k, the weight (N).
+    inv_mass: f64,
+    drag_k: f64,
+    weight_n: f64,
     /// Free bodies, by where they were at the last build.
     grid: SpatialGrid,
     built_at: Vec<Vec2>,
@@ -29,6 +33,9 @@ impl PointMass {
     /// An engine for a building of `width` x `height` cells.
     pub fn new(params: BodyParams, width: usize, height: usize) -> Self {
         PointMass {
+            inv_mass: 1.0 / params.mass_kg,
+            drag_k: params.drag_k(),
+            weight_n: params.mass_kg * params.gravity,
             params,
             grid: SpatialGrid::new(width, height),
             built_at: Vec::new(),
@@ -44,9 +51,9 @@ impl PointMass {
     fn integrate(&self, b: &mut Body, force: Vec3, dt: f64) {
         let p = &self.params;
         let speed = b.vel.norm();
-        let drag = b.vel * (-p.drag_k() * speed);
-        let gravity = Vec3::new(0.0, 0.0, -p.mass_kg * p.gravity);
-        let acc = (force + drag + gravity) * (1.0 / p.mass_kg);
+        let drag = b.vel * (-self.drag_k * speed);
+        let gravity = Vec3::new(0.0, 0.0, -self.weight_n);
+        let acc = (force + drag + gravity) * self.inv_mass;
         b.vel += acc * dt;
         b.pos += b.vel * dt;
         let (floor, top) = (p.height_m / 2.0, p.ceiling_m - p.height_m / 2.0);

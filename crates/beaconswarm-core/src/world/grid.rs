@@ -12,7 +12,9 @@ pub const CELL_M: f64 = 3.0;
 /// Done by hand because `f64::floor` is a libm call on baseline x86-64 (no SSE4.1).
 #[inline]
 pub fn cell_of(m: f64) -> i64 {
-    let q = m / CELL_M;
+    // A product, not a quotient (a division's latency is ~4 products'): exact on
+    // multiples of CELL_M, at most one ulp off elsewhere.
+    let q = m * (1.0 / CELL_M);
     let t = q as i64;
     t - i64::from((t as f64) > q)
 }
