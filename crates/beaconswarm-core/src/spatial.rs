@@ -69,7 +69,7 @@ impl SpatialGrid {
     /// Rebuilds the buckets from the robots' positions; `include[i]` false leaves robot i out.
     pub fn rebuild(&mut self, positions: impl ExactSizeIterator<Item = (Vec2, bool)>) {
         self.cell_of.clear();
-        self.start.iter_mut().for_each(|s| *s = 0);
+        self.start.fill(0);
         for (p, include) in positions {
             let cell = if include {
                 self.cells.index(p)
@@ -81,8 +81,10 @@ impl SpatialGrid {
                 self.start[cell as usize + 1] += 1;
             }
         }
-        for i in 1..self.start.len() {
-            self.start[i] += self.start[i - 1];
+        let mut total = 0;
+        for s in &mut self.start {
+            total += *s;
+            *s = total;
         }
         self.items.clear();
         self.items

@@ -189,12 +189,18 @@ impl Engine for PointMass {
     fn step(&mut self, map: &GridMap, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
         let mut report = StepReport::default();
         self.wall_contact.resize(bodies.len(), false);
+        // Integration first, in a loop of its own: each body's chain (sqrt, drag,
+        // velocity, position) is independent, so the CPU overlaps them.
+        for (b, &force) in bodies.iter_mut().zip(forces) {
+            if b.motion == Motion::Free {
+                self.integrate(b, force, dt);
+            }
+        }
         for (i, b) in bodies.iter_mut().enumerate() {
             if b.motion != Motion::Free {
                 self.wall_contact[i] = false;
                 continue;
             }
-            self.integrate(b, forces[i], dt);
             let touching = self.resolve_walls(map, b);
             if touching && !self.wall_contact[i] {
                 report.collisions += 1;
