@@ -21,6 +21,7 @@ ILP_S = 6.0
 # ARGoS 3, one thread, 20 and 200 eye-bots (DESIGN.md): simulated robot-seconds per second.
 ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}
 ALL_FLYING_ROOM_CELLS = 20  # 20 x 20 cells of 3 m: the 60 m x 60 m building
+ALL_FLYING_ROUNDS = 3  # the same trial timed thrice, the best kept: short runs are noisy
 
 
 @dataclass(frozen=True)
@@ -120,13 +121,14 @@ def bench_scaling(plan: Plan) -> list[dict[str, Any]]:
 
 
 def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
-    """DESIGN.md's comparison with ARGoS: N robots flying in a walled 60 m x 60 m room."""
+    """DESIGN.md's ARGoS comparison: N robots flying in a walled 60 m x 60 m room (best of 3)."""
     rows = []
     room = open_room_map(ALL_FLYING_ROOM_CELLS)
     for robots in (20, 200):
-        run = timed_trials([flying_config(room, robots, plan.all_flying_s, 1)])
+        config = flying_config(room, robots, plan.all_flying_s, 1)
+        wall_s = min(timed_trials([config]).wall_s for _ in range(ALL_FLYING_ROUNDS))
         # The N flying robots only (the base beacon's steps are left out, as in ARGoS).
-        robot_s = robots * plan.all_flying_s / run.wall_s
+        robot_s = robots * plan.all_flying_s / wall_s
         rows.append({"robots": robots, "robot_seconds_per_s": robot_s,
                      "robot_steps_per_s": robot_s * 10,
                      "argos_robot_seconds_per_s": ARGOS_ROBOT_SECONDS_PER_S[robots],
