@@ -220,6 +220,8 @@ pub struct Trial {
     next_msgs: Vec<Message>,
     targets: Vec<Vec2>,
     rays: Vec<[f64; 8]>,
+    /// Seconds of flight each robot's battery has given (carried across sorties).
+    flown: Vec<f64>,
     altimeter_noise: Vec<f64>,
     forces: Vec<Vec3>,
     /// Robots heard that move (all but attached beacons), rebuilt each tick.
@@ -313,6 +315,7 @@ impl Trial {
             msgs,
             targets: vec![Vec2::default(); n],
             rays: vec![[0.0; 8]; n],
+            flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
             forces: vec![Vec3::default(); n],
             bodies,
@@ -630,7 +633,7 @@ impl Trial {
         if out.detach && self.life[i] == Life::Beacon {
             self.redeployments += 1;
             self.bodies[i].motion = Motion::Free;
-            self.brains[i] = Brain::Explorer(ExplorerMemory::default());
+            self.brains[i] = Brain::Explorer(ExplorerMemory::resuming(self.flown[i]));
             self.set_life(i, Life::Detaching);
             return Message::EXPLORER;
         }
@@ -662,6 +665,9 @@ impl Trial {
                 Message::explorer(goal_m)
             }
             ExplorerAction::Attach { fwd } => {
+                if let Brain::Explorer(m) = &self.brains[i] {
+                    self.flown[i] = m.flown_s(); // the battery goes on with the robot
+                }
                 self.rays[i] = dist;
                 let mem = BeaconMemory::new(false, fwd);
                 let msg = mem.message();

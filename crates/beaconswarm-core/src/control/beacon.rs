@@ -15,6 +15,7 @@
 
 use super::message::{Dir, Message, HOP_MAX, ROOM_HOP_MAX};
 use super::Heard;
+use crate::geom::Vec2;
 
 /// Beacon settings (I_r from the paper; thresholds assumed, docs/model.md).
 #[derive(Clone, Debug)]
@@ -87,7 +88,67 @@ pub struct BeaconMemory {
     pub dir: Dir,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
     pub links: [u32; 4],
+    /// Running averages of where the beacons heard are.
+    track: NeighbourTrack,
     wait_s: f64,
+}
+
+/// The most beacons whose positions a beacon averages (a lattice has 4 near ones).
+const TRACKED: usize = 8;
+/// Readings after which a neighbour's average stops growing its memory.
+const TRACK_MAX_N: u16 = 50;
+
+/// Running averages of the relative positions of the beacons heard. Beacons do not
+/// move, so averaging a neighbour's readings over time removes most of the range and
+/// bearing noise; without it, labels near a threshold flip from step to step and the
+/// hop-counts, phase and detach decisions flicker with them (DESIGN.md).
+#[derive(Clone, Copy, Debug)]
+struct NeighbourTrack {
+    slots: [(u32, Vec2, u16); TRACKED],
+    len: usize,
+}
+
+impl Default for NeighbourTrack {
+    fn default() -> Self {
+        NeighbourTrack {
+            slots: [(u32::MAX, Vec2::default(), 0); TRACKED],
+            len: 0,
+        }
+    }
+}
+
+impl NeighbourTrack {
+    /// Adds this step's readings of the beacons heard; forgets those no longer heard.
+    fn update(&mut self, heard: &[Heard]) {
+        let old = *self;
+        self.len = 0;
+        for h in heard.iter().filter(|h| h.msg.beacon) {
+            if self.len == TRACKED {
+                break;
+            }
+            let (mean, n) = match old.find(h.source) {
+                Some((mean, n)) => (
+                    mean + (h.rel - mean) * (1.0 / f64::from(n + 1)),
+                    (n + 1).min(TRACK_MAX_N),
+                ),
+                None => (h.rel, 1),
+            };
+            self.slots[self.len] = (h.source, mean, n);
+            self.len += 1;
+        }
+    }
+
+    fn find(&self, source: u32) -> Option<(Vec2, u16)> {
+        self.slots[..self.len]
+            .iter()
+            .find(|s| s.0 == source)
+            .map(|s| (s.1, s.2))
+    }
+
+    /// The averaged relative position of `h` (its reading if it is not tracked).
+    fn rel(&self, h: &Heard) -> Vec2 {
+        self.find(h.source).map_or(h.rel, |(mean, _)| mean)
+    }
 }
 
 /// What a beacon decided this step.
@@ -114,6 +175,7 @@ impl BeaconMemory {
             open_space: false,
             dir: 0,
             links: [u32::MAX; 4],
+            track: NeighbourTrack::default(),
             wait_s: 0.0,
         }
     }
@@ -134,12 +196,12 @@ impl BeaconMemory {
 
 /// Whether `h` is heard within the angle whose cosine is `cos_limit` of cardinal
 /// direction `d` (a dot product: no atan2 per neighbour and direction).
-fn within(h: &Heard, d: usize, cos_limit: f64) -> bool {
-    let len = h.rel.norm();
+fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
+    let len = rel.norm();
     if len == 0.0 {
         return d == 2; // a zero vector's bearing is pi: South
     }
-    h.rel.dot(super::dir_vec(d as Dir)) >= cos_limit * len
+    rel.dot(super::dir_vec(d as Dir)) >= cos_limit * len
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
@@ -155,9 +217,12 @@ pub fn label_directions(
         p.sector_half_width_deg.to_radians().cos(),
         p.sector_keep_deg.to_radians().cos(),
     );
+    mem.track.update(obs.heard);
+    let track = mem.track;
+    let rel = |h: &Heard| track.rel(h);
     let beacons = || obs.heard.iter().enumerate().filter(|(_, h)| h.msg.beacon);
     for (d, label) in labels.iter_mut().enumerate() {
-        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && within(h, d, keep));
+        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && within(rel(h), d, keep));
         if let Some((k, _)) = kept {
             *label = Label::Beacon(k);
         }
@@ -168,8 +233,8 @@ pub fn label_directions(
         }
         let taken = |k: usize| labels.contains(&Label::Beacon(k));
         let nearest = beacons()
-            .filter(|&(k, h)| !taken(k) && within(h, d, strict))
-            .min_by(|a, b| a.1.rel.norm().total_cmp(&b.1.rel.norm()));
+            .filter(|&(k, h)| !taken(k) && within(rel(h), d, strict))
+            .min_by(|a, b| rel(a.1).norm().total_cmp(&rel(b.1).norm()));
         if let Some((k, _)) = nearest {
             labels[d] = Label::Beacon(k);
         }
@@ -183,7 +248,7 @@ pub fn label_directions(
         if *label == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
         } else if *label == Label::Empty
-            && beacons().any(|(_, h)| (h.rel - spot).norm() < p.occupied_radius_m)
+            && beacons().any(|(_, h)| (rel(h) - spot).norm() < p.occupied_radius_m)
         {
             *label = Label::Occupied;
         }

@@ -26,7 +26,7 @@ pub struct ExplorerParams {
     /// Infrared range (m): a reading this long saw nothing.
     pub ir_range_m: f64,
     /// Flight endurance (s) of one battery charge; an explorer that has flown this
-    /// long in one sortie lands where it is (Sect. 1: 10-15 minutes).
+    /// long in all (every sortie counts) lands where it is (Sect. 1: 10-15 minutes).
     pub endurance_s: f64,
 }
 
@@ -68,6 +68,21 @@ pub struct ExplorerMemory {
     n_smooth: Vec2,
     lost_s: f64,
     flown_s: f64,
+}
+
+impl ExplorerMemory {
+    /// An explorer whose battery has already given `flown_s` seconds of flight.
+    pub fn resuming(flown_s: f64) -> Self {
+        ExplorerMemory {
+            flown_s,
+            ..ExplorerMemory::default()
+        }
+    }
+
+    /// Seconds of flight this robot's battery has given so far.
+    pub fn flown_s(&self) -> f64 {
+        self.flown_s
+    }
 }
 
 impl Default for ExplorerMemory {
