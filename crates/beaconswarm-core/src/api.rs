@@ -28,6 +28,21 @@ fn level_for(kind: Kind, complexity: &str, obstacles: &str) -> Result<Level, Str
     }
 }
 
+/// The kind, level and size of a generated building, from the user's words.
+fn building(
+    kind: &str,
+    complexity: &str,
+    obstacles: &str,
+    params_json: Option<&str>,
+) -> Result<(Kind, Level, SizeParams), String> {
+    let kind = parse_kind(kind)?;
+    Ok((
+        kind,
+        level_for(kind, complexity, obstacles)?,
+        parse_size(params_json)?,
+    ))
+}
+
 /// A generated building as map text.
 pub fn generate_map(
     kind: &str,
@@ -36,9 +51,7 @@ pub fn generate_map(
     obstacles: &str,
     params_json: Option<&str>,
 ) -> Result<String, String> {
-    let kind = parse_kind(kind)?;
-    let level = level_for(kind, complexity, obstacles)?;
-    let size = parse_size(params_json)?;
+    let (kind, level, size) = building(kind, complexity, obstacles, params_json)?;
     let map = world::generate(kind, level, &size, seed).map_err(|e| e.to_string())?;
     Ok(world::print_map(&map))
 }
@@ -59,9 +72,7 @@ pub fn map_stats(
     obstacles: &str,
     params_json: Option<&str>,
 ) -> Result<String, String> {
-    let kind = parse_kind(kind)?;
-    let level = level_for(kind, complexity, obstacles)?;
-    let size = parse_size(params_json)?;
+    let (kind, level, size) = building(kind, complexity, obstacles, params_json)?;
     let summary =
         world::stats::summarise(kind, level, &size, samples, seed).map_err(|e| e.to_string())?;
     serde_json::to_string(&summary).map_err(|e| e.to_string())

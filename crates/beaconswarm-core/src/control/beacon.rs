@@ -444,6 +444,19 @@ mod tests {
         }
     }
 
+    /// One step of a beacon with these readings and neighbours, default settings.
+    fn step_once(mem: &mut BeaconMemory, dist: &[f64; 8], heard: &[Heard]) -> BeaconDecision {
+        step(
+            mem,
+            &BeaconObs {
+                dist,
+                heard,
+                dt: 0.1,
+            },
+            &BeaconParams::default(),
+        )
+    }
+
     fn msg(fwd: u8, dir: Dir, redeploying: bool) -> Message {
         Message {
             beacon: true,
@@ -467,12 +480,7 @@ mod tests {
             beacon_at(2, Vec2::new(0.0, 3.0), msg(3, 0, false)),
         ];
         let mut mem = BeaconMemory::new(false, 4);
-        let obs = BeaconObs {
-            dist: &NS_CORRIDOR,
-            heard: &heard,
-            dt: 0.1,
-        };
-        let out = step(&mut mem, &obs, &BeaconParams::default());
+        let out = step_once(&mut mem, &NS_CORRIDOR, &heard);
         assert!(mem.searched[0], "north is recorded as searched");
         assert!(!mem.open_space);
         assert!(mem.redeploying, "no deeper unblocked direction: redeploy");
@@ -486,19 +494,10 @@ mod tests {
     #[test]
     fn deployment_points_to_the_first_empty_direction_clockwise() {
         // A junction: walls north only; beacon south (came from there), east and west empty.
-        let dist = [1.5, 2.1, 3.5, 3.5, 3.5, 3.5, 3.5, 2.1];
-        let dist = [dist[0], 2.1, dist[2], 2.1, dist[4], 2.1, dist[6], 2.1];
+        let dist = [1.5, 2.1, 3.5, 2.1, 3.5, 2.1, 3.5, 2.1];
         let heard = [beacon_at(1, Vec2::new(0.0, 3.0), msg(2, 0, false))];
         let mut mem = BeaconMemory::new(false, 3);
-        let out = step(
-            &mut mem,
-            &BeaconObs {
-                dist: &dist,
-                heard: &heard,
-                dt: 0.1,
-            },
-            &BeaconParams::default(),
-        );
+        let out = step_once(&mut mem, &dist, &heard);
         assert!(!mem.open_space, "a junction is a corridor beacon");
         assert_eq!(
             out.msg.dir, 1,
@@ -557,15 +556,7 @@ mod tests {
         ];
         let mut mem = BeaconMemory::new(false, 5);
         for _ in 0..200 {
-            let out = step(
-                &mut mem,
-                &BeaconObs {
-                    dist: &dist,
-                    heard: &heard,
-                    dt: 0.1,
-                },
-                &BeaconParams::default(),
-            );
+            let out = step_once(&mut mem, &dist, &heard);
             assert!(!out.detach && !out.wants_detach);
             assert_eq!(
                 out.msg.dir, 0,
@@ -590,15 +581,7 @@ mod tests {
             beacon_at(4, Vec2::new(-3.0, 0.0), msg(3, 0, false)),
         ];
         let mut mem = BeaconMemory::new(false, 3);
-        let out = step(
-            &mut mem,
-            &BeaconObs {
-                dist: &dist,
-                heard: &heard,
-                dt: 0.1,
-            },
-            &BeaconParams::default(),
-        );
+        let out = step_once(&mut mem, &dist, &heard);
         assert!(mem.open_space);
         assert_eq!((out.msg.rev, out.msg.room_rev), (124, 61));
         assert_eq!(out.msg.dir, 1, "towards the highest reverse hop-count");
