@@ -373,6 +373,10 @@ fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], heard: &[Heard])
             let m = heard[k].msg;
             if m.redeploying && m.fwd >= mem.fwd {
                 mem.searched[d] = true;
+            } else if !m.redeploying {
+                // A link back in deployment has found more to search: the memory
+                // matters only for places a redeployed beacon has left empty.
+                mem.searched[d] = false;
             }
         }
     }
