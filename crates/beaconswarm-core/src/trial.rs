@@ -407,12 +407,7 @@ impl Trial {
     }
 
     fn finish(mut self, reason: EndReason) -> TrialResult {
-        let (mut energy, mut flight_time) = self.energy.totals_at(self.t);
-        // The base beacon is pre-deployed infrastructure, not one of the swarm's robots.
-        let base = self.energy_of_base();
-        energy.beacon -= base;
-        energy.total -= base;
-        flight_time = flight_time.max(0.0);
+        let (energy, flight_time) = self.swarm_energy();
         let replay = self.recorder.take().map(|r| r.finish());
         let beacons = self.beacon_states();
         TrialResult {
@@ -464,8 +459,14 @@ impl Trial {
             .collect()
     }
 
-    fn energy_of_base(&self) -> f64 {
-        self.m.power.power(EnergyState::Beacon, self.mode) * self.t
+    /// The swarm's energy and flight time so far. The base beacon is pre-deployed
+    /// infrastructure, not one of the swarm's robots: its beacon energy is left out.
+    fn swarm_energy(&self) -> (EnergyTotals, f64) {
+        let (mut energy, flight_time) = self.energy.totals_at(self.t);
+        let base = self.m.power.power(EnergyState::Beacon, self.mode) * self.t;
+        energy.beacon -= base;
+        energy.total -= base;
+        (energy, flight_time)
     }
 
     fn read_rays(&mut self, i: usize) -> [f64; 8] {
@@ -749,14 +750,10 @@ impl Trial {
     }
 
     fn record_frame(&mut self) {
-        let Some(rec) = self.recorder.as_mut() else {
-            return;
-        };
-        if !rec.due(self.t) {
+        if !self.recorder.as_ref().is_some_and(|rec| rec.due(self.t)) {
             return;
         }
-        let (energy, _) = self.energy.totals_at(self.t);
-        let base = self.m.power.power(EnergyState::Beacon, self.mode) * self.t;
+        let (energy, _) = self.swarm_energy();
         let mut frame = Frame::new(self.t, self.coverage.take_newly_seen());
         for i in 0..self.bodies.len() {
             let (state, dir, fwd, rev) = match (&self.brains[i], self.life[i]) {
@@ -771,9 +768,11 @@ impl Trial {
         }
         frame.coverage = self.coverage.fraction();
         frame.collisions = self.collisions;
-        frame.energy_j = energy.total - base;
+        frame.energy_j = energy.total;
         frame.flying = self.life.iter().filter(|l| l.airborne()).count() as u32;
-        rec.push(frame);
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.push(frame);
+        }
     }
 }
 
