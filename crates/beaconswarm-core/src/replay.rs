@@ -128,7 +128,14 @@ impl Recorder {
             .last()
             .is_some_and(|last| last.t == frame.t)
         {
-            self.replay.frames.pop();
+            // Replacing a frame of the same time: keep the squares it saw.
+            let last = self.replay.frames.pop().expect("checked above");
+            let mut merged = last.cov_new;
+            merged.extend_from_slice(&frame.cov_new);
+            let mut frame = frame;
+            frame.cov_new = merged;
+            self.replay.frames.push(frame);
+            return;
         }
         self.replay.frames.push(frame);
     }

@@ -2,7 +2,9 @@
 //! and metrics together. A trial is a pure function of its config and seed.
 
 use crate::control::beacon::{self, BeaconMemory, BeaconObs, BeaconParams};
-use crate::control::explorer::{self, ExplorerAction, ExplorerMemory, ExplorerObs, ExplorerParams};
+use crate::control::explorer::{
+    self, ExplorerAction, ExplorerMemory, ExplorerObs, ExplorerParams, Station,
+};
 use crate::control::flight::{control_force, FlightParams};
 use crate::control::{Heard, Message};
 use crate::energy::{BeaconMode, EnergyLedger, EnergyState, EnergyTotals, PowerParams};
@@ -41,6 +43,9 @@ pub struct ModelParams {
     pub camera_radius_m: f64,
     /// Side of a coverage raster square (m).
     pub coverage_res_m: f64,
+    /// The network must be quiet (no message changing) this long before the trial
+    /// counts as finished: gradients still counting down are not a finished search (s).
+    pub finish_settle_s: f64,
 }
 
 impl Default for ModelParams {
@@ -59,6 +64,7 @@ impl Default for ModelParams {
             body_noise_m: 0.025,
             camera_radius_m: 3.5,
             coverage_res_m: 0.5,
+            finish_settle_s: 2.0,
         }
     }
 }
@@ -219,6 +225,8 @@ pub struct Trial {
     msgs: Vec<Message>,
     next_msgs: Vec<Message>,
     targets: Vec<Vec2>,
+    /// Where each climbing new beacon holds itself (Some while attaching).
+    stations: Vec<Option<Station>>,
     rays: Vec<[f64; 8]>,
     /// Seconds of flight each robot's battery has given (carried across sorties).
     flown: Vec<f64>,
@@ -239,6 +247,8 @@ pub struct Trial {
     redeployments: u64,
     spent_landings: u64,
     wants_detach: bool,
+    /// Consecutive ticks in which no robot's message changed.
+    quiet_ticks: u64,
     t: f64,
     ticks: u64,
     robot_steps: u64,
@@ -314,6 +324,7 @@ impl Trial {
             next_msgs: msgs.clone(),
             msgs,
             targets: vec![Vec2::default(); n],
+            stations: vec![None; n],
             rays: vec![[0.0; 8]; n],
             flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
@@ -328,6 +339,7 @@ impl Trial {
             redeployments: 0,
             spent_landings: 0,
             wants_detach: false,
+            quiet_ticks: 0,
             t: 0.0,
             ticks: 0,
             robot_steps: 0,
@@ -400,7 +412,9 @@ impl Trial {
             .life
             .iter()
             .any(|l| l.airborne() || (*l == Life::Waiting && !base_says_over));
-        if !busy && !self.wants_detach {
+        let settled =
+            self.quiet_ticks as f64 * self.m.control_dt_s + 1e-9 >= self.m.finish_settle_s;
+        if !busy && !self.wants_detach && settled {
             return Some(EndReason::Finished);
         }
         (self.t >= self.time_cap_s - 1e-9).then_some(EndReason::TimeCap)
@@ -467,6 +481,24 @@ impl Trial {
         energy.beacon -= base;
         energy.total -= base;
         (energy, flight_time)
+    }
+
+    /// The mean of `beacon_wall_samples` readings of each ray from robot `i`'s place.
+    fn read_walls_averaged(&mut self, i: usize) -> [f64; 8] {
+        let at = self.bodies[i].pos.xy();
+        if self.is_open(at) {
+            return [self.m.sensors.ir_range_m; 8];
+        }
+        let k = self.m.sensors.beacon_wall_samples.max(1);
+        let mut out = [0.0; 8];
+        for (o, d) in out.iter_mut().zip(self.ray_dirs) {
+            let truth = sensing::ray_to_wall(&self.map, at, d, self.m.sensors.ir_range_m);
+            let sum: f64 = (0..k)
+                .map(|_| sensing::noisy_distance(truth, &self.m.sensors, &mut self.rng))
+                .sum();
+            *o = sum / k as f64;
+        }
+        out
     }
 
     fn read_rays(&mut self, i: usize) -> [f64; 8] {
@@ -615,6 +647,11 @@ impl Trial {
                 self.altimeter_noise[i] = self.m.sensors.altitude_std_m * gauss(&mut self.rng);
             }
         }
+        self.quiet_ticks = if self.msgs == self.next_msgs {
+            self.quiet_ticks + 1
+        } else {
+            0
+        };
         std::mem::swap(&mut self.msgs, &mut self.next_msgs);
         self.apply_body_noise();
     }
@@ -631,6 +668,9 @@ impl Trial {
         };
         let out = beacon::step(mem, &obs, &self.m.beacon);
         self.wants_detach |= out.wants_detach;
+        if self.life[i] == Life::Attaching {
+            self.hold_station(i);
+        }
         if out.detach && self.life[i] == Life::Beacon {
             self.redeployments += 1;
             self.bodies[i].motion = Motion::Free;
@@ -641,23 +681,30 @@ impl Trial {
         out.msg
     }
 
+    /// A climbing new beacon steers to hold its place relative to its guide.
+    fn hold_station(&mut self, i: usize) {
+        let dist = self.read_rays(i);
+        let obs = ExplorerObs {
+            dist: &dist,
+            ray_dirs: &self.ray_dirs,
+            heard: &self.heard_buf,
+            dt: self.m.control_dt_s,
+        };
+        if let Some(station) = self.stations[i].as_mut() {
+            self.targets[i] = station.steer(&obs, &self.m.explorer);
+        }
+    }
+
     fn explorer_step(&mut self, i: usize) -> Message {
         self.hear(i);
         let dist = self.read_rays(i);
-        let nearest = self
-            .heard_buf
-            .iter()
-            .filter(|h| h.msg.beacon)
-            .min_by(|a, b| a.rel.norm().total_cmp(&b.rel.norm()))
-            .copied();
         let Brain::Explorer(mem) = &mut self.brains[i] else {
             unreachable!("an explorer has an explorer brain")
         };
         let obs = ExplorerObs {
-            nearest,
             dist: &dist,
             ray_dirs: &self.ray_dirs,
-            flying: &self.heard_buf,
+            heard: &self.heard_buf,
             dt: self.m.control_dt_s,
         };
         match explorer::step(mem, &obs, &self.m.explorer) {
@@ -665,11 +712,12 @@ impl Trial {
                 self.targets[i] = t;
                 Message::explorer(goal_m)
             }
-            ExplorerAction::Attach { fwd } => {
+            ExplorerAction::Attach { fwd, station } => {
                 if let Brain::Explorer(m) = &self.brains[i] {
                     self.flown[i] = m.flown_s(); // the battery goes on with the robot
                 }
                 self.rays[i] = dist;
+                self.stations[i] = Some(station);
                 let mem = BeaconMemory::new(false, fwd);
                 let msg = mem.message();
                 self.brains[i] = Brain::Beacon(mem);
@@ -705,7 +753,7 @@ impl Trial {
             let (t, z) = match self.life[i] {
                 Life::Flying => (self.targets[i], self.m.flight_altitude_m),
                 Life::TakingOff | Life::Detaching => (Vec2::default(), self.m.flight_altitude_m),
-                Life::Attaching => (Vec2::default(), perch),
+                Life::Attaching => (self.targets[i], perch),
                 Life::Landing => (Vec2::default(), floor),
                 _ => {
                     self.forces[i] = Vec3::default();
@@ -736,6 +784,10 @@ impl Trial {
                     self.bodies[i].motion = Motion::Fixed;
                     self.bodies[i].vel = Vec3::default();
                     self.set_life(i, Life::Beacon);
+                    self.stations[i] = None;
+                    // Walls read where the beacon now hangs, averaged over its first
+                    // readings (it watches them continuously; neither moves).
+                    self.rays[i] = self.read_walls_averaged(i);
                     let at = self.bodies[i].pos.xy();
                     self.coverage
                         .see_disc(&self.map, at, self.m.camera_radius_m);

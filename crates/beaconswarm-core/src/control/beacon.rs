@@ -37,19 +37,27 @@ pub struct BeaconParams {
     pub interspace_m: f64,
     /// A direction is not empty if a beacon is heard this close to where a new one would go (m).
     pub occupied_radius_m: f64,
+    /// A beacon becomes a new link only after this many readings of it have been
+    /// averaged: one noisy bearing near a sector's edge must not make a link...
+    pub link_min_readings: u16,
+    /// ...unless it is heard this close to the direction (degrees): a new beacon
+    /// placed on the lattice links at once, so its parent never sees a gap.
+    pub link_sure_deg: f64,
 }
 
 impl Default for BeaconParams {
     fn default() -> Self {
         BeaconParams {
-            obstacle_m: 2.25,
+            obstacle_m: 3.25,
             diagonal_free_m: 3.2,
             detach_clearance_m: 2.0,
             ilp_s: 6.0,
-            sector_half_width_deg: 35.0,
-            sector_keep_deg: 50.0,
+            sector_half_width_deg: 30.0,
+            sector_keep_deg: 40.0,
             interspace_m: 3.0,
             occupied_radius_m: 2.0,
+            link_min_readings: 5,
+            link_sure_deg: 15.0,
         }
     }
 }
@@ -145,6 +153,11 @@ impl NeighbourTrack {
             .map(|s| (s.1, s.2))
     }
 
+    /// How many readings of `h` the average holds (0 if it is not tracked).
+    fn readings(&self, h: &Heard) -> u16 {
+        self.find(h.source).map_or(0, |(_, n)| n)
+    }
+
     /// The averaged relative position of `h` (its reading if it is not tracked).
     fn rel(&self, h: &Heard) -> Vec2 {
         self.find(h.source).map_or(h.rel, |(mean, _)| mean)
@@ -213,9 +226,10 @@ pub fn label_directions(
     p: &BeaconParams,
 ) -> [Label; 4] {
     let mut labels = [Label::Empty; 4];
-    let (strict, keep) = (
+    let (strict, keep, sure) = (
         p.sector_half_width_deg.to_radians().cos(),
         p.sector_keep_deg.to_radians().cos(),
+        p.link_sure_deg.to_radians().cos(),
     );
     mem.track.update(obs.heard);
     let track = mem.track;
@@ -232,8 +246,11 @@ pub fn label_directions(
             continue;
         }
         let taken = |k: usize| labels.contains(&Label::Beacon(k));
+        let settled = |h: &Heard| track.readings(h) >= p.link_min_readings;
+        let accepted =
+            |h: &Heard| within(rel(h), d, strict) && (settled(h) || within(rel(h), d, sure));
         let nearest = beacons()
-            .filter(|&(k, h)| !taken(k) && within(rel(h), d, strict))
+            .filter(|&(k, h)| !taken(k) && accepted(h))
             .min_by(|a, b| rel(a.1).norm().total_cmp(&rel(b.1).norm()));
         if let Some((k, _)) = nearest {
             labels[d] = Label::Beacon(k);
@@ -395,6 +412,21 @@ fn has_deeper_unblocked(
     })
 }
 
+/// Whether the link in direction `d` is deeper and points back at us (D ~ -N, Fig. 3):
+/// explorers sent there would be sent straight back. A corridor beacon does not send
+/// explorers that way (a room beside a corridor, steering by the reverse gradient,
+/// points at the door beacon while the door beacon, steering by the forwards one,
+/// points into the room: explorers crowd the door for ever).
+fn deeper_points_back(mem: &BeaconMemory, labels: &[Label; 4], heard: &[Heard], d: usize) -> bool {
+    match labels[d] {
+        Label::Beacon(k) => {
+            let m = heard[k].msg;
+            usize::from(m.dir) == (d + 2) % 4 && (m.fwd == 0 || m.fwd > mem.fwd)
+        }
+        _ => false,
+    }
+}
+
 /// The desired direction for the phase (Fig. 2), or `None` to keep the last one.
 fn choose_direction(
     mem: &BeaconMemory,
@@ -411,7 +443,13 @@ fn choose_direction(
         let deploy = if mem.open_space {
             best_dir(labels, heard, |d| !blocked(d), |m| m.rev as i32)
         } else {
-            best_dir(labels, heard, |d| !blocked(d), unknown_deepest)
+            let sends_back = |d: usize| deeper_points_back(mem, labels, heard, d);
+            best_dir(
+                labels,
+                heard,
+                |d| !blocked(d) && !sends_back(d),
+                unknown_deepest,
+            )
         };
         if deploy.is_some() {
             return deploy;

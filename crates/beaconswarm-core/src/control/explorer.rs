@@ -28,6 +28,9 @@ pub struct ExplorerParams {
     /// Flight endurance (s) of one battery charge; an explorer that has flown this
     /// long in all (every sortie counts) lands where it is (Sect. 1: 10-15 minutes).
     pub endurance_s: f64,
+    /// Another beacon becomes the guide only when heard this much nearer than the
+    /// current one (m): range noise must not flip the guide between two near-equal ones.
+    pub guide_switch_margin_m: f64,
 }
 
 impl Default for ExplorerParams {
@@ -43,20 +46,19 @@ impl Default for ExplorerParams {
             lost_land_s: 10.0,
             ir_range_m: 3.5,
             endurance_s: 900.0,
+            guide_switch_margin_m: 0.5,
         }
     }
 }
 
 /// What an explorer senses in one control step.
 pub struct ExplorerObs<'a> {
-    /// The nearest beacon heard (by measured range), if any.
-    pub nearest: Option<Heard>,
     /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
     pub dist: &'a [f64; 8],
     /// Unit vectors of those rays.
     pub ray_dirs: &'a [Vec2; 8],
-    /// Robots heard in flight nearby (relative positions and heights).
-    pub flying: &'a [Heard],
+    /// Every robot heard: beacons and explorers (relative positions, heights, messages).
+    pub heard: &'a [Heard],
     /// Control period (s).
     pub dt: f64,
 }
@@ -101,8 +103,9 @@ impl Default for ExplorerMemory {
 pub enum ExplorerAction {
     /// Fly by translation vector T (m), telling neighbours how far its goal is (m).
     Fly { t: Vec2, goal_m: f64 },
-    /// Ascend, attach and become a beacon with this forwards hop-count.
-    Attach { fwd: u8 },
+    /// Ascend, attach and become a beacon with this forwards hop-count, holding the
+    /// place relative to the guide during the climb.
+    Attach { fwd: u8, station: Station },
     /// Land where it is: the search is over, or it is lost.
     Land,
     /// Land where it is: the battery is spent.
@@ -132,7 +135,7 @@ pub fn wall_avoidance(obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Vec2 {
 /// converging on one empty place cannot hold each other off for ever.
 pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -> Vec2 {
     let mut c = Vec2::default();
-    for r in obs.flying {
+    for r in obs.heard {
         let dist = r.rel.norm();
         let s = dist - 2.0 * p.body_radius_m;
         let gives_way = !r.msg.beacon && r.msg.goal_cm > goal_cm;
@@ -149,7 +152,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     if mem.flown_s > p.endurance_s {
         return ExplorerAction::LandSpent;
     }
-    let Some(beacon) = obs.nearest else {
+    let Some(beacon) = choose_guide(mem.source, obs.heard, p) else {
         mem.lost_s += obs.dt;
         mem.source = u32::MAX;
         let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p);
@@ -188,11 +191,53 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     if settled && n.norm() > p.interspace_m / 2.0 {
         return ExplorerAction::Attach {
             fwd: next_hop(beacon.msg),
+            station: Station {
+                guide: beacon.source,
+                dir: beacon.msg.dir,
+                n_smooth: n,
+            },
         };
     }
     ExplorerAction::Fly {
         t,
         goal_m: l.norm(),
+    }
+}
+
+/// The beacon that guides the explorer: the nearest heard, but the current guide
+/// stays until another is heard `guide_switch_margin_m` nearer (Sect. 3.4.1's
+/// "nearest beacon", with the hysteresis any filtered range sensor has).
+pub fn choose_guide(current: u32, heard: &[Heard], p: &ExplorerParams) -> Option<Heard> {
+    let range = |h: &Heard| h.rel.norm();
+    let beacons = || heard.iter().filter(|h| h.msg.beacon);
+    let nearest = beacons().min_by(|a, b| range(a).total_cmp(&range(b)))?;
+    match beacons().find(|h| h.source == current) {
+        Some(cur) if range(cur) <= range(nearest) + p.guide_switch_margin_m => Some(*cur),
+        _ => Some(*nearest),
+    }
+}
+
+/// Where a new beacon holds itself while it climbs to the ceiling: its place
+/// relative to the beacon that guided it there, as the explorer saw it.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Station {
+    guide: u32,
+    dir: super::Dir,
+    n_smooth: Vec2,
+}
+
+impl Station {
+    /// The translation that holds the place this step: L = N + D with the guide's
+    /// direction at the moment of attaching, plus the walls' part of C (a climbing
+    /// robot keeps station on its relative-positioning sensor; without it, body
+    /// noise drifts the new beacon during the climb).
+    pub fn steer(&mut self, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Vec2 {
+        let walls = wall_avoidance(obs, p);
+        let Some(guide) = obs.heard.iter().find(|h| h.source == self.guide) else {
+            return walls;
+        };
+        self.n_smooth = self.n_smooth + (guide.rel - self.n_smooth) * p.filter_alpha;
+        self.n_smooth + dir_vec(self.dir) * p.interspace_m + walls
     }
 }
 

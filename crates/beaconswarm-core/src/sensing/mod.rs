@@ -24,6 +24,8 @@ pub struct SensorParams {
     pub rb_ref_m: f64,
     /// Ultrasound altitude noise (std, m).
     pub altitude_std_m: f64,
+    /// Readings of each ray a new beacon averages (its first second at 10 Hz).
+    pub beacon_wall_samples: usize,
 }
 
 impl Default for SensorParams {
@@ -36,6 +38,7 @@ impl Default for SensorParams {
             bearing_std_rad: 6.1_f64.to_radians(),
             rb_ref_m: 3.0,
             altitude_std_m: 0.025,
+            beacon_wall_samples: 10,
         }
     }
 }
