@@ -31,6 +31,8 @@ pub struct ExplorerParams {
     /// Another beacon becomes the guide only when heard this much nearer than the
     /// current one (m): range noise must not flip the guide between two near-equal ones.
     pub guide_switch_margin_m: f64,
+    /// A place is taken if a beacon other than the guide is heard this close to it (m).
+    pub place_taken_m: f64,
 }
 
 impl Default for ExplorerParams {
@@ -47,6 +49,7 @@ impl Default for ExplorerParams {
             ir_range_m: 3.5,
             endurance_s: 900.0,
             guide_switch_margin_m: 0.5,
+            place_taken_m: 1.5,
         }
     }
 }
@@ -70,6 +73,11 @@ pub struct ExplorerMemory {
     n_smooth: Vec2,
     lost_s: f64,
     flown_s: f64,
+    /// The guide's direction leads to a place where no beacon is heard: the explorer
+    /// keeps this guide until it attaches there or the guide changes its direction.
+    committed: bool,
+    /// The guide's direction when the commitment was made.
+    dir: super::Dir,
 }
 
 impl ExplorerMemory {
@@ -94,6 +102,8 @@ impl Default for ExplorerMemory {
             n_smooth: Vec2::default(),
             lost_s: 0.0,
             flown_s: 0.0,
+            committed: false,
+            dir: 0,
         }
     }
 }
@@ -152,9 +162,10 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     if mem.flown_s > p.endurance_s {
         return ExplorerAction::LandSpent;
     }
-    let Some(beacon) = choose_guide(mem.source, obs.heard, p) else {
+    let Some(beacon) = choose_guide(mem, obs.heard, p) else {
         mem.lost_s += obs.dt;
         mem.source = u32::MAX;
+        mem.committed = false;
         let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p);
         return if mem.lost_s > p.lost_land_s {
             ExplorerAction::Land
@@ -182,6 +193,8 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         };
     }
     let l = n + dir_vec(beacon.msg.dir) * p.interspace_m;
+    mem.committed = !place_taken(obs.heard, beacon.source, l, p);
+    mem.dir = beacon.msg.dir;
     let walls = wall_avoidance(obs, p);
     let robots = robot_avoidance(obs, goal_cm(l.norm()), p);
     let t = l + walls + robots;
@@ -204,17 +217,29 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     }
 }
 
-/// The beacon that guides the explorer: the nearest heard, but the current guide
-/// stays until another is heard `guide_switch_margin_m` nearer (Sect. 3.4.1's
-/// "nearest beacon", with the hysteresis any filtered range sensor has).
-pub fn choose_guide(current: u32, heard: &[Heard], p: &ExplorerParams) -> Option<Heard> {
+/// The beacon that guides the explorer: the nearest heard (Sect. 3.4.1), with two
+/// kinds of persistence. The current guide stays until another is heard
+/// `guide_switch_margin_m` nearer (the hysteresis of any filtered range sensor), and
+/// for good while it sends the explorer to a free place: in a lattice bent by
+/// placement errors, a free place can lie nearer another beacon than the one that
+/// asks for it, and switching there sends the explorer away from it again.
+pub fn choose_guide(mem: &ExplorerMemory, heard: &[Heard], p: &ExplorerParams) -> Option<Heard> {
     let range = |h: &Heard| h.rel.norm();
     let beacons = || heard.iter().filter(|h| h.msg.beacon);
     let nearest = beacons().min_by(|a, b| range(a).total_cmp(&range(b)))?;
-    match beacons().find(|h| h.source == current) {
+    let current = beacons().find(|h| h.source == mem.source);
+    match current {
+        Some(cur) if mem.committed && cur.msg.dir == mem.dir => Some(*cur),
         Some(cur) if range(cur) <= range(nearest) + p.guide_switch_margin_m => Some(*cur),
         _ => Some(*nearest),
     }
+}
+
+/// Whether a beacon other than the guide is heard near the place `l` (relative, m).
+fn place_taken(heard: &[Heard], guide: u32, l: Vec2, p: &ExplorerParams) -> bool {
+    heard
+        .iter()
+        .any(|h| h.msg.beacon && h.source != guide && (h.rel - l).norm() < p.place_taken_m)
 }
 
 /// Where a new beacon holds itself while it climbs to the ceiling: its place
