@@ -214,6 +214,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     _add_study(sub)
     _add_bench(sub)
+    from beaconswarm.audit import add_audit_parser
+
+    add_audit_parser(sub)
     return parser
 
 

@@ -161,10 +161,30 @@ pub fn run_trial(config_json: &str) -> Result<String, String> {
 
 /// Runs many trials on `threads` threads (0: all cores); results in input order.
 pub fn run_trials(configs: &[String], threads: usize) -> Result<Vec<String>, String> {
+    in_parallel(configs, threads, run_trial)
+}
+
+/// Audits one trial from its JSON config (docs/audit.md) and returns the audit as JSON.
+pub fn audit_trial(config_json: &str) -> Result<String, String> {
+    let cfg = trial_config(config_json)?;
+    serde_json::to_string(&crate::audit::audit_trial(cfg)).map_err(|e| e.to_string())
+}
+
+/// Audits many trials on `threads` threads (0: all cores); audits in input order.
+pub fn audit_trials(configs: &[String], threads: usize) -> Result<Vec<String>, String> {
+    in_parallel(configs, threads, audit_trial)
+}
+
+/// `job` over `configs` on a pool of `threads` threads (0: all cores), in input order.
+fn in_parallel(
+    configs: &[String],
+    threads: usize,
+    job: fn(&str) -> Result<String, String>,
+) -> Result<Vec<String>, String> {
     use rayon::prelude::*;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
         .map_err(|e| e.to_string())?;
-    pool.install(|| configs.par_iter().map(|c| run_trial(c)).collect())
+    pool.install(|| configs.par_iter().map(|c| job(c)).collect())
 }

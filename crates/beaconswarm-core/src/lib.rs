@@ -3,9 +3,11 @@
 //!
 //! Layout: `world` (buildings), `physics` (engines behind a trait), `sensing`
 //! (noisy sensors), `control` (the robots' controllers: local observations only),
-//! `energy`, `metrics`, `trial` (the loop), `replay`, `api` (JSON entry points).
+//! `energy`, `metrics`, `trial` (the loop), `replay`, `audit` (why a trial fell
+//! short: the rules' ideal and failure classes), `api` (JSON entry points).
 
 pub mod api;
+pub mod audit;
 pub mod control;
 pub mod energy;
 pub mod geom;

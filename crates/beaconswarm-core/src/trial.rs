@@ -158,6 +158,8 @@ pub struct TrialResult {
 /// One beacon at the end of a trial.
 #[derive(Clone, Debug, Serialize)]
 pub struct BeaconState {
+    /// The robot's index (0 is the base).
+    pub id: usize,
     pub x: f64,
     pub y: f64,
     pub fwd: u8,
@@ -165,6 +167,10 @@ pub struct BeaconState {
     pub dir: u8,
     pub redeploying: bool,
     pub open_space: bool,
+    /// The lattice neighbour's id in each direction N, E, S, W (-1: none).
+    pub links: [i64; 4],
+    /// The directions where this beacon, a frontier, wants a new beacon.
+    pub frontier_dirs: [bool; 4],
 }
 
 /// Where a robot is in its life.
@@ -460,6 +466,7 @@ impl Trial {
             .filter(attached)
             .filter_map(|i| match &self.brains[i] {
                 Brain::Beacon(m) => Some(BeaconState {
+                    id: i,
                     x: self.bodies[i].pos.x,
                     y: self.bodies[i].pos.y,
                     fwd: m.fwd,
@@ -467,6 +474,10 @@ impl Trial {
                     dir: m.dir,
                     redeploying: m.redeploying,
                     open_space: m.open_space,
+                    links: m
+                        .links
+                        .map(|l| if l == u32::MAX { -1 } else { i64::from(l) }),
+                    frontier_dirs: m.empty,
                 }),
                 _ => None,
             })
@@ -840,7 +851,7 @@ fn bench_model(mut m: ModelParams) -> ModelParams {
 }
 
 /// The altitude at which a beacon holds its place in `mode` (m).
-fn beacon_altitude(m: &ModelParams, mode: BeaconMode) -> f64 {
+pub(crate) fn beacon_altitude(m: &ModelParams, mode: BeaconMode) -> f64 {
     match mode {
         BeaconMode::Ceiling => m.body.ceiling_m - m.body.height_m / 2.0,
         BeaconMode::Hover => m.hover_altitude_m,

@@ -58,6 +58,23 @@ fn run_trials(py: Python<'_>, config_jsons: Vec<String>, threads: usize) -> PyRe
     to_py(py.detach(|| api::run_trials(&config_jsons, threads)))
 }
 
+/// Audits one trial: the trial, the rules' ideal, the reach bound and failure classes (JSON).
+#[pyfunction]
+fn audit_trial(py: Python<'_>, config_json: &str) -> PyResult<String> {
+    to_py(py.detach(|| api::audit_trial(config_json)))
+}
+
+/// Audits many trials in parallel; audits in input order.
+#[pyfunction]
+#[pyo3(signature = (config_jsons, threads=0))]
+fn audit_trials(
+    py: Python<'_>,
+    config_jsons: Vec<String>,
+    threads: usize,
+) -> PyResult<Vec<String>> {
+    to_py(py.detach(|| api::audit_trials(&config_jsons, threads)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate_map, m)?)?;
@@ -65,6 +82,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(map_stats, m)?)?;
     m.add_function(wrap_pyfunction!(run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(run_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(audit_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(audit_trials, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -43,6 +43,11 @@ pub struct BeaconParams {
     /// ...unless it is heard this close to the direction (degrees): a new beacon
     /// placed on the lattice links at once, so its parent never sees a gap.
     pub link_sure_deg: f64,
+    /// Strict depth-first order in corridors: a beacon sends explorers down its
+    /// first unblocked direction clockwise, a branch being deployed or an empty
+    /// place alike, and to the next only once that one is searched. False: fill
+    /// every empty direction first, then the deepest branch.
+    pub strict_dfs: bool,
 }
 
 impl Default for BeaconParams {
@@ -58,6 +63,7 @@ impl Default for BeaconParams {
             occupied_radius_m: 2.0,
             link_min_readings: 5,
             link_sure_deg: 15.0,
+            strict_dfs: true,
         }
     }
 }
@@ -96,6 +102,8 @@ pub struct BeaconMemory {
     pub dir: Dir,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
     pub links: [u32; 4],
+    /// The directions labelled empty and unblocked: where this frontier wants a beacon.
+    pub empty: [bool; 4],
     /// Running averages of where the beacons heard are.
     track: NeighbourTrack,
     wait_s: f64,
@@ -188,6 +196,7 @@ impl BeaconMemory {
             open_space: false,
             dir: 0,
             links: [u32::MAX; 4],
+            empty: [false; 4],
             track: NeighbourTrack::default(),
             wait_s: 0.0,
         }
@@ -344,7 +353,8 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     mem.open_space = is_open_space(obs.dist, p);
     record_searched(mem, &labels, obs.heard);
     let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;
-    let empty = (0..4).find(|&d| labels[d] == Label::Empty && !blocked(d));
+    mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
+    let empty = (0..4).find(|&d| mem.empty[d]);
     let frontier = empty.is_some();
 
     mem.fwd = forwards(mem, lattice(&labels, obs.heard));
@@ -361,7 +371,8 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     } else {
         !frontier && !has_deeper_unblocked(mem, &labels, obs.heard, &blocked)
     };
-    mem.dir = choose_direction(mem, &labels, obs.heard, empty, &blocked).unwrap_or(mem.dir);
+    mem.dir =
+        choose_direction(mem, &labels, obs.heard, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
 
     let eligible = !mem.is_base
         && mem.redeploying
@@ -434,9 +445,23 @@ fn choose_direction(
     heard: &[Heard],
     empty: Option<usize>,
     blocked: &impl Fn(usize) -> bool,
+    strict_dfs: bool,
 ) -> Option<Dir> {
     let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
     if !mem.redeploying {
+        if strict_dfs && !mem.open_space {
+            let onward = |d: usize| match labels[d] {
+                Label::Empty => mem.empty[d],
+                Label::Beacon(k) => {
+                    let deeper = heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd;
+                    deeper && !blocked(d) && !deeper_points_back(mem, labels, heard, d)
+                }
+                _ => false,
+            };
+            if let Some(d) = (0..4).find(|&d| onward(d)) {
+                return Some(d as Dir);
+            }
+        }
         if let Some(d) = empty {
             return Some(d as Dir);
         }
