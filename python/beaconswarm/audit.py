@@ -107,7 +107,7 @@ def _run_with_progress(plan: list[tuple[dict[str, Any], dict[str, Any]]]) -> lis
     with tqdm(total=len(plan), unit="trial", disable=len(plan) < 50, file=sys.stderr) as bar:
         for batch in _batches(plan, 64):
             audits = audit_trials([cfg for _, cfg in batch])
-            records += [compact(a, **labels) for (labels, _), a in zip(batch, audits)]
+            records += [compact(a, **labels) for (labels, _), a in zip(batch, audits, strict=True)]
             bar.update(len(batch))
     return records
 
@@ -151,7 +151,8 @@ def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[s
         args.kind = kind
         seed = args.seed + k
         text = core.generate_map(kind, seed, args.complexity, args.obstacles, **_size_params(args))
-        plan.append(({"kind": kind, "level": level}, _trial_config(args, text, robots, args.ilp, seed)))
+        cfg = _trial_config(args, text, robots, args.ilp, seed)
+        plan.append(({"kind": kind, "level": level}, cfg))
     return plan
 
 
@@ -167,7 +168,8 @@ def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, 
         text, kind = _generate(args), args.kind
         level = args.obstacles if kind == "open" else args.complexity
     robots = args.robots if args.robots is not None else default_robots(kind, args.obstacles)
-    return [({"kind": kind, "level": level}, _trial_config(args, text, robots, args.ilp, args.seed))]
+    cfg = _trial_config(args, text, robots, args.ilp, args.seed)
+    return [({"kind": kind, "level": level}, cfg)]
 
 
 def _check(args: argparse.Namespace) -> None:

@@ -134,12 +134,7 @@ fn the_ideal_world_puts_one_beacon_on_every_cell_it_reaches() {
         "{}",
         ideal.coverage
     );
-    let short = config(
-        &format!("###########\n#B........#\n###########\n"),
-        20,
-        6.0,
-        1,
-    );
+    let short = config("###########\n#B........#\n###########\n", 20, 6.0, 1);
     assert_eq!(run_ideal(&short).end_reason, EndReason::Complete);
 }
 

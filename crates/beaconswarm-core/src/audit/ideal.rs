@@ -89,10 +89,9 @@ pub fn run_ideal(cfg: &TrialConfig) -> IdealResult {
     }
 }
 
-/// The top speed of the flight computer against drag: kd v + k v^2 = F_max (m/s).
+/// The top speed: the flight computer's largest force against drag, k v^2 = F_max (m/s).
 fn top_speed(m: &ModelParams) -> f64 {
-    let (k, kd, f) = (m.body.drag_k(), m.flight.kd_xy, m.flight.max_xy_n);
-    (-kd + (kd * kd + 4.0 * k * f).sqrt()) / (2.0 * k)
+    (m.flight.max_xy_n / m.body.drag_k()).sqrt()
 }
 
 /// The centre of the cell holding `p`.
