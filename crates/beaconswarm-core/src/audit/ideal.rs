@@ -3,7 +3,9 @@
 //! every reading is exact (no noise, no drift), and explorers are kinematic
 //! points that fly straight along their translation vector at the model's top
 //! speed, pass through one another, and hang their beacon on the centre of the
-//! cell where their controller decides to attach. What the controllers decide
+//! cell where their controller decides to attach. A beacon that detaches takes
+//! `DESCENT_S` to come down to flight altitude, as a real one does, before its
+//! explorer controller runs (heard meanwhile as an explorer). What the controllers decide
 //! here is what their rules reach when placement is perfect; the gap between a
 //! trial and this is what noise, drift and interference cost.
 
@@ -30,8 +32,16 @@ pub struct IdealResult {
     pub redeployments: u64,
 }
 
+/// How long a detached beacon takes to descend to flight altitude (s): the altitude
+/// controller's 1.2 m descent in a trial takes 1.2-1.5 s. Without it, a detached
+/// robot starts exactly on its old place while its neighbours' last messages
+/// still point there, and it attaches again at once, for ever.
+const DESCENT_S: f64 = 1.5;
+
 enum Role {
     Waiting,
+    /// Descending after detaching: the seconds left before it flies.
+    Detaching(f64),
     Explorer(ExplorerMemory),
     Beacon(BeaconMemory),
     Landed,
@@ -152,8 +162,9 @@ impl<'a> IdealWorld<'a> {
         matches!(self.robots[i].role, Role::Beacon(_))
     }
 
+    /// Whether robot `i` is in the air as an explorer (flying or descending to fly).
     fn is_explorer(&self, i: usize) -> bool {
-        matches!(self.robots[i].role, Role::Explorer(_))
+        matches!(self.robots[i].role, Role::Explorer(_) | Role::Detaching(_))
     }
 
     /// Exact line of sight, cached between beacons (they sit on cell centres).
@@ -212,6 +223,9 @@ impl<'a> IdealWorld<'a> {
                 let (m, wants) = self.beacon_tick(i);
                 wants_detach |= wants;
                 m
+            } else if let Role::Detaching(left) = self.robots[i].role {
+                self.descend(i, left);
+                Message::EXPLORER
             } else if self.is_explorer(i) {
                 self.explorer_tick(i)
             } else {
@@ -236,7 +250,7 @@ impl<'a> IdealWorld<'a> {
         };
         let out = beacon::step(mem, &obs, &self.beacon_params);
         if out.detach && i != 0 {
-            robot.role = Role::Explorer(ExplorerMemory::resuming(robot.flown_s));
+            robot.role = Role::Detaching(DESCENT_S);
             robot.pos.z = self.m.flight_altitude_m;
             self.redeployments += 1;
             return (Message::EXPLORER, out.wants_detach);
@@ -268,6 +282,17 @@ impl<'a> IdealWorld<'a> {
                 Message::EXPLORER
             }
         }
+    }
+
+    /// One tick of a detached beacon's descent; then it flies as an explorer.
+    fn descend(&mut self, i: usize, left: f64) {
+        let robot = &mut self.robots[i];
+        let left = left - self.m.control_dt_s;
+        robot.role = if left > 1e-9 {
+            Role::Detaching(left)
+        } else {
+            Role::Explorer(ExplorerMemory::resuming(robot.flown_s))
+        };
     }
 
     /// Kinematic flight: the velocity the flight computer settles at for T, capped
@@ -324,7 +349,7 @@ impl<'a> IdealWorld<'a> {
         }
         let over = self.msgs[0].says_land_here();
         let busy = self.robots.iter().any(|r| match r.role {
-            Role::Explorer(_) => true,
+            Role::Explorer(_) | Role::Detaching(_) => true,
             Role::Waiting => !over,
             _ => false,
         });
