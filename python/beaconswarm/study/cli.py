@@ -142,21 +142,21 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_optimal(args: argparse.Namespace) -> int:
     """Print the optimal ILP of one group and save its curves as a PNG."""
-    from beaconswarm.study.optimal import optimise, parse_weights, plot
-    from beaconswarm.study.report import condition_summary, trials_frame
+    from beaconswarm.study.optimal import optimal_ilp, parse_weights, plot
+    from beaconswarm.study.report import trials_frame
     from beaconswarm.study.store import Store
 
     weights = parse_weights(args.weights)
     db = Path(args.db)
     with Store(db) as store:
-        summary = condition_summary(trials_frame(store))
-    opt = optimise(summary, args.env, weights, args.interp)
+        frame = trials_frame(store)
+    opt = optimal_ilp(frame, args.env, weights, args.interp)
     png = plot(opt, Path(args.out) if args.out else db.with_name(f"optimal-ilp-{args.env}.png"))
     if args.json:
         print(json.dumps({**opt.to_json(), "png": str(png)}, indent=2))
     else:
-        print(f"{args.env}: optimal inter-launch period {opt.ilp_s:.2f} s "
-              f"(weighted sum {opt.score:.3f}); curves in {png}")
+        print(f"{args.env}: optimal inter-launch period {opt.ilp_s:.2f} s, "
+              f"{opt.interval.text()} (weighted sum {opt.score:.3f}); curves in {png}")
         if opt.note:
             print(f"note: {opt.note}", file=sys.stderr)
     return 0

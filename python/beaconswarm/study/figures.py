@@ -1,7 +1,14 @@
-"""Figures like the paper's Figs. 6-10: means against the ILP, standard-error bars."""
+"""Figures after the paper's Figs. 6-10, drawn so that they cannot mislead a reader.
+
+Coverage time is shown over complete trials only, beside the share of trials that were
+complete; collisions as medians with quartiles (one trial can rule a mean); flight time and
+collisions per robot where a family's swarm sizes differ; x ticks at the measured ILPs;
+levels in their natural order; energy in kJ; every figure says its n and its error bars.
+"""
 
 from __future__ import annotations
 
+from dataclasses import dataclass
 from pathlib import Path
 
 import matplotlib
@@ -12,16 +19,36 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-LINE_METRICS = {
-    "coverage_time_s": "Mean coverage time (s)",
-    "flight_time_s": "Mean total flight time (s)",
-    "collisions": "Mean collisions",
-    "coverage": "Mean coverage (share of floor)",
-}
 ENERGY_STACK = (("flight", "tab:red"), ("beacon", "tab:blue"), ("ground", "tab:gray"))
+BAR_NOTES = {"mean": "error bars: \u00b11 standard error of the mean",
+             "median": "error bars: interquartile range (25th to 75th percentile)"}
+DODGE = 0.012  # horizontal offset between groups, as a share of the ILP range
+CAPTION_LINE_IN = 0.16  # height of one caption line (inches), at matplotlib's "small" size
+CAPTION_PAD_IN = 0.08
+LEGEND_IN = 1.0  # width kept free at the right of panel figures for their legend
 
 
-def study_figures(summary: pd.DataFrame, out: Path, skipped: list[str]) -> list[str]:
+@dataclass(frozen=True)
+class Measure:
+    """A summary column to plot: its base name, axis label, centre (mean or median)."""
+
+    metric: str
+    label: str
+    centre: str = "mean"
+    style: str = "-"
+
+
+FLIGHT = Measure("flight_time_s", "Mean total flight time (s)")
+FLIGHT_PER_ROBOT = Measure("flight_time_per_robot_s", "Mean flight time per robot (s)")
+COLLISIONS = Measure("collisions", "Median collisions", "median")
+COLLISIONS_PER_ROBOT = Measure("collisions_per_robot", "Median collisions per robot", "median")
+COVERAGE = Measure("coverage", "Mean coverage (share of the floor seen)")
+COVERAGE_CELLS = Measure("coverage_cells", "Mean coverage (share)", style="--")
+COMPLETE_TIME = Measure("coverage_time_complete_s", "Mean time to complete coverage (s)")
+
+
+def study_figures(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
+                  skipped: list[str]) -> list[str]:
     """Every family's figures; families without data are noted in `skipped`."""
     ok = summary[summary["n_ok"] > 0]
     if ok.empty:
@@ -29,67 +56,259 @@ def study_figures(summary: pd.DataFrame, out: Path, skipped: list[str]) -> list[
         return []
     paths = []
     for family, part in ok.groupby("family", sort=True):
-        for metric, label in LINE_METRICS.items():
-            paths.append(line_figure(part, metric, label, out / f"fig_{family}_{metric}.png"))
-        paths.append(energy_figure(part, out / f"fig_{family}_energy.png"))
+        trials = frame[(frame["family"] == family) & (frame["status"] == "ok")]
+        paths += family_figures(str(family), part, trials, out)
     return [str(p) for p in paths]
 
 
-def _lines(part: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
-    """One line per group (environment level or map), sorted by ILP."""
-    return [(str(g), rows.sort_values("ilp_s")) for g, rows in part.groupby("group_name")]
+def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,
+                   out: Path) -> list[Path]:
+    """One family's figures: coverage time, completion, flight, collisions, coverage, energy."""
+    per_robot = part["robots"].nunique() > 1
+    coverage = [COVERAGE] + ([COVERAGE_CELLS] if _has(part, "coverage_cells_mean") else [])
+    return [
+        coverage_time_figure(part, out / f"fig_{family}_coverage_time_s.png"),
+        completion_figure(part, trials, out / f"fig_{family}_completion.png"),
+        line_figure(part, [FLIGHT_PER_ROBOT if per_robot else FLIGHT],
+                    out / f"fig_{family}_flight_time_s.png"),
+        line_figure(part, [COLLISIONS_PER_ROBOT if per_robot else COLLISIONS],
+                    out / f"fig_{family}_collisions.png"),
+        line_figure(part, coverage, out / f"fig_{family}_coverage.png"),
+        energy_figure(part, out / f"fig_{family}_energy.png"),
+    ]
 
 
-def line_figure(part: pd.DataFrame, metric: str, label: str, path: Path) -> Path:
-    """One family's mean `metric` against the ILP, one line per group, SE bars."""
-    fig, ax = plt.subplots(figsize=(6, 4))
-    for group, rows in _lines(part):
-        ax.errorbar(rows["ilp_s"], rows[f"{metric}_mean"], yerr=rows[f"{metric}_se"],
-                    marker="o", capsize=3, label=group)
-    _finish(ax, part, label)
-    return _save(fig, path)
+def _has(part: pd.DataFrame, column: str) -> bool:
+    """Whether the summary has any value in `column` (old databases lack the cell measures)."""
+    return column in part and bool(part[column].notna().any())
+
+
+def lines(part: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
+    """One line per group, in the summary's natural order (low, medium, high), by ILP."""
+    order = list(dict.fromkeys(part["group_name"]))
+    return [(g, part[part["group_name"] == g].sort_values("ilp_s")) for g in order]
+
+
+def group_label(part: pd.DataFrame, rows: pd.DataFrame) -> str:
+    """A group's legend entry: its name, its swarm size where sizes differ, its beacon mode."""
+    first = rows.iloc[0]
+    label = str(first["group_name"])
+    if part["robots"].nunique() > 1:
+        label += f" ({int(first['robots'])} robots)"
+    if first["beacon_mode"] != "ceiling":
+        label += f", {first['beacon_mode']} beacons"
+    return label
+
+
+def n_text(counts: pd.Series) -> str:
+    """'n = 100' or 'n = 3-100' for the trials behind each point."""
+    lo, hi = int(counts.min()), int(counts.max())
+    return f"n = {lo}" if lo == hi else f"n = {lo}-{hi}"
+
+
+def error_bars(rows: pd.DataFrame, measure: Measure) -> tuple[np.ndarray, np.ndarray]:
+    """The centre values and their error bars (SE, or distance to the quartiles)."""
+    centre = rows[f"{measure.metric}_{measure.centre}"].to_numpy(dtype=float)
+    if measure.centre == "mean":
+        return centre, rows[f"{measure.metric}_se"].to_numpy(dtype=float)
+    low = centre - rows[f"{measure.metric}_q1"].to_numpy(dtype=float)
+    high = rows[f"{measure.metric}_q3"].to_numpy(dtype=float) - centre
+    return centre, np.vstack([low, high])
+
+
+def _offsets(part: pd.DataFrame, count: int) -> np.ndarray:
+    """Small horizontal shifts so that the error bars of different groups do not overlap."""
+    span = float(part["ilp_s"].max() - part["ilp_s"].min()) or 1.0
+    return (np.arange(count) - (count - 1) / 2) * DODGE * span
+
+
+def plot_lines(ax: Axes, part: pd.DataFrame, measures: list[Measure],
+               empty: str = "no data") -> None:
+    """Each group's `measures` against the ILP, one colour per group, one style per measure.
+
+    A group without any value keeps its legend entry, marked with `empty`.
+    """
+    groups = lines(part)
+    for (_, rows), shift in zip(groups, _offsets(part, len(groups)), strict=True):
+        color = None
+        for measure in measures:
+            y, err = error_bars(rows, measure)
+            label = group_label(part, rows)
+            if len(measures) > 1:
+                label += f", {measure.metric.replace('_', ' ')}"
+            if np.isnan(y).all():
+                label += f" ({empty})"
+            drawn = ax.errorbar(rows["ilp_s"] + shift, y, yerr=err, marker="o", capsize=3,
+                                linestyle=measure.style, color=color, label=label)
+            color = drawn.lines[0].get_color()
+
+
+def ilp_axis(ax: Axes, part: pd.DataFrame) -> None:
+    """x axis: ticks at the measured inter-launch periods only."""
+    ilps = sorted(part["ilp_s"].unique())
+    ax.set_xticks(ilps, [f"{v:g}" for v in ilps])
+    ax.set_xlabel("Inter-launch period (s)")
+    ax.grid(alpha=0.3)
+
+
+def line_figure(part: pd.DataFrame, measures: list[Measure], path: Path) -> Path:
+    """One family's measure(s) against the ILP, one line per group, with n and error bars."""
+    fig, ax = plt.subplots(figsize=(7.5, 4.2))
+    plot_lines(ax, part, measures)
+    ilp_axis(ax, part)
+    ax.set_ylabel(measures[0].label)
+    ax.set_title(_title(part, measures))
+    ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    caption = f"{n_text(part['n_ok'])} trials per point; {BAR_NOTES[measures[0].centre]}."
+    if len(measures) > 1:
+        caption += ("\nSolid: share of the floor area seen; dashed: share of the free 3 m cells "
+                    "of which some part was seen.")
+    return _save(fig, path, caption)
+
+
+def _title(part: pd.DataFrame, measures: list[Measure]) -> str:
+    """The family and what is plotted."""
+    what = measures[0].label.removeprefix("Mean ").removeprefix("Median ")
+    return f"{part['family'].iloc[0]}: {what}"
+
+
+def wilson(successes: np.ndarray, trials: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """95 % Wilson score intervals of shares (successes out of trials)."""
+    from statsmodels.stats.proportion import proportion_confint
+
+    return proportion_confint(successes, trials, alpha=0.05, method="wilson")
+
+
+def plot_shares(ax: Axes, part: pd.DataFrame) -> None:
+    """Each group's share of complete trials against the ILP, with 95 % Wilson intervals."""
+    cells = _has(part, "complete_cells_share")
+    groups = lines(part)
+    for (_, rows), shift in zip(groups, _offsets(part, len(groups)), strict=True):
+        n = rows["n_ok"].to_numpy(dtype=float)
+        color = None
+        for column, style in (("complete_share", "-"), ("complete_cells_share", "--")):
+            if column == "complete_cells_share" and not cells:
+                continue
+            share = rows[column].to_numpy(dtype=float)
+            lo, hi = wilson(np.round(share * n), n)
+            drawn = ax.errorbar(rows["ilp_s"] + shift, share, yerr=[share - lo, hi - share],
+                                marker="o", capsize=3, linestyle=style, color=color)
+            color = drawn.lines[0].get_color()
+    ax.set_ylim(-0.03, 1.03)
+    ax.set_ylabel("Share complete")
+
+
+def coverage_time_figure(part: pd.DataFrame, path: Path) -> Path:
+    """Time to complete coverage over complete trials (top) and the share complete (bottom)."""
+    fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.2), sharex=True,
+                                      gridspec_kw={"height_ratios": [2, 1]})
+    plot_lines(top, part, [COMPLETE_TIME], empty="none complete")
+    top.set_ylabel(COMPLETE_TIME.label)
+    top.set_title(f"{part['family'].iloc[0]}: time to complete coverage")
+    top.grid(alpha=0.3)
+    top.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
+    plot_shares(bottom, part)
+    ilp_axis(bottom, part)
+    some = part.loc[part["n_complete"] > 0, "n_complete"]
+    counts = n_text(some) if len(some) else "n = 0"
+    caption = (f"Top: complete trials only ({counts} per point; no point "
+               "where none was complete); \u00b11 standard error.\n"
+               f"Bottom: share of the {n_text(part['n_ok'])} trials per point that saw the "
+               "whole floor; bars: 95 % Wilson interval.")
+    if _has(part, "complete_cells_share"):
+        caption += "\nDashed: share of trials that saw some part of every free 3 m cell."
+    return _save(fig, path, caption)
+
+
+def completion_curve(trials: pd.DataFrame, grid: np.ndarray) -> np.ndarray:
+    """The share of `trials` that had complete coverage by each time of `grid`."""
+    done = np.sort(trials.loc[trials["complete"].fillna(False).astype(bool),
+                              "coverage_time_s"].to_numpy(dtype=float))
+    return np.searchsorted(done, grid, side="right") / max(1, len(trials))
+
+
+def _completion_end(trials: pd.DataFrame) -> float:
+    """Where the completion figure's time axis ends: past the last complete trial."""
+    done = trials.loc[trials["complete"].fillna(False).astype(bool), "coverage_time_s"]
+    end = done.max() if len(done) else trials["coverage_time_s"].max()
+    return 1.1 * float(end) if np.isfinite(end) and end > 0 else 1.0
+
+
+def completion_figure(part: pd.DataFrame, trials: pd.DataFrame, path: Path) -> Path:
+    """Per group, the share of trials with complete coverage against time, one line per ILP."""
+    groups = lines(part)
+    fig, axes = plt.subplots(1, len(groups), figsize=(3.6 * len(groups) + 1.2, 3.8),
+                             squeeze=False, sharey=True)
+    grid = np.linspace(0.0, _completion_end(trials), 400)
+    ilps = sorted(part["ilp_s"].unique())
+    colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(ilps)))
+    for ax, (name, rows) in zip(axes[0], groups, strict=True):
+        for ilp in rows["ilp_s"]:
+            these = trials[(trials["group_name"] == name) & (trials["ilp_s"] == ilp)]
+            ax.step(grid, completion_curve(these, grid), where="post",
+                    color=colours[ilps.index(ilp)], label=f"ILP {ilp:g} s")
+        ax.set_title(group_label(part, rows), fontsize="medium")
+        ax.set_xlabel("Simulated time (s)")
+        ax.grid(alpha=0.3)
+        ax.set_ylim(-0.02, 1.02)
+    axes[0][0].set_ylabel("Share of trials complete")
+    handles, labels = _unique_legend(axes[0])
+    fig.legend(handles, labels, fontsize="small", loc="center right")
+    fig.suptitle(f"{part['family'].iloc[0]}: how soon trials reach complete coverage")
+    caption = (f"{n_text(part['n_ok'])} trials per line; a line rises at each trial's time to "
+               "complete coverage; it stays below 1 by the share of trials never complete.")
+    return _save(fig, path, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+
+
+def _unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
+    """The legend entries of several axes, each label once, in order of first appearance."""
+    entries: dict[str, object] = {}
+    for ax in axes:
+        for handle, label in zip(*ax.get_legend_handles_labels(), strict=True):
+            entries.setdefault(label, handle)
+    return list(entries.values()), list(entries)
 
 
 def energy_figure(part: pd.DataFrame, path: Path) -> Path:
-    """One family's mean energy per ILP as stacked flight/beacon/ground bars, SE on the total."""
-    lines = _lines(part)
-    fig, axes = plt.subplots(1, len(lines), figsize=(4 * len(lines), 4), squeeze=False,
-                             sharey=True)
-    for ax, (group, rows) in zip(axes[0], lines, strict=True):
+    """Mean swarm energy per ILP in kJ as stacked flight/beacon/ground bars, SE on the total."""
+    groups = lines(part)
+    widths = [len(rows) + 1 for _, rows in groups]
+    fig, axes = plt.subplots(1, len(groups), figsize=(0.55 * sum(widths) + 2.2, 4),
+                             squeeze=False, sharey=True, gridspec_kw={"width_ratios": widths})
+    for ax, (_, rows) in zip(axes[0], groups, strict=True):
         _stacked_energy(ax, rows)
-        ax.set_title(group)
+        ax.set_title(group_label(part, rows), fontsize="medium")
         ax.set_xlabel("Inter-launch period (s)")
-    axes[0][0].set_ylabel("Mean total energy (J)")
-    axes[0][-1].legend(fontsize="small")
+    axes[0][0].set_ylabel("Mean swarm energy (kJ)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles[::-1], labels[::-1], fontsize="small", loc="center right")
     fig.suptitle(f"{part['family'].iloc[0]}: swarm energy")
-    return _save(fig, path)
+    caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 standard error "
+               "of the mean total.")
+    return _save(fig, path, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
 def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
-    """Stacked bars of the energy parts at each ILP (bars at equal spacing, ILP labels)."""
+    """Stacked bars of the energy parts (kJ) at each ILP, labelled with the measured ILPs."""
     x = np.arange(len(rows))
     bottom = np.zeros(len(rows))
     for part, color in ENERGY_STACK:
-        values = rows[f"energy_{part}_j_mean"].fillna(0).to_numpy()
+        values = rows[f"energy_{part}_j_mean"].fillna(0).to_numpy() / 1000
         ax.bar(x, values, bottom=bottom, color=color, label=part, width=0.7)
         bottom += values
-    ax.errorbar(x, rows["energy_total_j_mean"], yerr=rows["energy_total_j_se"], fmt="none",
-                ecolor="black", capsize=3)
+    ax.errorbar(x, rows["energy_total_j_mean"] / 1000, yerr=rows["energy_total_j_se"] / 1000,
+                fmt="none", ecolor="black", capsize=3)
     ax.set_xticks(x, [f"{v:g}" for v in rows["ilp_s"]])
+    ax.set_xlim(-0.8, len(rows) - 0.2)
+    ax.grid(alpha=0.3, axis="y")
 
 
-def _finish(ax: Axes, part: pd.DataFrame, label: str) -> None:
-    """Axis labels, title and legend."""
-    ax.set_xlabel("Inter-launch period (s)")
-    ax.set_ylabel(label)
-    ax.set_title(str(part["family"].iloc[0]))
-    ax.grid(alpha=0.3)
-    ax.legend(fontsize="small")
-
-
-def _save(fig: plt.Figure, path: Path) -> Path:
-    """Write a PNG and free the figure."""
-    fig.tight_layout()
+def _save(fig: plt.Figure, path: Path, caption: str, right: float = 1.0) -> Path:
+    """Write a PNG with `caption` (explicit line breaks) under the axes, and free the figure."""
+    lines = caption.count("\n") + 1
+    bottom = (CAPTION_LINE_IN * lines + CAPTION_PAD_IN) / fig.get_figheight()
+    fig.text(0.01, 0.01, caption, fontsize="small", va="bottom", ha="left")
+    fig.tight_layout(rect=(0, bottom, right, 1))
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -14,9 +15,12 @@ import pandas as pd
 from beaconswarm.study.store import Store
 
 METRICS = {
-    "coverage": "coverage (share of floor)",
+    "coverage": "coverage (share of floor area)",
+    "coverage_cells": "coverage (share of 3 m cells partly seen)",
     "coverage_time_s": "coverage time (s)",
+    "coverage_time_complete_s": "coverage time of complete trials (s)",
     "flight_time_s": "total flight time (s)",
+    "flight_time_per_robot_s": "flight time per robot (s)",
     "collisions": "collisions",
     "collisions_per_robot": "collisions per robot",
     "energy_flight_j": "flight energy (J)",
@@ -24,16 +28,23 @@ METRICS = {
     "energy_ground_j": "ground energy (J)",
     "energy_total_j": "total energy (J)",
 }
+STATS = ("mean", "se", "median", "q1", "q3")
 ENERGY_PARTS = ("flight", "beacon", "ground", "total")
+# Trial metrics read as they are stored; the cell measures exist in newer databases only.
+STORED_METRICS = ("coverage", "coverage_cells", "coverage_time_s", "flight_time_s",
+                  "collisions", "complete", "complete_cells", "end_reason", "sim_time_s")
 CHANGE_METRICS = ("flight_time_s", "collisions", "coverage_time_s", "energy_total_j")
 # The paper's relative changes (Sect. 4): from the first ILP to the second, per kind.
 PAPER_CHANGES = {"corridor": [(6.0, 24.0)], "mixed": [(6.0, 24.0)],
                  "open": [(3.0, 12.0), (3.0, 6.0)]}
+# Complexity and obstacle density in their natural order (not alphabetical).
+LEVEL_ORDER = {"low": 0, "medium": 1, "high": 2}
 CONDITION = ["condition", "group_name", "family", "kind", "level", "map_path", "robots",
              "ilp_s", "beacon_mode"]
 LINE = ["group_name", "family", "kind", "level", "robots", "beacon_mode"]
 TRIAL_COLUMNS = CONDITION + ["trial_index", "seed", "status", "error", "end_reason",
-                             *METRICS, "complete", "sim_time_s", "wall_s", "code_version"]
+                             *METRICS, "complete", "complete_cells", "sim_time_s", "wall_s",
+                             "code_version"]
 
 
 @dataclass
@@ -52,18 +63,23 @@ class Report:
 
 
 def flatten(row: dict[str, Any]) -> dict[str, Any]:
-    """A stored trial as one flat record (the energy object split into its parts)."""
+    """A stored trial as one flat record (energy split into its parts, per-robot measures)."""
     metrics = row.get("metrics") or {}
     energy = metrics.get("energy_j") or {}
     flat = {k: v for k, v in row.items() if k != "metrics"}
-    for key in ("coverage", "coverage_time_s", "flight_time_s", "collisions", "complete",
-                "end_reason", "sim_time_s"):
+    for key in STORED_METRICS:
         flat[key] = metrics.get(key)
     for part in ENERGY_PARTS:
         flat[f"energy_{part}_j"] = energy.get(part)
-    collisions = metrics.get("collisions")
-    flat["collisions_per_robot"] = None if collisions is None else collisions / row["robots"]
+    flat["collisions_per_robot"] = _per_robot(flat["collisions"], row["robots"])
+    flat["flight_time_per_robot_s"] = _per_robot(flat["flight_time_s"], row["robots"])
+    flat["coverage_time_complete_s"] = flat["coverage_time_s"] if flat["complete"] else None
     return flat
+
+
+def _per_robot(value: float | None, robots: int) -> float | None:
+    """A swarm total divided by the swarm size (None stays None)."""
+    return None if value is None else value / robots
 
 
 def trials_frame(store: Store) -> pd.DataFrame:
@@ -71,9 +87,15 @@ def trials_frame(store: Store) -> pd.DataFrame:
     frame = pd.DataFrame([flatten(r) for r in store.rows()], columns=TRIAL_COLUMNS)
     for metric in METRICS:
         frame[metric] = pd.to_numeric(frame[metric], errors="coerce").astype(float)
-    frame["complete"] = frame["complete"].astype("boolean")
+    for flag in ("complete", "complete_cells"):
+        frame[flag] = frame[flag].astype("boolean")
     frame["level"] = frame["level"].fillna("")
     return frame
+
+
+def recorded(frame: pd.DataFrame, metric: str) -> bool:
+    """Whether any trial of the frame has a value of `metric` (old databases lack some)."""
+    return metric in frame and bool(frame[metric].notna().any())
 
 
 def _sem(values: pd.Series) -> float:
@@ -82,38 +104,65 @@ def _sem(values: pd.Series) -> float:
     return float(values.std(ddof=1) / math.sqrt(len(values))) if len(values) > 1 else math.nan
 
 
-def _shares(ok: pd.DataFrame) -> dict[str, float]:
-    """Shares of finished trials with complete coverage and that hit the time cap."""
-    if ok.empty:
-        return {"complete_share": math.nan, "time_cap_share": math.nan}
-    return {"complete_share": float(ok["complete"].astype(float).mean()),
-            "time_cap_share": float((ok["end_reason"] == "time_cap").mean())}
+def _share(flags: pd.Series) -> float:
+    """The share of True among the known values (NaN when none is known)."""
+    known = flags.dropna()
+    return float(known.astype(float).mean()) if len(known) else math.nan
+
+
+def _shares(ok: pd.DataFrame) -> dict[str, Any]:
+    """Counts and shares of finished trials that covered everything or hit the time cap."""
+    return {"n_complete": int(ok["complete"].fillna(False).astype(bool).sum()),
+            "complete_share": _share(ok["complete"]),
+            "complete_cells_share": _share(ok["complete_cells"]),
+            "time_cap_share": float((ok["end_reason"] == "time_cap").mean())
+            if len(ok) else math.nan}
+
+
+def _stats(values: pd.Series) -> dict[str, float]:
+    """Mean, standard error, median and quartiles of the known values."""
+    values = values.dropna()
+    if values.empty:
+        return dict.fromkeys(STATS, math.nan)
+    q1, median, q3 = (float(q) for q in values.quantile([0.25, 0.5, 0.75]))
+    return {"mean": float(values.mean()), "se": _sem(values), "median": median, "q1": q1,
+            "q3": q3}
 
 
 def _describe(trials: pd.DataFrame) -> dict[str, Any]:
-    """Counts, shares, and mean and SE of every metric, of some trials."""
+    """Counts, shares, and mean, SE, median and quartiles of every metric, of some trials."""
     ok = trials[trials["status"] == "ok"]
     row: dict[str, Any] = {"n_ok": len(ok),
                            "n_failed": int((trials["status"] == "failed").sum()), **_shares(ok)}
     for metric in METRICS:
-        row[f"{metric}_mean"] = float(ok[metric].mean()) if len(ok) else math.nan
-        row[f"{metric}_se"] = _sem(ok[metric])
+        row.update({f"{metric}_{k}": v for k, v in _stats(ok[metric]).items()})
     return row
 
 
+SUMMARY_COUNTS = ["n_ok", "n_failed", "n_complete", "complete_share", "complete_cells_share",
+                  "time_cap_share"]
+
+
 def summarise(frame: pd.DataFrame, by: list[str]) -> pd.DataFrame:
-    """Per value of `by`: trials ok and failed, shares, mean and SE of every metric."""
+    """Per value of `by`: trials ok and failed, shares, statistics of every metric."""
     rows = [{**dict(zip(by, values, strict=True)), **_describe(trials)}
             for values, trials in frame.groupby(by, dropna=False, sort=True)]
-    columns = by + ["n_ok", "n_failed", "complete_share", "time_cap_share"] + [
-        f"{m}_{s}" for m in METRICS for s in ("mean", "se")]
-    return pd.DataFrame(rows, columns=columns)
+    columns = by + SUMMARY_COUNTS + [f"{m}_{s}" for m in METRICS for s in STATS]
+    return natural_order(pd.DataFrame(rows, columns=columns))
+
+
+def natural_order(summary: pd.DataFrame) -> pd.DataFrame:
+    """Rows by family, beacon mode, level (low, medium, high), group and ILP."""
+    keys = [k for k in ("family", "beacon_mode", "level", "group_name", "ilp_s")
+            if k in summary]
+    rank = {"level": lambda s: s.map(lambda v: LEVEL_ORDER.get(v, len(LEVEL_ORDER)))}
+    return summary.sort_values(keys, key=lambda s: rank.get(s.name, lambda x: x)(s),
+                               ignore_index=True)
 
 
 def condition_summary(frame: pd.DataFrame) -> pd.DataFrame:
-    """Per condition: trials ok and failed, share complete, mean and SE of every metric."""
-    return summarise(frame, CONDITION).sort_values(
-        ["family", "beacon_mode", "group_name", "ilp_s"], ignore_index=True)
+    """Per condition: trials ok and failed, shares complete, statistics of every metric."""
+    return summarise(frame, CONDITION)
 
 
 def designs(frame: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
@@ -178,7 +227,7 @@ def anovas(frame: pd.DataFrame, report: Report) -> None:
         if part["ilp_s"].nunique() < 2:
             report.skipped.append(f"ANOVAs for {label}: fewer than two inter-launch periods")
             continue
-        for metric in METRICS:
+        for metric in (m for m in METRICS if recorded(part, m)):
             result, why = anova(part, metric)
             if result is None:
                 report.skipped.append(f"ANOVA of {metric} for {label}: {why}")
@@ -194,7 +243,7 @@ def _change_pairs(kind: str, ilps: list[float]) -> list[tuple[float, float]]:
 
 def relative_changes(summary: pd.DataFrame, report: Report) -> None:
     """Relative change of the means from one ILP to another, per line of conditions."""
-    for line, rows in summary.groupby(LINE, sort=True):
+    for line, rows in summary.groupby(LINE, sort=False):
         means = rows.set_index("ilp_s")
         group = line[0]
         if len(means) < 2:
@@ -311,16 +360,26 @@ def build_report(store: Store, out: Path) -> Report:
     correlations(summary, report)
     beacon_mode_energy(summary, report)
     out.mkdir(parents=True, exist_ok=True)
-    report.files += write_tables(frame, summary, out)
-    report.files += figures.study_figures(summary, out, report.skipped)
+    report.files += write_tables(frame, summary, out, report.skipped)
+    report.files += figures.study_figures(frame, summary, out, report.skipped)
     report.files.append(summary_md.write(report, out / "summary.md"))
     return report
 
 
-def write_tables(frame: pd.DataFrame, summary: pd.DataFrame, out: Path) -> list[str]:
-    """All trials as CSV and Parquet, and the per-condition summary as CSV."""
-    paths = [out / "trials.csv", out / "trials.parquet", out / "conditions.csv"]
+PARQUET_MISSING = ("trials.parquet: not written, pyarrow is not installed "
+                   "(pip install 'beaconswarm[parquet]')")
+
+
+def write_tables(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
+                 skipped: list[str]) -> list[str]:
+    """All trials as CSV (and Parquet when pyarrow is installed), the conditions as CSV."""
+    paths = [out / "trials.csv", out / "conditions.csv"]
     frame.to_csv(paths[0], index=False)
-    frame.astype({"complete": "float"}).to_parquet(paths[1], index=False)
-    summary.to_csv(paths[2], index=False)
+    summary.to_csv(paths[1], index=False)
+    if importlib.util.find_spec("pyarrow") is None:
+        skipped.append(PARQUET_MISSING)
+    else:
+        paths.append(out / "trials.parquet")
+        frame.astype({"complete": "float", "complete_cells": "float"}).to_parquet(
+            paths[-1], index=False)
     return [str(p) for p in paths]
