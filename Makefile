@@ -1,10 +1,10 @@
 # The two commands of the README: `make demo` and `make test`; each does all set-up first.
-.PHONY: demo test setup setup-test lint rust-test py-test
+.PHONY: demo test setup setup-test lint rust-test py-test wheel-smoke
 
 demo: setup
 	.venv/bin/beaconswarm demo
 
-test: setup-test lint rust-test py-test
+test: setup-test lint rust-test py-test wheel-smoke
 
 setup:
 	scripts/setup.sh
@@ -22,3 +22,7 @@ rust-test:
 
 py-test:
 	.venv/bin/python -m pytest -q
+
+# The release wheel alone in a fresh virtualenv (no Dask, no pyarrow): demo, small study, report.
+wheel-smoke:
+	scripts/wheel-smoke.sh

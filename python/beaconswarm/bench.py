@@ -7,7 +7,6 @@ import json
 import math
 import os
 import platform
-import resource
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
@@ -156,8 +155,12 @@ def bench_parallel(plan: Plan) -> dict[str, Any]:
             "speedup": many / one}
 
 
-def peak_rss_mb() -> float:
-    """This process's peak resident set size (MB; Linux reports kB)."""
+def peak_rss_mb() -> float | None:
+    """This process's peak resident set size (MB; Linux reports kB), None where unknown."""
+    try:
+        import resource  # POSIX only: imported here so that bench runs on Windows too
+    except ImportError:
+        return None
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024.0
 
 
@@ -207,7 +210,8 @@ def format_report(r: dict[str, Any]) -> str:
         *(f"  {a['robots']:>6} robots: {a['robot_seconds_per_s']:,.0f} ({a['vs_argos']:.0f}x)"
           for a in r["all_flying"]),
         f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
-        f"peak RSS: {r['peak_rss_mb']:.0f} MB",
+        "peak RSS: " + ("unknown on this platform" if r["peak_rss_mb"] is None
+                        else f"{r['peak_rss_mb']:.0f} MB"),
     ]
     return "\n".join(lines)
 

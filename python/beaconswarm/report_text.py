@@ -1,17 +1,53 @@
-"""Metrics of one trial, printed for people."""
+"""Metrics of one trial, printed for people: why it ended and how far the search got."""
 
 from __future__ import annotations
 
 from typing import Any
+
+END_REASONS = {
+    "complete": "complete at {t:.1f} s: every part of the floor was seen",
+    "finished": "swarm spent at {t:.1f} s: every robot was placed and the beacon network "
+                "could change no more",
+    "time_cap": "time cap at {t:.1f} s: the search was still going when the simulated-time "
+                "cap stopped it",
+}
+
+
+def end_text(m: dict[str, Any]) -> str:
+    """Why the trial ended, in plain words."""
+    template = END_REASONS.get(m["end_reason"], m["end_reason"] + " at {t:.1f} s")
+    text = template.format(t=m["coverage_time_s"])
+    if m["end_reason"] != "complete":
+        text += ", with complete coverage" if m["complete"] else ", short of complete coverage"
+    return text
+
+
+def coverage_text(m: dict[str, Any]) -> str:
+    """How far the search got: the floor seen and left unseen (and the cells, if measured)."""
+    seen = 100 * m["coverage"]
+    text = f"{seen:.1f} % of the floor seen" + (
+        " (complete)" if m["complete"] else f", {100 - seen:.1f} % left unseen")
+    if m.get("coverage_cells") is not None:
+        text += f"; {100 * m['coverage_cells']:.1f} % of the free 3 m cells partly seen"
+    return text
+
+
+def swarm_text(m: dict[str, Any]) -> str:
+    """The swarm: size, launch period, seed, and what became of the robots."""
+    text = f"{m['robots']} (+ the base beacon), ILP {m['ilp_s']:g} s, seed {m['seed']}"
+    if "beacons_final" in m:
+        text += (f"; at the end {m['beacons_final']} beacons (with the base), "
+                 f"{m.get('landed', 0)} landed, {m.get('redeployments', 0)} redeployments")
+    return text
 
 
 def print_metrics(m: dict[str, Any]) -> None:
     """Prints a trial's metrics as an aligned table."""
     e = m["energy_j"]
     rows = [
-        ("coverage", f"{m['coverage'] * 100:.1f} %" + (" (complete)" if m["complete"] else "")),
-        ("end", f"{m['end_reason']} at {m['coverage_time_s']:.1f} s"),
-        ("robots", f"{m['robots']} (+ the base beacon), ILP {m['ilp_s']:g} s, seed {m['seed']}"),
+        ("coverage", coverage_text(m)),
+        ("end", end_text(m)),
+        ("robots", swarm_text(m)),
         ("flight time", f"{m['flight_time_s']:.0f} robot-s"),
         ("collisions", f"{m['collisions']}"),
         (

@@ -9,23 +9,43 @@ from typing import TYPE_CHECKING, Any
 if TYPE_CHECKING:
     from beaconswarm.study.report import Report
 
-CONDITION_COLUMNS = (
-    ("group_name", "group"), ("ilp_s", "ILP (s)"), ("robots", "robots"),
-    ("beacon_mode", "beacons"), ("n_ok", "trials"), ("n_failed", "failed"),
-    ("complete_share", "complete"), ("time_cap_share", "capped"), ("coverage", "coverage"),
-    ("coverage_time_s", "coverage time (s)"), ("flight_time_s", "flight time (s)"),
-    ("collisions", "collisions"), ("energy_flight_j", "E flight (J)"),
-    ("energy_beacon_j", "E beacon (J)"), ("energy_ground_j", "E ground (J)"),
-    ("energy_total_j", "E total (J)"),
+# The condition tables' columns: (summary key, header, how to show it).
+COVERAGE_COLUMNS = (
+    ("group_name", "group", "plain"), ("ilp_s", "ILP (s)", "plain"),
+    ("robots", "robots", "plain"), ("beacon_mode", "beacons", "plain"),
+    ("n_ok", "trials", "plain"), ("n_failed", "failed", "plain"),
+    ("coverage", "coverage (area)", "mean"), ("coverage_cells", "coverage (cells)", "mean"),
+    ("complete_share", "complete (area)", "plain"),
+    ("complete_cells_share", "complete (cells)", "plain"),
+    ("time_cap_share", "capped", "plain"),
+    ("coverage_time_s", "time to the end, all trials (s)", "mean"),
+    ("coverage_time_complete_s", "time to complete coverage, complete trials (s)", "mean"),
 )
+EFFORT_COLUMNS = (
+    ("group_name", "group", "plain"), ("ilp_s", "ILP (s)", "plain"),
+    ("flight_time_s", "flight time (s)", "mean"),
+    ("flight_time_per_robot_s", "per robot (s)", "mean"),
+    ("collisions", "collisions, median [quartiles]", "median"),
+    ("collisions", "collisions, mean", "mean"),
+    ("collisions_per_robot", "per robot, median [quartiles]", "median"),
+    ("energy_flight_j", "E flight (kJ)", "kj"), ("energy_beacon_j", "E beacon (kJ)", "kj"),
+    ("energy_ground_j", "E ground (kJ)", "kj"), ("energy_total_j", "E total (kJ)", "kj"),
+)
+CELL_KEYS = ("coverage_cells", "complete_cells_share")
+NO_CELLS = ("Coverage per 3 m cell (`coverage_cells`, `complete_cells`): not recorded by this "
+            "database's trials (made by a core that did not report it).")
 
 
 def fmt(value: Any, digits: int = 3) -> str:
-    """A number to `digits` significant figures; '-' for missing."""
+    """A number to `digits` significant figures, without exponents; '-' for missing."""
     if value is None:
         return "-"
     if isinstance(value, float):
-        return f"{value:.{digits}g}" if value == value else "-"
+        if value != value:
+            return "-"
+        if abs(value) >= 10 ** digits:
+            return f"{float(f'{value:.{digits}g}'):,.0f}"
+        return f"{value:.{digits}g}"
     return str(value)
 
 
@@ -36,18 +56,45 @@ def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
     return lines + [""]
 
 
-def mean_se(row: dict[str, Any], metric: str) -> str:
-    """'mean ± se' of a metric in a condition row."""
+def mean_se(row: dict[str, Any], metric: str, scale: float = 1.0) -> str:
+    """'mean ± se' of a metric in a condition row (both divided by `scale`)."""
     mean, se = row.get(f"{metric}_mean"), row.get(f"{metric}_se")
-    return fmt(mean) if se is None else f"{fmt(mean)} ± {fmt(se, 2)}"
+    mean = None if mean is None else mean / scale
+    return fmt(mean) if se is None else f"{fmt(mean)} ± {fmt(se / scale, 2)}"
 
 
-def condition_rows(report: Report) -> list[list[Any]]:
-    """The condition table's rows."""
-    keys = [k for k, _ in CONDITION_COLUMNS]
-    plain = set(keys[:8])
-    return [[row[k] if k in plain else mean_se(row, k) for k in keys]
-            for row in report.conditions]
+def median_quartiles(row: dict[str, Any], metric: str) -> str:
+    """'median [q1, q3]' of a metric in a condition row."""
+    median, q1, q3 = (row.get(f"{metric}_{s}") for s in ("median", "q1", "q3"))
+    return fmt(median) if q1 is None else f"{fmt(median)} [{fmt(q1)}, {fmt(q3)}]"
+
+
+def cell(row: dict[str, Any], key: str, how: str) -> Any:
+    """One table cell of a condition row, shown as `how` says."""
+    if how == "mean":
+        return mean_se(row, key)
+    if how == "median":
+        return median_quartiles(row, key)
+    if how == "kj":
+        return mean_se(row, key, 1000.0)
+    return row.get(key)
+
+
+def has_cells(report: Report) -> bool:
+    """Whether the trials recorded the per-cell coverage measures."""
+    return any(row.get("coverage_cells_mean") is not None for row in report.conditions)
+
+
+def columns_of(report: Report, columns: Sequence[tuple[str, str, str]]) -> list[tuple]:
+    """The columns to show: the per-cell ones only where the trials recorded them."""
+    return [c for c in columns if has_cells(report) or c[0] not in CELL_KEYS]
+
+
+def condition_table(report: Report, columns: Sequence[tuple[str, str, str]]) -> list[str]:
+    """A table of every condition with the given columns."""
+    shown = columns_of(report, columns)
+    return table([h for _, h, _ in shown],
+                 [[cell(row, k, how) for k, _, how in shown] for row in report.conditions])
 
 
 def anova_rows(report: Report) -> list[list[Any]]:
@@ -70,17 +117,35 @@ def write(report: Report, path: Path) -> str:
              f"Database `{info['db']}`, base seed {info['base_seed']}, "
              f"{info['trials_ok']} trials finished, {info['trials_failed']} failed.",
              f"Code: {', '.join(info['code_versions']) or '-'}.", "",
-             "## Conditions (mean ± standard error)", ""]
-    lines += table([h for _, h in CONDITION_COLUMNS], condition_rows(report))
+             "Means are given ± their standard error; collisions also as the median "
+             "[25th, 75th percentile], since a few trials with thousands of collisions "
+             "rule their mean. Energy in kJ.", ""]
+    if not has_cells(report):
+        lines += [NO_CELLS, ""]
+    lines += ["## Conditions: coverage and time", "",
+              "Complete: share of trials that saw the whole floor (area) or some part of every "
+              "free 3 m cell (cells); capped: share that hit the time cap. The time to complete "
+              "coverage is over complete trials only; the time to the end of all trials is "
+              "also when incomplete searches stopped.", ""]
+    lines += condition_table(report, COVERAGE_COLUMNS)
+    lines += ["## Conditions: flight, collisions and energy", ""]
+    lines += condition_table(report, EFFORT_COLUMNS)
     lines += ["## Coverage per group (all its inter-launch periods)", ""]
-    lines += table(["group", "robots", "beacons", "trials", "coverage", "complete", "capped"],
-                   [[g["group_name"], g["robots"], g["beacon_mode"], g["n_ok"],
-                     mean_se(g, "coverage"), g["complete_share"], g["time_cap_share"]]
-                    for g in report.groups])
+    group_columns = columns_of(report, (
+        ("group_name", "group", "plain"), ("robots", "robots", "plain"),
+        ("beacon_mode", "beacons", "plain"), ("n_ok", "trials", "plain"),
+        ("coverage", "coverage (area)", "mean"), ("coverage_cells", "coverage (cells)", "mean"),
+        ("complete_share", "complete (area)", "plain"),
+        ("complete_cells_share", "complete (cells)", "plain"),
+        ("time_cap_share", "capped", "plain")))
+    lines += table([h for _, h, _ in group_columns],
+                   [[cell(g, k, how) for k, _, how in group_columns] for g in report.groups])
     lines += ["## ANOVA (ILP x complexity or obstacle density; one-way with one level)", ""]
     lines += table(["environment", "metric", "design", "term", "F", "df", "p"],
                    anova_rows(report))
-    lines += ["## Relative change of the means between inter-launch periods", ""]
+    lines += ["## Relative change of the means between inter-launch periods", "",
+              "Coverage time here is over all trials (to the end of the search), as in the "
+              "paper's definition; collisions are means, ruled by their outliers.", ""]
     lines += table(["group", "from (s)", "to (s)", "flight time", "collisions",
                     "coverage time", "energy"],
                    [[c["group"], c["from_ilp_s"], c["to_ilp_s"], percent(c["flight_time_s"]),
@@ -90,11 +155,17 @@ def write(report: Report, path: Path) -> str:
     lines += table(["conditions", "n", "r", "p"],
                    [[c["scope"], c["n_conditions"], c["r"], c["p"]] for c in report.correlations])
     lines += ["## Beacon mode: energy against ceiling beacons", ""]
-    lines += table(["group", "mode", "ILP (s)", "energy (J)", "ceiling energy (J)", "ratio"],
-                   [[b["group"], b["beacon_mode"], b["ilp_s"], b["energy_total_j"],
-                     b["ceiling_energy_total_j"], b["ratio"]] for b in report.beacon_mode_energy])
+    lines += table(["group", "mode", "ILP (s)", "energy (kJ)", "ceiling energy (kJ)", "ratio"],
+                   [[b["group"], b["beacon_mode"], b["ilp_s"], _kj(b["energy_total_j"]),
+                     _kj(b["ceiling_energy_total_j"]), b["ratio"]]
+                    for b in report.beacon_mode_energy])
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
-    lines += ["## Skipped (not enough data)", ""]
+    lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return str(path)
+
+
+def _kj(joules: float | None) -> float | None:
+    """Joules as kilojoules (None stays None)."""
+    return None if joules is None else joules / 1000
