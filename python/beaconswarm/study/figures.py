@@ -64,18 +64,22 @@ def study_figures(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
 def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,
                    out: Path) -> list[Path]:
     """One family's figures: coverage time, completion, flight, collisions, coverage, energy."""
+    figures = draw_family(part, trials)
+    return [_save(fig, out / f"fig_{family}_{name}.png") for name, fig in figures.items()]
+
+
+def draw_family(part: pd.DataFrame, trials: pd.DataFrame) -> dict[str, plt.Figure]:
+    """One family's figures by name (file stem after fig_FAMILY_), drawn, not yet saved."""
     per_robot = part["robots"].nunique() > 1
     coverage = [COVERAGE] + ([COVERAGE_CELLS] if _has(part, "coverage_cells_mean") else [])
-    return [
-        coverage_time_figure(part, out / f"fig_{family}_coverage_time_s.png"),
-        completion_figure(part, trials, out / f"fig_{family}_completion.png"),
-        line_figure(part, [FLIGHT_PER_ROBOT if per_robot else FLIGHT],
-                    out / f"fig_{family}_flight_time_s.png"),
-        line_figure(part, [COLLISIONS_PER_ROBOT if per_robot else COLLISIONS],
-                    out / f"fig_{family}_collisions.png"),
-        line_figure(part, coverage, out / f"fig_{family}_coverage.png"),
-        energy_figure(part, out / f"fig_{family}_energy.png"),
-    ]
+    return {
+        "coverage_time_s": coverage_time_figure(part),
+        "completion": completion_figure(part, trials),
+        "flight_time_s": line_figure(part, [FLIGHT_PER_ROBOT if per_robot else FLIGHT]),
+        "collisions": line_figure(part, [COLLISIONS_PER_ROBOT if per_robot else COLLISIONS]),
+        "coverage": line_figure(part, coverage),
+        "energy": energy_figure(part),
+    }
 
 
 def _has(part: pd.DataFrame, column: str) -> bool:
@@ -151,7 +155,7 @@ def ilp_axis(ax: Axes, part: pd.DataFrame) -> None:
     ax.grid(alpha=0.3)
 
 
-def line_figure(part: pd.DataFrame, measures: list[Measure], path: Path) -> Path:
+def line_figure(part: pd.DataFrame, measures: list[Measure]) -> plt.Figure:
     """One family's measure(s) against the ILP, one line per group, with n and error bars."""
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     plot_lines(ax, part, measures)
@@ -163,7 +167,7 @@ def line_figure(part: pd.DataFrame, measures: list[Measure], path: Path) -> Path
     if len(measures) > 1:
         caption += ("\nSolid: share of the floor area seen; dashed: share of the free 3 m cells "
                     "of which some part was seen.")
-    return _save(fig, path, caption)
+    return _caption(fig, caption)
 
 
 def _title(part: pd.DataFrame, measures: list[Measure]) -> str:
@@ -198,7 +202,7 @@ def plot_shares(ax: Axes, part: pd.DataFrame) -> None:
     ax.set_ylabel("Share complete")
 
 
-def coverage_time_figure(part: pd.DataFrame, path: Path) -> Path:
+def coverage_time_figure(part: pd.DataFrame) -> plt.Figure:
     """Time to complete coverage over complete trials (top) and the share complete (bottom)."""
     fig, (top, bottom) = plt.subplots(2, 1, figsize=(7.5, 6.2), sharex=True,
                                       gridspec_kw={"height_ratios": [2, 1]})
@@ -217,7 +221,7 @@ def coverage_time_figure(part: pd.DataFrame, path: Path) -> Path:
                "whole floor; bars: 95 % Wilson interval.")
     if _has(part, "complete_cells_share"):
         caption += "\nDashed: share of trials that saw some part of every free 3 m cell."
-    return _save(fig, path, caption)
+    return _caption(fig, caption)
 
 
 def completion_curve(trials: pd.DataFrame, grid: np.ndarray) -> np.ndarray:
@@ -234,7 +238,7 @@ def _completion_end(trials: pd.DataFrame) -> float:
     return 1.1 * float(end) if np.isfinite(end) and end > 0 else 1.0
 
 
-def completion_figure(part: pd.DataFrame, trials: pd.DataFrame, path: Path) -> Path:
+def completion_figure(part: pd.DataFrame, trials: pd.DataFrame) -> plt.Figure:
     """Per group, the share of trials with complete coverage against time, one line per ILP."""
     groups = lines(part)
     fig, axes = plt.subplots(1, len(groups), figsize=(3.6 * len(groups) + 1.2, 3.8),
@@ -257,7 +261,7 @@ def completion_figure(part: pd.DataFrame, trials: pd.DataFrame, path: Path) -> P
     fig.suptitle(f"{part['family'].iloc[0]}: how soon trials reach complete coverage")
     caption = (f"{n_text(part['n_ok'])} trials per line; a line rises at each trial's time to "
                "complete coverage; it stays below 1 by the share of trials never complete.")
-    return _save(fig, path, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+    return _caption(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
 def _unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
@@ -269,7 +273,7 @@ def _unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
     return list(entries.values()), list(entries)
 
 
-def energy_figure(part: pd.DataFrame, path: Path) -> Path:
+def energy_figure(part: pd.DataFrame) -> plt.Figure:
     """Mean swarm energy per ILP in kJ as stacked flight/beacon/ground bars, SE on the total."""
     groups = lines(part)
     widths = [len(rows) + 1 for _, rows in groups]
@@ -285,7 +289,7 @@ def energy_figure(part: pd.DataFrame, path: Path) -> Path:
     fig.suptitle(f"{part['family'].iloc[0]}: swarm energy")
     caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 standard error "
                "of the mean total.")
-    return _save(fig, path, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+    return _caption(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
 def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
@@ -303,12 +307,17 @@ def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
     ax.grid(alpha=0.3, axis="y")
 
 
-def _save(fig: plt.Figure, path: Path, caption: str, right: float = 1.0) -> Path:
-    """Write a PNG with `caption` (explicit line breaks) under the axes, and free the figure."""
+def _caption(fig: plt.Figure, caption: str, right: float = 1.0) -> plt.Figure:
+    """Put `caption` (explicit line breaks) under the axes and lay the figure out."""
     lines = caption.count("\n") + 1
     bottom = (CAPTION_LINE_IN * lines + CAPTION_PAD_IN) / fig.get_figheight()
     fig.text(0.01, 0.01, caption, fontsize="small", va="bottom", ha="left")
     fig.tight_layout(rect=(0, bottom, right, 1))
+    return fig
+
+
+def _save(fig: plt.Figure, path: Path) -> Path:
+    """Write a figure as PNG and free it."""
     fig.savefig(path, dpi=120)
     plt.close(fig)
     return path

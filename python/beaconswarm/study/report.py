@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-import importlib.util
+import importlib
 import math
 import warnings
 from dataclasses import dataclass, field
@@ -366,6 +366,15 @@ def build_report(store: Store, out: Path) -> Report:
     return report
 
 
+def installed(module: str) -> bool:
+    """Whether an optional package (an extra) can be imported."""
+    try:
+        importlib.import_module(module)
+    except ImportError:
+        return False
+    return True
+
+
 PARQUET_MISSING = ("trials.parquet: not written, pyarrow is not installed "
                    "(pip install 'beaconswarm[parquet]')")
 
@@ -376,7 +385,7 @@ def write_tables(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
     paths = [out / "trials.csv", out / "conditions.csv"]
     frame.to_csv(paths[0], index=False)
     summary.to_csv(paths[1], index=False)
-    if importlib.util.find_spec("pyarrow") is None:
+    if not installed("pyarrow"):
         skipped.append(PARQUET_MISSING)
     else:
         paths.append(out / "trials.parquet")
