@@ -36,14 +36,16 @@ class Measure:
     label: str
     centre: str = "mean"
     style: str = "-"
+    short: str = ""  # the legend's name for it, where a figure shows several measures
 
 
 FLIGHT = Measure("flight_time_s", "Mean total flight time (s)")
 FLIGHT_PER_ROBOT = Measure("flight_time_per_robot_s", "Mean flight time per robot (s)")
 COLLISIONS = Measure("collisions", "Median collisions", "median")
 COLLISIONS_PER_ROBOT = Measure("collisions_per_robot", "Median collisions per robot", "median")
-COVERAGE = Measure("coverage", "Mean coverage (share of the floor seen)")
-COVERAGE_CELLS = Measure("coverage_cells", "Mean coverage (share)", style="--")
+COVERAGE = Measure("coverage", "Mean coverage (share of the floor seen)", short="area")
+COVERAGE_CELLS = Measure("coverage_cells", "Mean coverage (share of the floor or its cells)",
+                         style="--", short="cells")
 COMPLETE_TIME = Measure("coverage_time_complete_s", "Mean time to complete coverage (s)")
 
 
@@ -139,7 +141,7 @@ def plot_lines(ax: Axes, part: pd.DataFrame, measures: list[Measure],
             y, err = error_bars(rows, measure)
             label = group_label(part, rows)
             if len(measures) > 1:
-                label += f", {measure.metric.replace('_', ' ')}"
+                label += f", {measure.short}"
             if np.isnan(y).all():
                 label += f" ({empty})"
             drawn = ax.errorbar(rows["ilp_s"] + shift, y, yerr=err, marker="o", capsize=3,
@@ -160,7 +162,7 @@ def line_figure(part: pd.DataFrame, measures: list[Measure]) -> plt.Figure:
     fig, ax = plt.subplots(figsize=(7.5, 4.2))
     plot_lines(ax, part, measures)
     ilp_axis(ax, part)
-    ax.set_ylabel(measures[0].label)
+    ax.set_ylabel(measures[-1].label)
     ax.set_title(_title(part, measures))
     ax.legend(fontsize="small", loc="upper left", bbox_to_anchor=(1.01, 1.0))
     caption = f"{n_text(part['n_ok'])} trials per point; {BAR_NOTES[measures[0].centre]}."
@@ -172,7 +174,7 @@ def line_figure(part: pd.DataFrame, measures: list[Measure]) -> plt.Figure:
 
 def _title(part: pd.DataFrame, measures: list[Measure]) -> str:
     """The family and what is plotted."""
-    what = measures[0].label.removeprefix("Mean ").removeprefix("Median ")
+    what = measures[-1].label.removeprefix("Mean ").removeprefix("Median ")
     return f"{part['family'].iloc[0]}: {what}"
 
 
