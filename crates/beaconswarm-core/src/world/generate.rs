@@ -4,6 +4,7 @@
 //! docs/model.md explains every choice and the measured statistics.
 
 use super::grid::{Cell, GridMap, DIRS};
+use super::grow::{self, Plan};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -31,15 +32,33 @@ impl Level {
     }
 }
 
-/// Junctions per 40 corridor cells: mean and spread of a rounded normal.
-/// A tree of T-junctions has 2J + 1 branches, so these set the paper's branch
-/// counts 3.56 (1.23), 5.82 (1.07), 9.5 (1.63); tuned in docs/model.md.
-fn junction_distribution(level: Level) -> (f64, f64) {
-    match level {
-        Level::Low => (1.28, 0.54),
-        Level::Medium => (2.41, 0.45),
-        Level::High => (4.25, 0.76),
+/// Junctions per 40 corridor cells: mean and spread of a rounded normal, per generator.
+/// A building of T-junctions with J junctions and L loops has 2J + 1 - L
+/// branches, so these set the paper's branch counts 3.56 (1.23), 5.82 (1.07),
+/// 9.5 (1.63); tuned in docs/model.md.
+fn junction_distribution(generator: Generator, level: Level) -> (f64, f64) {
+    match (generator, level) {
+        (Generator::Tree, Level::Low) => (1.28, 0.54),
+        (Generator::Tree, Level::Medium) => (2.41, 0.45),
+        (Generator::Tree, Level::High) => (4.25, 0.76),
+        (Generator::Compact, Level::Low) => (1.53, 0.49),
+        (Generator::Compact, Level::Medium) => (2.66, 0.37),
+        (Generator::Compact, Level::High) => (4.5, 0.74),
     }
+}
+
+/// Probability that a compact building's core is a ring (one loop; assumed, docs/model.md).
+pub const LOOP_PROB: f64 = 0.5;
+
+/// Which corridor generator grows corridor and mixed buildings.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Deserialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Generator {
+    /// Compact buildings with loops (the default; docs/model.md).
+    #[default]
+    Compact,
+    /// The first generator: trees with random branch places and lengths.
+    Tree,
 }
 
 /// Obstacle cells in a 5 x 5 open space (paper: 5, 7, 10).
@@ -70,6 +89,11 @@ pub struct SizeParams {
     pub obstacle_count: Option<usize>,
     /// Side of the square grid the corridors grow in; `None`: sized to the cell count.
     pub grid: Option<usize>,
+    /// The corridor generator (`compact` or `tree`).
+    pub generator: Generator,
+    /// Swarm size N for the statistics' `reach_share`; `None`: the paper's
+    /// (20; in open spaces 15, 18, 20 by obstacle density). Not used to generate.
+    pub robots: Option<usize>,
 }
 
 impl Default for SizeParams {
@@ -83,8 +107,82 @@ impl Default for SizeParams {
             open_height: 5,
             obstacle_count: None,
             grid: None,
+            generator: Generator::Compact,
+            robots: None,
         }
     }
+}
+
+/// Upper bounds that keep a building's grid in memory (about 25 million cells).
+const MAX_CELLS: usize = 1_000_000;
+const MAX_SIDE: usize = 5_000;
+
+impl SizeParams {
+    /// Checks the parameters a generator of `kind` uses; the error names the bad one.
+    pub fn validate(&self, kind: super::Kind) -> Result<(), GenerateError> {
+        if self.robots == Some(0) {
+            return bad("robots must be at least 1".into());
+        }
+        match kind {
+            super::Kind::Open => self.validate_open(),
+            super::Kind::Corridor => {
+                self.validate_corridors("corridor_cells", self.corridor_cells, 0)
+            }
+            super::Kind::Mixed => {
+                check_range("rooms", self.rooms, 0, 1_000)?;
+                check_range("room_side", self.room_side, 1, 100)?;
+                let room_cells = self.rooms * self.room_side * self.room_side;
+                self.validate_corridors(
+                    "mixed_corridor_cells",
+                    self.mixed_corridor_cells,
+                    room_cells,
+                )
+            }
+        }
+    }
+
+    fn validate_open(&self) -> Result<(), GenerateError> {
+        check_range("open_width", self.open_width, 1, MAX_SIDE)?;
+        check_range("open_height", self.open_height, 1, MAX_SIDE)?;
+        let area = self.open_width * self.open_height;
+        match self.obstacle_count {
+            Some(n) if n >= area => bad(format!(
+                "obstacle_count {n} must be below the open space's {area} cells"
+            )),
+            _ => Ok(()),
+        }
+    }
+
+    fn validate_corridors(
+        &self,
+        key: &str,
+        cells: usize,
+        room_cells: usize,
+    ) -> Result<(), GenerateError> {
+        check_range(key, cells, 2, MAX_CELLS)?;
+        let Some(g) = self.grid else { return Ok(()) };
+        check_range("grid", g, 3, MAX_SIDE)?;
+        let inside = (g - 2) * (g - 2);
+        if inside < cells + room_cells {
+            return bad(format!(
+                "grid {g} is too small: its inside holds {inside} cells, the building needs {}",
+                cells + room_cells
+            ));
+        }
+        Ok(())
+    }
+}
+
+fn bad(message: String) -> Result<(), GenerateError> {
+    Err(GenerateError(message))
+}
+
+/// An error unless `lo <= value <= hi`, naming the parameter.
+fn check_range(key: &str, value: usize, lo: usize, hi: usize) -> Result<(), GenerateError> {
+    if value < lo || value > hi {
+        return bad(format!("{key} must be between {lo} and {hi}, not {value}"));
+    }
+    Ok(())
 }
 
 /// Why a generator gave up.
@@ -99,33 +197,82 @@ impl std::fmt::Display for GenerateError {
 
 const MAX_ATTEMPTS: usize = 2000;
 
-/// Junction cells tried for one side branch before the whole building is redrawn.
-const BRANCH_TRIES: usize = 400;
-
-/// Probability that a corridor walk turns at a cell (assumed, docs/model.md).
-const TURN_PROB: f64 = 0.25;
+/// Layouts tried for one drawn plan before a compact building's plan is drawn anew.
+const PLAN_TRIES: usize = 200;
 
 /// A random corridor building.
 pub fn corridor(level: Level, size: &SizeParams, seed: u64) -> Result<GridMap, GenerateError> {
+    size.validate(super::Kind::Corridor)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let cells = size.corridor_cells.max(1);
+    let cells = size.corridor_cells;
     let side = size.grid.unwrap_or_else(|| default_grid_side(cells));
-    for _ in 0..MAX_ATTEMPTS {
-        let junctions = sample_junctions(level, cells, &mut rng);
-        if let Some(mut map) = grow_corridor_tree(side, side, cells, junctions, &mut rng) {
-            place_base(&mut map, &mut rng);
-            return Ok(map);
+    grow_building(size.generator, level, side, cells, &mut rng, |map, rng| {
+        place_base(map, rng);
+        true
+    })
+    .ok_or_else(|| {
+        GenerateError(format!(
+            "could not fit {cells} corridor cells in a {side} x {side} grid"
+        ))
+    })
+}
+
+/// Grows corridors of `cells` cells in a `side` x `side` grid until `finish`
+/// accepts one (it may add rooms and the base), or gives up.
+/// The tree generator draws its junctions anew for every layout (as it always
+/// has); the compact one keeps its plan for `PLAN_TRIES` layouts, so that plans
+/// that are harder to lay out are not made rarer than drawn.
+fn grow_building(
+    generator: Generator,
+    level: Level,
+    side: usize,
+    cells: usize,
+    rng: &mut ChaCha8Rng,
+    mut finish: impl FnMut(&mut GridMap, &mut ChaCha8Rng) -> bool,
+) -> Option<GridMap> {
+    let mut plan: Option<Plan> = None;
+    for attempt in 0..MAX_ATTEMPTS {
+        let grown = match generator {
+            Generator::Tree => {
+                let junctions = sample_junctions(generator, level, cells, rng);
+                grow::tree(side, side, cells, junctions, rng)
+            }
+            Generator::Compact => {
+                if attempt % PLAN_TRIES == 0 {
+                    plan = None;
+                }
+                let p = *plan.get_or_insert_with(|| compact_plan(level, cells, rng));
+                grow::compact(side, side, cells, p, rng)
+            }
+        };
+        if let Some(mut map) = grown {
+            if finish(&mut map, rng) {
+                return Some(map);
+            }
         }
     }
-    Err(GenerateError(format!(
-        "could not fit {cells} corridor cells in a {side} x {side} grid"
-    )))
+    None
+}
+
+/// A compact building's plan: its junctions, and whether its core is a ring
+/// (with `LOOP_PROB`, where a ring fits; a ring alone holds an even number of
+/// cells, so a lone ring of an odd count gets one arm).
+fn compact_plan(level: Level, cells: usize, rng: &mut ChaCha8Rng) -> Plan {
+    let junctions = sample_junctions(Generator::Compact, level, cells, rng);
+    let ring = rng.gen::<f64>() < LOOP_PROB && cells >= grow::MIN_RING;
+    let junctions = if ring && junctions == 0 && cells % 2 == 1 {
+        1
+    } else {
+        junctions
+    };
+    Plan { junctions, ring }
 }
 
 /// A random open space with obstacles.
 pub fn open(level: Level, size: &SizeParams, seed: u64) -> Result<GridMap, GenerateError> {
+    size.validate(super::Kind::Open)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let (w, h) = (size.open_width.max(1), size.open_height.max(1));
+    let (w, h) = (size.open_width, size.open_height);
     let scaled = (obstacle_count(level) as f64 * (w * h) as f64 / 25.0).round() as usize;
     let obstacles = size.obstacle_count.unwrap_or(scaled);
     for _ in 0..MAX_ATTEMPTS {
@@ -141,25 +288,26 @@ pub fn open(level: Level, size: &SizeParams, seed: u64) -> Result<GridMap, Gener
 
 /// A random mixed building: rooms joined by corridors of the given branching.
 pub fn mixed(level: Level, size: &SizeParams, seed: u64) -> Result<GridMap, GenerateError> {
+    size.validate(super::Kind::Mixed)?;
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
-    let cells = size.mixed_corridor_cells.max(1);
+    let cells = size.mixed_corridor_cells;
     let room_cells = size.rooms * size.room_side * size.room_side;
     let side = size
         .grid
         .unwrap_or_else(|| default_grid_side(cells + 2 * room_cells));
-    for _ in 0..MAX_ATTEMPTS {
-        let junctions = sample_junctions(level, cells, &mut rng);
-        let Some(mut map) = grow_corridor_tree(side, side, cells, junctions, &mut rng) else {
-            continue;
-        };
-        if (0..size.rooms).all(|_| attach_room(&mut map, size.room_side, &mut rng)) {
-            place_base(&mut map, &mut rng);
-            return Ok(map);
+    let rooms = (size.rooms, size.room_side);
+    grow_building(size.generator, level, side, cells, &mut rng, |map, rng| {
+        let fits = (0..rooms.0).all(|_| attach_room(map, rooms.1, rng));
+        if fits {
+            place_base(map, rng);
         }
-    }
-    Err(GenerateError(format!(
-        "could not fit the mixed building in a {side} x {side} grid"
-    )))
+        fits
+    })
+    .ok_or_else(|| {
+        GenerateError(format!(
+            "could not fit the mixed building in a {side} x {side} grid"
+        ))
+    })
 }
 
 /// Side of the bounded square grid for `cells` free cells (border included).
@@ -168,135 +316,17 @@ fn default_grid_side(cells: usize) -> usize {
 }
 
 /// Junctions for `cells` corridor cells: the level's rate per 40 cells.
-fn sample_junctions(level: Level, cells: usize, rng: &mut ChaCha8Rng) -> usize {
-    let (mean, std) = junction_distribution(level);
+fn sample_junctions(
+    generator: Generator,
+    level: Level,
+    cells: usize,
+    rng: &mut ChaCha8Rng,
+) -> usize {
+    let (mean, std) = junction_distribution(generator, level);
     let scale = cells as f64 / 40.0;
     let normal = Normal::new(mean * scale, std * scale.sqrt()).expect("valid normal");
     let max = cells.saturating_sub(1) / 3;
     (normal.sample(rng).round().max(0.0) as usize).min(max)
-}
-
-/// Splits `total` cells into `parts` lengths of at least `min` each.
-fn split_lengths(
-    total: usize,
-    parts: usize,
-    min: usize,
-    rng: &mut ChaCha8Rng,
-) -> Option<Vec<usize>> {
-    if parts * min > total {
-        return None;
-    }
-    let weights: Vec<f64> = (0..parts).map(|_| -(1.0 - rng.gen::<f64>()).ln()).collect();
-    let sum: f64 = weights.iter().sum();
-    let spare = total - parts * min;
-    let mut lengths: Vec<usize> = weights
-        .iter()
-        .map(|w| min + (w / sum * spare as f64).floor() as usize)
-        .collect();
-    let mut left = total - lengths.iter().sum::<usize>();
-    while left > 0 {
-        let i = rng.gen_range(0..parts);
-        lengths[i] += 1;
-        left -= 1;
-    }
-    Some(lengths)
-}
-
-/// Whether a wall cell may become corridor after `from`: inside the border and
-/// touching no free cell but `from` (no accidental junctions, loops or wide corridors).
-fn can_dig(map: &GridMap, c: i64, r: i64, from: (i64, i64)) -> bool {
-    if c < 1 || r < 1 || c >= map.width() as i64 - 1 || r >= map.height() as i64 - 1 {
-        return false;
-    }
-    if map.is_free(c, r) {
-        return false;
-    }
-    DIRS.iter()
-        .all(|&(dc, dr)| (c + dc, r + dr) == from || !map.is_free(c + dc, r + dr))
-}
-
-/// Digs a random walk of `len` cells starting next to `from` heading `dir`.
-/// Returns the cells dug, or `None` (and digs nothing) if the walk gets stuck.
-fn dig_walk(
-    map: &mut GridMap,
-    from: (i64, i64),
-    dir: usize,
-    len: usize,
-    rng: &mut ChaCha8Rng,
-) -> Option<Vec<(i64, i64)>> {
-    let mut dug: Vec<(i64, i64)> = Vec::with_capacity(len);
-    let (mut at, mut heading) = (from, dir);
-    for step in 0..len {
-        let mut options = if step > 0 && rng.gen::<f64>() < TURN_PROB {
-            let side = if rng.gen::<bool>() { 1 } else { 3 };
-            vec![(heading + side) % 4, heading, (heading + 4 - side) % 4]
-        } else {
-            let mut turns = [(heading + 1) % 4, (heading + 3) % 4];
-            turns.shuffle(rng);
-            vec![heading, turns[0], turns[1]]
-        };
-        if step == 0 {
-            options.truncate(1);
-        }
-        let next = options.into_iter().find_map(|d| {
-            let cell = (at.0 + DIRS[d].0, at.1 + DIRS[d].1);
-            can_dig(map, cell.0, cell.1, at).then_some((cell, d))
-        });
-        let Some((cell, d)) = next else {
-            for &(c, r) in &dug {
-                map.set(c as usize, r as usize, Cell::Wall);
-            }
-            return None;
-        };
-        map.set(cell.0 as usize, cell.1 as usize, Cell::Free);
-        dug.push(cell);
-        at = cell;
-        heading = d;
-    }
-    Some(dug)
-}
-
-/// Grows a tree of 1-cell-wide corridors: a trunk and `junctions` side branches.
-fn grow_corridor_tree(
-    w: usize,
-    h: usize,
-    cells: usize,
-    junctions: usize,
-    rng: &mut ChaCha8Rng,
-) -> Option<GridMap> {
-    let lengths = split_lengths(cells, junctions + 1, 2, rng)?;
-    let start = (
-        rng.gen_range(1..w - 1) as i64,
-        rng.gen_range(1..h - 1) as i64,
-    );
-    let mut map = GridMap::new_walled(w, h, (start.0 as usize, start.1 as usize));
-    let mut corridor = vec![start];
-    let trunk_dir = rng.gen_range(0..4);
-    corridor.extend(dig_walk(&mut map, start, trunk_dir, lengths[0] - 1, rng)?);
-    for &len in &lengths[1..] {
-        corridor.extend(dig_branch(&mut map, &corridor, len, rng)?);
-    }
-    Some(map)
-}
-
-/// Digs one side branch of `len` cells from a random straight or corner cell.
-fn dig_branch(
-    map: &mut GridMap,
-    corridor: &[(i64, i64)],
-    len: usize,
-    rng: &mut ChaCha8Rng,
-) -> Option<Vec<(i64, i64)>> {
-    for _ in 0..BRANCH_TRIES {
-        let &(c, r) = corridor.choose(rng)?;
-        if map.free_degree(c, r) != 2 {
-            continue;
-        }
-        let dir = rng.gen_range(0..4);
-        if let Some(dug) = dig_walk(map, (c, r), dir, len, rng) {
-            return Some(dug);
-        }
-    }
-    None
 }
 
 /// Places obstacles one by one where they keep the space connected and corridor-free.

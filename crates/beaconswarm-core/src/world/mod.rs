@@ -3,10 +3,11 @@
 pub mod format;
 pub mod generate;
 pub mod grid;
+pub mod grow;
 pub mod stats;
 
 pub use format::{parse_map, print_map, MapError};
-pub use generate::{GenerateError, Level, SizeParams};
+pub use generate::{GenerateError, Generator, Level, SizeParams};
 pub use grid::{cell_of, Cell, GridMap, CELL_M, DIRS};
 
 /// The three kinds of building of the paper.

@@ -78,31 +78,11 @@ fn flood_degree2(map: &GridMap, c: i64, r: i64, visited: &mut [bool]) {
 
 /// Open-space regions: 4-connected components of cells that have a free quadrant.
 pub fn room_count(map: &GridMap) -> usize {
-    let w = map.width();
-    let mut seen = vec![false; w * map.height()];
-    let mut rooms = 0;
-    for (c, r) in map.free_cells() {
-        let (c, r) = (c as i64, r as i64);
-        if seen[r as usize * w + c as usize] || is_corridor_cell(map, c, r) {
-            continue;
-        }
-        rooms += 1;
-        let mut stack = vec![(c, r)];
-        while let Some((c, r)) = stack.pop() {
-            let i = r as usize * w + c as usize;
-            if seen[i] {
-                continue;
-            }
-            seen[i] = true;
-            for (dc, dr) in DIRS {
-                let (nc, nr) = (c + dc, r + dr);
-                if map.is_free(nc, nr) && !is_corridor_cell(map, nc, nr) {
-                    stack.push((nc, nr));
-                }
-            }
-        }
-    }
-    rooms
+    room_labels(map)
+        .into_iter()
+        .flatten()
+        .max()
+        .map_or(0, |m| m + 1)
 }
 
 /// Number of corridor cells.
@@ -139,6 +119,82 @@ pub fn base_depth(map: &GridMap) -> u32 {
         .unwrap_or(0)
 }
 
+/// Whether a chain of `robots` beacons from the base could reach every free
+/// cell: every free cell is at most `robots` steps (4-neighbour moves over free
+/// cells) from the base, one beacon per cell on the way, the base at step 0.
+/// Necessary for complete coverage without redeploying, not sufficient.
+pub fn within_reach(map: &GridMap, robots: usize) -> bool {
+    base_depth(map) as usize <= robots
+}
+
+/// Independent corridor loops: the cycle rank (edges - nodes + components) of
+/// the graph whose nodes are the corridor cells and the rooms (each room one
+/// node), with an edge per pair of 4-adjacent corridor cells and per corridor
+/// cell touching a room. Loops inside a room do not count.
+pub fn loop_count(map: &GridMap) -> usize {
+    let rooms = room_labels(map);
+    let w = map.width();
+    let (mut nodes, mut edges) = (rooms.iter().flatten().max().map_or(0, |&m| m + 1), 0);
+    for (c, r) in map.free_cells() {
+        if rooms[r * w + c].is_some() {
+            continue;
+        }
+        nodes += 1;
+        let (c, r) = (c as i64, r as i64);
+        let mut touched: Vec<usize> = Vec::new();
+        for (dc, dr) in DIRS {
+            let (nc, nr) = (c + dc, r + dr);
+            if !map.is_free(nc, nr) {
+                continue;
+            }
+            match rooms[nr as usize * w + nc as usize] {
+                Some(room) if !touched.contains(&room) => touched.push(room),
+                Some(_) => {}
+                // Each corridor-corridor pair once: from its west or north cell.
+                None if dc > 0 || dr > 0 => edges += 1,
+                None => {}
+            }
+        }
+        edges += touched.len();
+    }
+    (edges + 1).saturating_sub(nodes) // one component: the building is connected
+}
+
+/// The room (open-space region) of each cell, numbered from 0; `None` for walls and corridors.
+pub fn room_labels(map: &GridMap) -> Vec<Option<usize>> {
+    let w = map.width();
+    let mut label: Vec<Option<usize>> = vec![None; w * map.height()];
+    let mut rooms = 0;
+    for (c, r) in map.free_cells() {
+        let (c, r) = (c as i64, r as i64);
+        if label[r as usize * w + c as usize].is_some() || is_corridor_cell(map, c, r) {
+            continue;
+        }
+        let mut stack = vec![(c, r)];
+        while let Some((c, r)) = stack.pop() {
+            let i = r as usize * w + c as usize;
+            if label[i].is_some() {
+                continue;
+            }
+            label[i] = Some(rooms);
+            for (dc, dr) in DIRS {
+                let (nc, nr) = (c + dc, r + dr);
+                if map.is_free(nc, nr) && !is_corridor_cell(map, nc, nr) {
+                    stack.push((nc, nr));
+                }
+            }
+        }
+        rooms += 1;
+    }
+    label
+}
+
+/// Whether the base beacon stands in open space (a room) rather than a corridor.
+pub fn base_in_room(map: &GridMap) -> bool {
+    let (c, r) = map.base();
+    !is_corridor_cell(map, c as i64, r as i64)
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -169,6 +225,7 @@ mod tests {
 pub struct Summary {
     pub kind: String,
     pub level: String,
+    pub generator: String,
     pub samples: usize,
     pub cells_mean: f64,
     pub branches_mean: f64,
@@ -176,9 +233,21 @@ pub struct Summary {
     pub obstacles_mean: f64,
     pub rooms_mean: f64,
     pub corridor_cells_mean: f64,
+    pub loops_mean: f64,
+    /// Share of buildings with at least one loop.
+    pub loops_share: f64,
     pub base_depth_mean: f64,
     pub base_depth_std: f64,
     pub base_depth_max: u32,
+    /// Buildings by the base's depth: `base_depth_hist[d]` have depth d.
+    pub base_depth_hist: Vec<usize>,
+    /// The swarm size N of `reach_share`.
+    pub robots: usize,
+    /// Share of buildings wholly within N steps of the base (`within_reach`).
+    pub reach_share: f64,
+    /// Mixed buildings: the share whose base is in a room.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub base_in_room_share: Option<f64>,
 }
 
 fn mean_std(xs: &[f64]) -> (f64, f64) {
@@ -186,6 +255,24 @@ fn mean_std(xs: &[f64]) -> (f64, f64) {
     let mean = xs.iter().sum::<f64>() / n;
     let var = xs.iter().map(|x| (x - mean).powi(2)).sum::<f64>() / (n - 1.0).max(1.0);
     (mean, var.sqrt())
+}
+
+/// The paper's swarm size for a building: 20, in open spaces 15 / 18 / 20 (paper 3.5).
+pub fn paper_robots(kind: super::Kind, level: super::Level) -> usize {
+    match (kind, level) {
+        (super::Kind::Open, super::Level::Low) => 15,
+        (super::Kind::Open, super::Level::Medium) => 18,
+        _ => 20,
+    }
+}
+
+/// Counts of `values` by value: `hist[v]` is how many equal v.
+fn histogram(values: &[u32]) -> Vec<usize> {
+    let mut hist = vec![0; values.iter().max().map_or(0, |&m| m as usize + 1)];
+    for &v in values {
+        hist[v as usize] += 1;
+    }
+    hist
 }
 
 /// Measures `samples` buildings generated with seeds `seed..seed + samples`.
@@ -200,12 +287,16 @@ pub fn summarise(
         .map(|i| super::generate(kind, level, size, seed.wrapping_add(i)))
         .collect::<Result<_, _>>()?;
     let measure = |f: &dyn Fn(&GridMap) -> f64| -> Vec<f64> { maps.iter().map(f).collect() };
+    let share = |f: &dyn Fn(&GridMap) -> bool| mean_std(&measure(&|m| f64::from(u8::from(f(m))))).0;
     let (branches_mean, branches_std) = mean_std(&measure(&|m| branch_count(m) as f64));
-    let depths = measure(&|m| base_depth(m) as f64);
-    let (base_depth_mean, base_depth_std) = mean_std(&depths);
+    let depths: Vec<u32> = maps.iter().map(base_depth).collect();
+    let (base_depth_mean, base_depth_std) =
+        mean_std(&depths.iter().map(|&d| f64::from(d)).collect::<Vec<_>>());
+    let robots = size.robots.unwrap_or_else(|| paper_robots(kind, level));
     Ok(Summary {
         kind: format!("{kind:?}").to_lowercase(),
         level: format!("{level:?}").to_lowercase(),
+        generator: format!("{:?}", size.generator).to_lowercase(),
         samples,
         cells_mean: mean_std(&measure(&|m| m.free_count() as f64)).0,
         branches_mean,
@@ -213,8 +304,14 @@ pub fn summarise(
         obstacles_mean: mean_std(&measure(&|m| obstacle_count_in_bounds(m) as f64)).0,
         rooms_mean: mean_std(&measure(&|m| room_count(m) as f64)).0,
         corridor_cells_mean: mean_std(&measure(&|m| corridor_cell_count(m) as f64)).0,
+        loops_mean: mean_std(&measure(&|m| loop_count(m) as f64)).0,
+        loops_share: share(&|m| loop_count(m) > 0),
         base_depth_mean,
         base_depth_std,
-        base_depth_max: depths.iter().fold(0.0f64, |a, &b| a.max(b)) as u32,
+        base_depth_max: depths.iter().copied().max().unwrap_or(0),
+        base_depth_hist: histogram(&depths),
+        robots,
+        reach_share: share(&|m| within_reach(m, robots)),
+        base_in_room_share: (kind == super::Kind::Mixed).then(|| share(&base_in_room)),
     })
 }
