@@ -33,6 +33,11 @@ def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True) -
         help="obstacle density (open spaces)",
     )
     p.add_argument("--seed", type=int, default=1, help="the building's seed")
+    p.add_argument(
+        "--generator",
+        choices=["compact", "tree"],
+        help="corridor generator (default compact; tree: the first one; docs/model.md)",
+    )
     size = p.add_argument_group("size (defaults: the paper's)")
     size.add_argument("--cells", type=int, help="corridor cells (corridor: 40, mixed: 22)")
     size.add_argument("--rooms", type=int, help="rooms of a mixed building (2)")
@@ -54,6 +59,7 @@ def _size_params(args: argparse.Namespace) -> dict[str, Any]:
         "open_height": args.height,
         "obstacle_count": args.obstacle_count,
         "grid": args.grid,
+        "generator": args.generator,
     }
 
 
@@ -86,8 +92,9 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
 
     if args.samples < 1:
         raise UserError("--samples must be at least 1")
+    size = {**_size_params(args), "robots": args.robots}
     stats = core.map_stats(
-        args.kind, args.samples, args.seed, args.complexity, args.obstacles, **_size_params(args)
+        args.kind, args.samples, args.seed, args.complexity, args.obstacles, **size
     )
     if args.json:
         print(json.dumps(stats, indent=2))
@@ -197,6 +204,9 @@ def build_parser() -> argparse.ArgumentParser:
     stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
     _add_building_args(stats)
     stats.add_argument("--samples", type=int, default=1000)
+    stats.add_argument(
+        "--robots", type=int, help="swarm size N of reach_share (default: the paper's)"
+    )
     stats.add_argument("--json", action="store_true")
     stats.set_defaults(func=cmd_env_stats)
 

@@ -1,14 +1,17 @@
 //! Coverage: the share of free floor seen at least once by a beacon's camera,
-//! a disc of radius S_r blocked by walls; kept on a fine raster.
+//! a disc of radius S_r blocked by walls; kept on a fine raster (the area
+//! measure), and per 3 m cell: a cell counts once some part of it was seen
+//! (the cell measure). docs/model.md says which the paper probably used.
 
 use crate::geom::Vec2;
 use crate::sensing::line_of_sight;
-use crate::world::{GridMap, CELL_M};
+use crate::world::{cell_of, GridMap, CELL_M};
 
 /// The coverage raster over the whole map.
 #[derive(Clone, Debug)]
 pub struct Coverage {
     res_m: f64,
+    per_cell: usize,
     cols: usize,
     rows: usize,
     free: Vec<bool>,
@@ -16,6 +19,62 @@ pub struct Coverage {
     free_count: usize,
     seen_count: usize,
     newly_seen: Vec<u32>,
+    cells: CellCoverage,
+}
+
+/// Side of the points a cell is sampled at when no raster square of it was seen (m).
+/// A seen sliver of a cell narrower than half of this can be missed.
+pub const CELL_SAMPLE_M: f64 = 0.1;
+
+/// The cell measure: which free 3 m cells have had some part seen.
+#[derive(Clone, Debug)]
+struct CellCoverage {
+    width: usize,
+    seen: Vec<bool>,
+    free_count: usize,
+    seen_count: usize,
+}
+
+impl CellCoverage {
+    fn new(map: &GridMap) -> Self {
+        CellCoverage {
+            width: map.width(),
+            seen: vec![false; map.width() * map.height()],
+            free_count: map.free_count(),
+            seen_count: 0,
+        }
+    }
+
+    fn is_seen(&self, c: usize, r: usize) -> bool {
+        self.seen[r * self.width + c]
+    }
+
+    fn mark(&mut self, c: usize, r: usize) {
+        let i = r * self.width + c;
+        if !self.seen[i] {
+            self.seen[i] = true;
+            self.seen_count += 1;
+        }
+    }
+}
+
+/// Whether some sample point of cell (c, r), on a `CELL_SAMPLE_M` lattice of
+/// square centres, lies within `radius` of `at` with line of sight.
+fn cell_part_seen(map: &GridMap, c: usize, r: usize, at: Vec2, radius: f64) -> bool {
+    let n = (CELL_M / CELL_SAMPLE_M).round() as usize;
+    let step = CELL_M / n as f64;
+    let (x0, y0) = (c as f64 * CELL_M, r as f64 * CELL_M);
+    let nearest = Vec2::new(at.x.clamp(x0, x0 + CELL_M), at.y.clamp(y0, y0 + CELL_M));
+    if (nearest - at).norm() > radius {
+        return false;
+    }
+    (0..n).any(|j| {
+        let y = y0 + (j as f64 + 0.5) * step;
+        (0..n).any(|i| {
+            let p = Vec2::new(x0 + (i as f64 + 0.5) * step, y);
+            (p - at).norm() <= radius && line_of_sight(map, at, p)
+        })
+    })
 }
 
 impl Coverage {
@@ -34,6 +93,7 @@ impl Coverage {
         let free_count = free.iter().filter(|&&f| f).count();
         Coverage {
             res_m,
+            per_cell,
             cols,
             rows,
             free,
@@ -41,11 +101,18 @@ impl Coverage {
             free_count,
             seen_count: 0,
             newly_seen: Vec::new(),
+            cells: CellCoverage::new(map),
         }
     }
 
-    /// Marks what a camera at `at` with radius `radius` sees.
+    /// Marks what a camera at `at` with radius `radius` sees, in both measures.
     pub fn see_disc(&mut self, map: &GridMap, at: Vec2, radius: f64) {
+        self.see_squares(map, at, radius);
+        self.see_cell_slivers(map, at, radius);
+    }
+
+    /// The area measure: raster squares whose centre is seen (their cells too).
+    fn see_squares(&mut self, map: &GridMap, at: Vec2, radius: f64) {
         let r = self.res_m;
         let c0 = ((at.x - radius) / r).floor().max(0.0) as usize;
         let c1 = (((at.x + radius) / r).ceil() as usize).min(self.cols);
@@ -62,9 +129,40 @@ impl Coverage {
                     self.seen[i] = true;
                     self.seen_count += 1;
                     self.newly_seen.push(i as u32);
+                    self.cells.mark(col / self.per_cell, row / self.per_cell);
                 }
             }
         }
+    }
+
+    /// The cell measure's finer test, for free cells within reach of which no
+    /// raster square's centre has been seen (a seen part thinner than that).
+    fn see_cell_slivers(&mut self, map: &GridMap, at: Vec2, radius: f64) {
+        let span = |lo: f64, hi: f64, n: usize| {
+            let a = cell_of(lo).max(0) as usize;
+            let b = (cell_of(hi).max(-1) + 1) as usize;
+            a..b.min(n)
+        };
+        for r in span(at.y - radius, at.y + radius, map.height()) {
+            for c in span(at.x - radius, at.x + radius, map.width()) {
+                if map.is_free(c as i64, r as i64)
+                    && !self.cells.is_seen(c, r)
+                    && cell_part_seen(map, c, r, at, radius)
+                {
+                    self.cells.mark(c, r);
+                }
+            }
+        }
+    }
+
+    /// Share of the free 3 m cells of which some part has been seen.
+    pub fn cell_fraction(&self) -> f64 {
+        self.cells.seen_count as f64 / self.cells.free_count.max(1) as f64
+    }
+
+    /// Whether some part of every free 3 m cell has been seen.
+    pub fn cells_complete(&self) -> bool {
+        self.cells.seen_count == self.cells.free_count
     }
 
     /// Share of the free floor seen so far.

@@ -118,6 +118,10 @@ pub enum EndReason {
 pub struct TrialResult {
     pub coverage: f64,
     pub complete: bool,
+    /// Share of free 3 m cells of which some part was seen (metrics.rs).
+    pub coverage_cells: f64,
+    /// Whether some part of every free 3 m cell was seen.
+    pub complete_cells: bool,
     pub coverage_time_s: f64,
     pub end_reason: EndReason,
     pub flight_time_s: f64,
@@ -413,6 +417,8 @@ impl Trial {
         TrialResult {
             coverage: self.coverage.fraction(),
             complete: self.coverage.complete(),
+            coverage_cells: self.coverage.cell_fraction(),
+            complete_cells: self.coverage.cells_complete(),
             coverage_time_s: self.t,
             end_reason: reason,
             flight_time_s: flight_time,

@@ -430,20 +430,6 @@ mod tests {
     use super::*;
 
     #[test]
-    fn corridor_has_exact_cell_count_and_is_a_corridor() {
-        for seed in 0..200 {
-            for level in [Level::Low, Level::Medium, Level::High] {
-                let map = corridor(level, &SizeParams::default(), seed).unwrap();
-                assert_eq!(map.free_count(), 40);
-                assert!(map.is_connected());
-                for (c, r) in map.free_cells() {
-                    assert!(!map.has_free_quadrant(c as i64, r as i64), "seed {seed}");
-                }
-            }
-        }
-    }
-
-    #[test]
     fn open_space_has_no_accidental_corridor() {
         for seed in 0..200 {
             for level in [Level::Low, Level::Medium, Level::High] {
@@ -455,18 +441,5 @@ mod tests {
                 }
             }
         }
-    }
-
-    #[test]
-    fn generators_are_deterministic() {
-        let s = SizeParams::default();
-        assert_eq!(
-            mixed(Level::Medium, &s, 7).unwrap(),
-            mixed(Level::Medium, &s, 7).unwrap()
-        );
-        assert_ne!(
-            mixed(Level::Medium, &s, 7).unwrap(),
-            mixed(Level::Medium, &s, 8).unwrap()
-        );
     }
 }

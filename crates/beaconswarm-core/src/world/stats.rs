@@ -210,6 +210,39 @@ mod tests {
         assert_eq!(branch_count(&cross), 4);
         let ring = parse_map("#####\n#B..#\n#.#.#\n#...#\n#####\n").unwrap();
         assert_eq!(branch_count(&ring), 1);
+        assert_eq!(loop_count(&ring), 1);
+    }
+
+    #[test]
+    fn branches_and_loops_of_cyclic_shapes() {
+        // A ring with one tail: the loop from the junction back to itself, and the tail.
+        let lollipop = parse_map("########\n#B..####\n#.#....#\n#...####\n########\n").unwrap();
+        assert_eq!((branch_count(&lollipop), loop_count(&lollipop)), (2, 1));
+        // Two junctions joined three ways (a theta): 3 branches, 2 loops.
+        let theta = parse_map("#######\n#B....#\n#.#.#.#\n#.....#\n#######\n").unwrap();
+        assert_eq!((branch_count(&theta), loop_count(&theta)), (3, 2));
+        // A ring with tails on opposite sides: 2 ring halves + 2 tails.
+        let two_tails =
+            parse_map("#########\n##...####\n#B.#...##\n##...####\n#########\n").unwrap();
+        assert_eq!((branch_count(&two_tails), loop_count(&two_tails)), (4, 1));
+    }
+
+    #[test]
+    fn a_loop_through_a_room_counts_once() {
+        // A 3 x 2 room with two doors that one corridor joins: one loop.
+        let m = parse_map("########\n#B.....#\n#.####.#\n#......#\n#...####\n########\n").unwrap();
+        assert_eq!(room_count(&m), 1);
+        assert_eq!(loop_count(&m), 1);
+        let open = parse_map("#####\n#B..#\n#...#\n#...#\n#####\n").unwrap();
+        assert_eq!(loop_count(&open), 0);
+    }
+
+    #[test]
+    fn reach_is_the_base_depth_against_the_swarm_size() {
+        let line = parse_map("#######\n#B....#\n#######\n").unwrap();
+        assert_eq!(base_depth(&line), 4);
+        assert!(within_reach(&line, 4));
+        assert!(!within_reach(&line, 3));
     }
 
     #[test]
