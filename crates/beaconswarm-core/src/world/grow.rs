@@ -177,7 +177,7 @@ pub fn compact(
 ) -> Option<GridMap> {
     let weights = balanced_weights(plan.junctions + 2, rng);
     let lengths = split_lengths(cells, &weights, 1, rng)?;
-    let (map, core, mut depth) = if plan.ring {
+    let (mut map, core, mut depth) = if plan.ring {
         let ring = ring_size(lengths[0] + lengths[1], plan.junctions, cells)?;
         let (map, core) = dig_ring(w, h, ring, rng)?;
         let depth = vec![0; core.len()];
@@ -186,7 +186,6 @@ pub fn compact(
         let (map, core) = dig_trunk(w, h, lengths[0], lengths[1], rng)?;
         (map, core, trunk_depths(lengths[0], lengths[1]))
     };
-    let mut map = map;
     let mut arms = lengths[2..].to_vec();
     // A ring rounds the core to an even number of cells; the arms absorb the difference.
     let used = core.len() + arms.iter().sum::<usize>();
@@ -268,11 +267,8 @@ fn dig_trunk(
 /// A rectangular ring of `cells` cells (even, >= 8) at a random place and aspect.
 fn dig_ring(w: usize, h: usize, cells: usize, rng: &mut ChaCha8Rng) -> Option<(GridMap, Vec<Pos>)> {
     let sides = (cells + 4) / 2; // outer width + outer height
-    let (lo, hi) = (3, sides - 3);
-    if lo > hi {
-        return None;
-    }
-    let rw = rng.gen_range(lo..=hi);
+    let widest = sides.checked_sub(3).filter(|&hi| hi >= 3)?;
+    let rw = rng.gen_range(3..=widest);
     let rh = sides - rw;
     if rw + 2 > w || rh + 2 > h {
         return None;
