@@ -146,6 +146,8 @@ pub struct TrialResult {
     pub landed: usize,
     /// Explorers that landed because their battery was spent (a sign of a stuck search).
     pub spent_landings: u64,
+    /// Times a frontier gave its empty places up because no explorer came.
+    pub frontiers_given_up: u64,
     /// Physics steps that found a robot's centre inside a wall (should be 0).
     pub wall_violations: u64,
     /// Control ticks simulated (0.1 s each by default).
@@ -256,6 +258,9 @@ pub struct Trial {
     wall_violations: u64,
     redeployments: u64,
     spent_landings: u64,
+    frontiers_given_up: u64,
+    /// A beacon may still change the network (waiting to detach, or a frontier
+    /// waiting for an explorer): the search is not finished.
     wants_detach: bool,
     /// Consecutive ticks in which no robot's message changed.
     quiet_ticks: u64,
@@ -348,6 +353,7 @@ impl Trial {
             wall_violations: 0,
             redeployments: 0,
             spent_landings: 0,
+            frontiers_given_up: 0,
             wants_detach: false,
             quiet_ticks: 0,
             t: 0.0,
@@ -453,6 +459,7 @@ impl Trial {
             beacons_final: self.life.iter().filter(|l| **l == Life::Beacon).count(),
             landed: self.life.iter().filter(|l| **l == Life::Landed).count(),
             spent_landings: self.spent_landings,
+            frontiers_given_up: self.frontiers_given_up,
             wall_violations: self.wall_violations,
             ticks: self.ticks,
             robot_steps: self.robot_steps,
@@ -684,7 +691,8 @@ impl Trial {
             dt: self.m.control_dt_s,
         };
         let out = beacon::step(mem, &obs, &self.m.beacon);
-        self.wants_detach |= out.wants_detach;
+        self.wants_detach |= out.pending;
+        self.frontiers_given_up += u64::from(out.gave_up);
         if self.life[i] == Life::Attaching {
             self.hold_station(i);
         }

@@ -217,3 +217,23 @@ fn the_replay_shows_every_square_the_result_counts() {
         );
     }
 }
+
+#[test]
+fn a_ring_longer_than_the_chain_is_searched_from_its_other_side() {
+    // Appendix A: "Cycles longer than can be covered by the swarm will result in the
+    // beacon network redeploying and searching from the opposite direction."
+    for (name, seed) in [("ring-40", 6000011), ("ring-34", 7)] {
+        for ilp in [6.0, 24.0] {
+            let what = format!("{name} ILP {ilp}");
+            let a = audit_trial(config(&fixture(name), 20, ilp, seed));
+            assert_sound(&what, &a);
+            assert_eq!(a.trial.end_reason, EndReason::Complete, "{what}");
+            assert!(a.trial.frontiers_given_up > 0, "{what}: the first side gave up");
+            assert!(a.trial.redeployments > 0, "{what}");
+        }
+        let mut patient_for_ever = config(&fixture(name), 20, 6.0, seed);
+        patient_for_ever.model.beacon.frontier_patience_ilps = f64::INFINITY;
+        let r = run_trial(patient_for_ever);
+        assert!(r.coverage < 0.8, "{name}: without giving up, one side only ({})", r.coverage);
+    }
+}

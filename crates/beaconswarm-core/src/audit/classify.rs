@@ -13,7 +13,8 @@ use serde::Serialize;
 pub enum Class {
     /// Coverage within the slack of the rules' cell-level ideal.
     AtIdeal,
-    /// Every robot is placed and a frontier is left: the swarm ran out of robots.
+    /// Finished short of complete with a frontier left, or given up for want of
+    /// explorers: the swarm ran out of robots.
     RobotsExhausted,
     /// An explorer flew until its battery was spent.
     StuckExplorers,
@@ -126,7 +127,7 @@ pub fn classify(map: &GridMap, r: &TrialResult, ideal: f64, slack: f64) -> Vec<C
     let mut classes: Vec<Class> = signs.iter().filter(|s| s.0).map(|s| s.1).collect();
     let exhausted = r.end_reason == EndReason::Finished
         && !r.complete
-        && b.first().is_some_and(|base| base.rev > 0);
+        && (r.frontiers_given_up > 0 || b.first().is_some_and(|base| base.rev > 0));
     if r.coverage + slack >= ideal {
         classes.insert(0, Class::AtIdeal);
     } else if classes.is_empty() {

@@ -253,9 +253,9 @@ impl<'a> IdealWorld<'a> {
             robot.role = Role::Detaching(DESCENT_S);
             robot.pos.z = self.m.flight_altitude_m;
             self.redeployments += 1;
-            return (Message::EXPLORER, out.wants_detach);
+            return (Message::EXPLORER, out.pending);
         }
-        (out.msg, out.wants_detach)
+        (out.msg, out.pending)
     }
 
     fn explorer_tick(&mut self, i: usize) -> Message {

@@ -48,6 +48,14 @@ pub struct BeaconParams {
     /// place alike, and to the next only once that one is searched. False: fill
     /// every empty direction first, then the deepest branch.
     pub strict_dfs: bool,
+    /// A frontier that hears no explorer for this many inter-launch periods
+    /// (at least `frontier_patience_min_s`) gives its empty places up as searched:
+    /// no robot is coming, so the chain redeploys and searches elsewhere (a ring
+    /// longer than the chain is then searched from its other side, App. A).
+    /// Infinite: never give up.
+    pub frontier_patience_ilps: f64,
+    /// The shortest patience (s), for short inter-launch periods.
+    pub frontier_patience_min_s: f64,
 }
 
 impl Default for BeaconParams {
@@ -64,6 +72,8 @@ impl Default for BeaconParams {
             link_min_readings: 5,
             link_sure_deg: 15.0,
             strict_dfs: true,
+            frontier_patience_ilps: 10.0,
+            frontier_patience_min_s: 60.0,
         }
     }
 }
@@ -107,6 +117,8 @@ pub struct BeaconMemory {
     /// Running averages of where the beacons heard are.
     track: NeighbourTrack,
     wait_s: f64,
+    /// Seconds this frontier has heard no explorer.
+    idle_s: f64,
 }
 
 /// The most beacons whose positions a beacon averages (a lattice has 4 near ones).
@@ -181,6 +193,11 @@ pub struct BeaconDecision {
     pub detach: bool,
     /// Waiting to detach (eligible; the inter-launch wait or a near explorer holds it).
     pub wants_detach: bool,
+    /// The beacon may still change the network: it wants to detach, or it is a
+    /// frontier still waiting, within its patience, for an explorer.
+    pub pending: bool,
+    /// This step the beacon gave its empty places up (no explorer came).
+    pub gave_up: bool,
 }
 
 impl BeaconMemory {
@@ -199,6 +216,7 @@ impl BeaconMemory {
             empty: [false; 4],
             track: NeighbourTrack::default(),
             wait_s: 0.0,
+            idle_s: 0.0,
         }
     }
 
@@ -352,12 +370,14 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     let labels = label_directions(mem, obs, p);
     mem.open_space = is_open_space(obs.dist, p);
     record_searched(mem, &labels, obs.heard);
+    let (patient, gave_up) = give_up_if_starved(mem, &labels, obs, p);
     let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;
     mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
     let empty = (0..4).find(|&d| mem.empty[d]);
     let frontier = empty.is_some();
 
     mem.fwd = forwards(mem, lattice(&labels, obs.heard));
+    let last_rev = mem.rev;
     mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels, obs.heard), |m| m.rev);
     mem.room_rev = if mem.open_space {
         relay_max(frontier, ROOM_HOP_MAX, lattice(&labels, obs.heard), |m| {
@@ -374,9 +394,11 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     mem.dir =
         choose_direction(mem, &labels, obs.heard, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
 
+    // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
         && mem.redeploying
         && mem.rev > 0
+        && mem.rev >= last_rev
         && mem.fwd > 0
         && lattice(&labels, obs.heard).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
     mem.wait_s = if eligible { mem.wait_s + obs.dt } else { 0.0 };
@@ -388,7 +410,46 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         msg: mem.message(),
         detach: eligible && mem.wait_s + 1e-9 >= p.ilp_s && !explorer_near,
         wants_detach: eligible,
+        pending: eligible || patient,
+        gave_up,
     }
+}
+
+/// A frontier that asks for a beacon (its desired direction points at an empty
+/// place) and has heard no explorer for its patience records its empty places as
+/// searched (given up); hearing an explorer, or a link in its redeployment phase
+/// (whose robots are about to fly), resets the count. Frontiers that send
+/// explorers elsewhere (a junction whose first branch is being searched) wait.
+/// Returns (still waiting within its patience, gave up this step).
+fn give_up_if_starved(
+    mem: &mut BeaconMemory,
+    labels: &[Label; 4],
+    obs: &BeaconObs<'_>,
+    p: &BeaconParams,
+) -> (bool, bool) {
+    let d = usize::from(mem.dir & 3);
+    let asking = labels[d] == Label::Empty && !mem.searched[d];
+    // A redeploying link is a supply on its way: its robots are about to fly.
+    let supply = obs
+        .heard
+        .iter()
+        .any(|h| !h.msg.beacon || (h.msg.redeploying && mem.links.contains(&h.source)));
+    mem.idle_s = if asking && !supply {
+        mem.idle_s + obs.dt
+    } else {
+        0.0
+    };
+    let patience = (p.frontier_patience_ilps * p.ilp_s).max(p.frontier_patience_min_s);
+    if mem.idle_s + 1e-9 >= patience {
+        for d in 0..4 {
+            if labels[d] == Label::Empty {
+                mem.searched[d] = true;
+            }
+        }
+        mem.idle_s = 0.0;
+        return (false, true);
+    }
+    (asking && patience.is_finite(), false)
 }
 
 /// Records as searched each direction whose beacon is redeploying with forwards >= ours.

@@ -181,16 +181,10 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         mem.n_smooth = mem.n_smooth + (beacon.rel - mem.n_smooth) * p.filter_alpha;
     }
     let n = mem.n_smooth;
-    if beacon.msg.says_land_here() {
-        let c = wall_avoidance(obs, p) + robot_avoidance(obs, goal_cm(n.norm()), p);
-        return if n.norm() < 0.4 {
-            ExplorerAction::Land
-        } else {
-            ExplorerAction::Fly {
-                t: n + c,
-                goal_m: n.norm(),
-            }
-        };
+    if beacon.msg.says_search_over() {
+        // Nothing is left to fill: land where it is, beside its guide (flying home to
+        // the base made every explorer still in the air converge on one spot).
+        return ExplorerAction::Land;
     }
     let l = n + dir_vec(beacon.msg.dir) * p.interspace_m;
     mem.committed = !place_taken(obs.heard, beacon.source, l, p);

@@ -77,7 +77,13 @@ impl Message {
 
     /// The base beacon's "search over: land here" signal (forwards 1, redeploying, no frontier).
     pub fn says_land_here(self) -> bool {
-        self.beacon && self.fwd == 1 && self.redeploying && self.rev == 0
+        self.says_search_over() && self.fwd == 1
+    }
+
+    /// Any beacon's "search over" (redeploying, and no frontier left in its network:
+    /// nothing will detach or be filled any more).
+    pub fn says_search_over(self) -> bool {
+        self.beacon && self.redeploying && self.rev == 0
     }
 }
 
