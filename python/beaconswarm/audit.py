@@ -131,7 +131,9 @@ def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str
     for kind, level, ilps, robots in PAPER_CONDITIONS:
         for k in range(args.samples):
             seed = args.seed + k
-            text = core.generate_map(kind, seed, complexity=level, obstacles=level)
+            text = core.generate_map(
+                kind, seed, complexity=level, obstacles=level, generator=args.generator
+            )
             for ilp in ilps:
                 labels = {"kind": kind, "level": level}
                 plan.append((labels, _trial_config(args, text, robots, float(ilp), seed)))

@@ -54,7 +54,7 @@ fn assert_sound(what: &str, a: &Audit) {
 }
 
 /// (fixture, trial seed = building seed, ILPs): the trials issue 9 found stuck.
-const CASES: [(&str, u64, &[f64]); 8] = [
+const CASES: [(&str, u64, &[f64]); 9] = [
     // 11 explorers spent their batteries, 6,223 collisions (20 robots, ILP 12).
     ("open-high-1005", 1005, &[12.0, 3.0]),
     // the dead-end beacon 1.21 m short read the end wall as free: coverage 0.555 of 1.0.
@@ -71,6 +71,8 @@ const CASES: [(&str, u64, &[f64]); 8] = [
     ("mixed-medium-900009", 900009, &[24.0, 12.0]),
     // a free place nearer another beacon than the one asking for it: a battery spent.
     ("mixed-medium-900002", 900002, &[6.0]),
+    // a patient frontier and its redeploying parent waited for each other: time cap.
+    ("corridor-medium-7000049", 7000049, &[24.0]),
 ];
 
 #[test]
@@ -228,12 +230,19 @@ fn a_ring_longer_than_the_chain_is_searched_from_its_other_side() {
             let a = audit_trial(config(&fixture(name), 20, ilp, seed));
             assert_sound(&what, &a);
             assert_eq!(a.trial.end_reason, EndReason::Complete, "{what}");
-            assert!(a.trial.frontiers_given_up > 0, "{what}: the first side gave up");
+            assert!(
+                a.trial.frontiers_given_up > 0,
+                "{what}: the first side gave up"
+            );
             assert!(a.trial.redeployments > 0, "{what}");
         }
         let mut patient_for_ever = config(&fixture(name), 20, 6.0, seed);
         patient_for_ever.model.beacon.frontier_patience_ilps = f64::INFINITY;
         let r = run_trial(patient_for_ever);
-        assert!(r.coverage < 0.8, "{name}: without giving up, one side only ({})", r.coverage);
+        assert!(
+            r.coverage < 0.8,
+            "{name}: without giving up, one side only ({})",
+            r.coverage
+        );
     }
 }

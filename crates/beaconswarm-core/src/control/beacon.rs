@@ -418,7 +418,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
 /// A frontier that asks for a beacon (its desired direction points at an empty
 /// place) and has heard no explorer for its patience records its empty places as
 /// searched (given up); hearing an explorer, or a link in its redeployment phase
-/// (whose robots are about to fly), resets the count. Frontiers that send
+/// no shallower than itself (whose robot may be about to fly), resets the count. Frontiers that send
 /// explorers elsewhere (a junction whose first branch is being searched) wait.
 /// Returns (still waiting within its patience, gave up this step).
 fn give_up_if_starved(
@@ -429,11 +429,12 @@ fn give_up_if_starved(
 ) -> (bool, bool) {
     let d = usize::from(mem.dir & 3);
     let asking = labels[d] == Label::Empty && !mem.searched[d];
-    // A redeploying link is a supply on its way: its robots are about to fly.
-    let supply = obs
-        .heard
-        .iter()
-        .any(|h| !h.msg.beacon || (h.msg.redeploying && mem.links.contains(&h.source)));
+    // A redeploying link no shallower than us is a supply on its way: it may detach
+    // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock).
+    let supply = obs.heard.iter().any(|h| {
+        let releasing = h.msg.redeploying && h.msg.fwd >= mem.fwd && mem.links.contains(&h.source);
+        !h.msg.beacon || releasing
+    });
     mem.idle_s = if asking && !supply {
         mem.idle_s + obs.dt
     } else {
