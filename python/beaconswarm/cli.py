@@ -3,16 +3,82 @@
 from __future__ import annotations
 
 import argparse
+import errno
 import json
+import math
+import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import Any, NoReturn
 
 from beaconswarm import __version__
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, output_path, writing
 
+MIN_GRID = 3  # a border and one cell: the core's smallest grid
 OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
+SEED_HELP = ("seed of the building and of the trial (sensor noise, launches); "
+             "an integer from 0 to 2^64 - 1")
+
+# The size flags: (flag and its older spelling, key in Python and study files, help).
+SIZE_FLAGS = (
+    (("--corridor-cells", "--cells"), "corridor_cells", "corridor cells (corridor: 40, mixed: 22)"),
+    (("--rooms",), "rooms", "rooms of a mixed building (2)"),
+    (("--room-side",), "room_side", "side of a room in cells (3)"),
+    (("--open-width", "--width"), "open_width", "open space width in cells (5)"),
+    (("--open-height", "--height"), "open_height", "open space height in cells (5)"),
+    (("--obstacle-count",), "obstacle_count", "obstacles in an open space (5, 7, 10)"),
+    (("--grid",), "grid", "side of the grid corridors grow in (default: sized to the cells)"),
+)
+# Which building flags apply to which kind.
+APPLIES = {
+    "corridor": {"complexity", "corridor_cells", "grid"},
+    "mixed": {"complexity", "corridor_cells", "rooms", "room_side", "grid"},
+    "open": {"obstacles", "open_width", "open_height", "obstacle_count"},
+}
+FLAG_OF = {key: flags[0] for flags, key, _ in SIZE_FLAGS} | {
+    "complexity": "--complexity", "obstacles": "--obstacles"}
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line (the usage is in --help)."""
+
+    def error(self, message: str) -> NoReturn:
+        """Print one line naming the problem and exit with status 2."""
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def seed_arg(text: str) -> int:
+    """An argparse type: a seed, an integer from 0 to 2^64 - 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if not 0 <= value < 2**64:
+        raise argparse.ArgumentTypeError(f"expected an integer from 0 to 2^64 - 1, got {text}")
+    return value
+
+
+def positive_int(text: str) -> int:
+    """An argparse type: an integer of at least 1."""
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text}")
+    return value
+
+
+def positive_float(text: str) -> float:
+    """An argparse type: a finite number above 0 (nan and inf refused)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+    if not (math.isfinite(value) and value > 0):
+        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {text}")
+    return value
 
 
 def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True) -> None:
@@ -23,60 +89,81 @@ def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True) -
     p.add_argument(
         "--complexity",
         choices=["low", "medium", "high"],
-        default="medium",
-        help="corridor branching (corridor and mixed buildings)",
+        help="corridor branching (corridor and mixed buildings; default medium)",
     )
     p.add_argument(
         "--obstacles",
         choices=["low", "medium", "high"],
-        default="medium",
-        help="obstacle density (open spaces)",
+        help="obstacle density (open spaces; default medium)",
     )
-    p.add_argument("--seed", type=int, default=1, help="the building's seed")
+    p.add_argument("--seed", type=seed_arg, default=1, help=SEED_HELP + " (default 1)")
     size = p.add_argument_group("size (defaults: the paper's)")
-    size.add_argument("--cells", type=int, help="corridor cells (corridor: 40, mixed: 22)")
-    size.add_argument("--rooms", type=int, help="rooms of a mixed building (2)")
-    size.add_argument("--room-side", type=int, help="side of a room in cells (3)")
-    size.add_argument("--width", type=int, help="open space width in cells (5)")
-    size.add_argument("--height", type=int, help="open space height in cells (5)")
-    size.add_argument("--obstacle-count", type=int, help="obstacles in an open space")
-    size.add_argument("--grid", type=int, help="side of the grid corridors grow in")
+    for flags, key, text in SIZE_FLAGS:
+        size.add_argument(*flags, dest=key, type=positive_int, help=text)
+
+
+def _building_given(args: argparse.Namespace) -> list[str]:
+    """The building flags given on the command line (as keys)."""
+    keys = ["complexity", "obstacles", *(key for _, key, _ in SIZE_FLAGS)]
+    return [k for k in keys if getattr(args, k, None) is not None]
+
+
+def _check_building_flags(args: argparse.Namespace) -> None:
+    """Refuse building flags that do not apply to the kind, and sizes above the limits."""
+    from beaconswarm import core
+
+    for key in _building_given(args):
+        if key not in APPLIES[args.kind]:
+            raise UserError(f"{FLAG_OF[key]} does not apply to {args.kind} buildings")
+    if args.corridor_cells is not None:
+        core.check_limit(args.corridor_cells, "cells", "--corridor-cells")
+    if args.grid is not None:
+        if args.grid < MIN_GRID:
+            raise UserError(f"--grid: {args.grid} is too small (at least {MIN_GRID} cells)")
+        core.check_limit(args.grid, "grid", "--grid")
+    if args.rooms is not None or args.room_side is not None:
+        side, rooms = args.room_side or 1, args.rooms or 1
+        core.check_limit(rooms * side * side, "map_cells", "--rooms x --room-side^2")
+    if args.open_width is not None or args.open_height is not None:
+        area = (args.open_width or 1) * (args.open_height or 1)
+        core.check_limit(area, "map_cells", "--open-width x --open-height")
 
 
 def _size_params(args: argparse.Namespace) -> dict[str, Any]:
-    """The size flags as the core's size parameters."""
-    cells_key = "mixed_corridor_cells" if args.kind == "mixed" else "corridor_cells"
-    return {
-        cells_key: args.cells,
-        "rooms": args.rooms,
-        "room_side": args.room_side,
-        "open_width": args.width,
-        "open_height": args.height,
-        "obstacle_count": args.obstacle_count,
-        "grid": args.grid,
-    }
+    """The size flags as the Python size parameters."""
+    return {key: getattr(args, key) for _, key, _ in SIZE_FLAGS}
+
+
+def _level_args(args: argparse.Namespace) -> tuple[str, str]:
+    """Complexity and obstacle density, the defaults filled in."""
+    return args.complexity or "medium", args.obstacles or "medium"
 
 
 def _generate(args: argparse.Namespace) -> str:
     """The building the flags describe, as map text."""
     from beaconswarm import core
 
-    return core.generate_map(
-        args.kind, args.seed, args.complexity, args.obstacles, **_size_params(args)
-    )
+    _check_building_flags(args)
+    return core.generate_map(args.kind, args.seed, *_level_args(args), **_size_params(args))
 
 
 def cmd_env_generate(args: argparse.Namespace) -> int:
     """Writes or prints a generated building, and optionally its picture."""
     from beaconswarm.maps import render_png
 
+    if args.output:
+        output_path(args.output, "-o")
+    if args.png:
+        output_path(args.png, "--png")
     text = _generate(args)
     if args.output:
-        Path(args.output).write_text(text, encoding="utf-8")
+        with writing(args.output, "-o"):
+            Path(args.output).write_text(text, encoding="utf-8")
     else:
         sys.stdout.write(text)
     if args.png:
-        render_png(text, args.png, title=f"{args.kind} (seed {args.seed})")
+        with writing(args.png, "--png"):
+            render_png(text, args.png, title=f"{args.kind} (seed {args.seed})")
     return 0
 
 
@@ -84,10 +171,10 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
     """Prints statistics over many generated buildings."""
     from beaconswarm import core
 
-    if args.samples < 1:
-        raise UserError("--samples must be at least 1")
+    _check_building_flags(args)
+    core.check_limit(args.samples, "samples", "--samples")
     stats = core.map_stats(
-        args.kind, args.samples, args.seed, args.complexity, args.obstacles, **_size_params(args)
+        args.kind, args.samples, args.seed, *_level_args(args), **_size_params(args)
     )
     if args.json:
         print(json.dumps(stats, indent=2))
@@ -102,51 +189,111 @@ def default_robots(kind: str, obstacles: str) -> int:
     return OPEN_ROBOTS[obstacles] if kind == "open" else 20
 
 
+def _run_map(args: argparse.Namespace) -> tuple[str, str]:
+    """The map of `run` (a file or a generated building) and its kind."""
+    from beaconswarm import core
+
+    if args.map is None:
+        args.kind = args.kind or "mixed"
+        return _generate(args), args.kind
+    if not args.map:
+        raise UserError("--map: empty path")
+    given = _building_given(args)
+    if args.kind or given:
+        flag = args.kind or FLAG_OF[given[0]]
+        raise UserError(f"{flag} does not apply with --map (the map file is the building)")
+    return core.load_map(args.map), "map"
+
+
+def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
+    """Refuse run flags beyond the limits or that do not apply."""
+    from beaconswarm import core
+
+    core.check_limit(robots, "robots", "--robots")
+    if args.time_cap is not None:
+        core.check_limit(args.time_cap, "time_cap_s", "--time-cap")
+    if args.replay_hz is not None and not args.replay:
+        raise UserError("--replay-hz does not apply without --replay")
+    if args.replay_hz is not None and args.replay_hz > 10:
+        raise UserError(f"--replay-hz: {args.replay_hz:g} is above 10 frames per second")
+    if args.replay:
+        output_path(args.replay, "--replay")
+
+
 def cmd_run(args: argparse.Namespace) -> int:
     """Runs one search and prints its metrics."""
     from beaconswarm import core
     from beaconswarm.report_text import print_metrics
 
-    if args.map:
-        text = core.load_map(args.map)
-        kind = "map"
-    else:
-        args.kind = args.kind or "mixed"
-        text = _generate(args)
-        kind = args.kind
-    robots = args.robots if args.robots is not None else default_robots(kind, args.obstacles)
-    if robots < 1:
-        raise UserError("--robots must be at least 1")
-    if args.ilp <= 0:
-        raise UserError("--ilp must be positive")
+    text, kind = _run_map(args)
+    obstacles = args.obstacles or "medium"
+    robots = args.robots if args.robots is not None else default_robots(kind, obstacles)
+    _check_run_flags(args, robots)
     config = {
         "map": text,
         "robots": robots,
         "ilp_s": args.ilp,
         "seed": args.seed,
         "beacon_mode": args.beacon_mode,
-        "replay_hz": args.replay_hz if args.replay else 0,
+        "replay_hz": (args.replay_hz or 4.0) if args.replay else 0,
     }
     if args.time_cap is not None:
         config["time_cap_s"] = args.time_cap
     result = core.run_trial(config)
     if args.replay:
-        _write_replay(result, args.replay)
+        _write_replay(result, args.replay, "--replay")
     result.pop("replay", None)
     if args.json:
         print(json.dumps(result))
     else:
         print_metrics(result)
+        print(outcome(result, text))
         if args.replay:
             print(f"replay: {args.replay}")
     return 0
 
 
-def _write_replay(result: dict[str, Any], path: str) -> None:
+def _write_replay(result: dict[str, Any], path: str, flag: str) -> None:
     """Writes the trial's replay as a self-contained HTML viewer."""
     from beaconswarm.viewer import write_replay_html
 
+    output_path(path, flag)
     write_replay_html(result, path)
+
+
+def _free_cells(map_text: str) -> int:
+    """Floor cells of a map text ('.' and the base 'B')."""
+    return sum(line.split(";")[0].count(".") + line.split(";")[0].count("B")
+               for line in map_text.splitlines())
+
+
+def _how_far(result: dict[str, Any], map_text: str) -> str:
+    """How far the search got: coverage and the floor left unseen."""
+    free = _free_cells(map_text)
+    seen_cells = result.get("coverage_cells")
+    if isinstance(seen_cells, int) and not isinstance(seen_cells, bool):
+        unseen = f"{free - seen_cells} of the building's {free} floor cells not fully seen"
+    else:
+        unseen = (f"about {round((1 - result['coverage']) * free)} of the building's {free} "
+                  "floor cells (3 m squares) not seen")
+    return f"coverage {result['coverage'] * 100:.1f} %: {unseen}"
+
+
+def outcome(result: dict[str, Any], map_text: str) -> str:
+    """Why the trial ended and how far the search got, in plain words."""
+    reason, t = result["end_reason"], result.get("sim_time_s", result["coverage_time_s"])
+    if reason == "complete":
+        return (f"The search is complete: every part of the floor was seen, "
+                f"after {result['coverage_time_s']:.1f} s.")
+    how_far = _how_far(result, map_text)
+    if reason == "finished":
+        return (f"The swarm was spent before the search was complete: every robot had been "
+                f"placed (as a beacon or landed) and the beacon network had finished changing "
+                f"at {t:.1f} s; {how_far}.")
+    if reason == "time_cap":
+        return (f"The time cap was reached at {t:.1f} s before the search was complete; "
+                f"{how_far}.")
+    return f"The trial ended ({reason}) at {t:.1f} s; {how_far}."
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -154,19 +301,23 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from beaconswarm import core
     from beaconswarm.report_text import print_metrics
 
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
+    out = output_path(args.out, "--out", directory=True)
+    with writing(out, "--out"):
+        out.mkdir(parents=True, exist_ok=True)
     text = core.generate_map("mixed", args.seed)
-    (out / "map.txt").write_text(text, encoding="utf-8")
+    with writing(out / "map.txt", "--out"):
+        (out / "map.txt").write_text(text, encoding="utf-8")
     print("A mixed building (rooms and corridors), the base beacon at B:")
     print(text)
     result = core.run_trial(
         {"map": text, "robots": 20, "ilp_s": 6.0, "seed": args.seed, "replay_hz": 4.0}
     )
-    _write_replay(result, str(out / "replay.html"))
+    _write_replay(result, str(out / "replay.html"), "--out")
     result.pop("replay", None)
-    (out / "metrics.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
+    with writing(out / "metrics.json", "--out"):
+        (out / "metrics.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
     print_metrics(result)
+    print(outcome(result, text))
     print(f"\nreplay: {out / 'replay.html'} (open it in a browser)")
     return 0
 
@@ -178,13 +329,13 @@ def cmd_not_yet(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The whole command line."""
-    parser = argparse.ArgumentParser(prog="beaconswarm", description=__doc__)
+    parser = Parser(prog="beaconswarm", description=__doc__)
     parser.add_argument("--version", action="version", version=f"beaconswarm {__version__}")
     sub = parser.add_subparsers(dest="command", required=True)
 
     demo = sub.add_parser("demo", help="one mixed-building search: metrics and a replay")
     demo.add_argument("--out", default="out/demo", help="folder for replay.html, map.txt, metrics")
-    demo.add_argument("--seed", type=int, default=1)
+    demo.add_argument("--seed", type=seed_arg, default=1, help=SEED_HELP + " (default 1)")
     demo.set_defaults(func=cmd_demo)
 
     env = sub.add_parser("env", help="generate and measure buildings")
@@ -196,20 +347,23 @@ def build_parser() -> argparse.ArgumentParser:
     gen.set_defaults(func=cmd_env_generate)
     stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
     _add_building_args(stats)
-    stats.add_argument("--samples", type=int, default=1000)
+    stats.add_argument("--samples", type=positive_int, default=1000)
     stats.add_argument("--json", action="store_true")
     stats.set_defaults(func=cmd_env_stats)
 
     run = sub.add_parser("run", help="one search trial")
     _add_building_args(run, kind_required=False)
     run.add_argument("--map", help="a map file instead of a generated building")
-    run.add_argument("--ilp", type=float, default=6.0, help="inter-launch period, seconds")
-    run.add_argument("--robots", type=int, help="robots (default: the paper's for the building)")
+    run.add_argument("--ilp", type=positive_float, default=6.0, help="inter-launch period, s")
+    run.add_argument("--robots", type=positive_int,
+                     help="robots (default: the paper's for the building)")
     run.add_argument("--beacon-mode", choices=["ceiling", "hover", "land"], default="ceiling")
-    run.add_argument("--time-cap", type=float, help="simulated seconds before giving up")
+    run.add_argument("--time-cap", type=positive_float,
+                     help="simulated seconds before giving up")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     run.add_argument("--replay", help="write a replay viewer (HTML) here")
-    run.add_argument("--replay-hz", type=float, default=4.0, help="replay frames per second")
+    run.add_argument("--replay-hz", type=positive_float,
+                     help="replay frames per second (with --replay; default 4, at most 10)")
     run.set_defaults(func=cmd_run)
 
     _add_study(sub)
@@ -241,15 +395,44 @@ def _add_bench(sub: Any) -> None:
     add_bench_parser(sub)
 
 
+def _quiet_broken_pipe() -> int:
+    """A reader that went away (`| head`): stop quietly, as other command-line tools do."""
+    try:
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+    except OSError:
+        pass
+    return 0
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; user errors print one line and exit with status 2."""
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
+    from beaconswarm.core import CoreError
+
     try:
-        return func(args)
+        code = func(args)
+        sys.stdout.flush()
+        return code
     except UserError as e:
         print(f"beaconswarm: error: {e}", file=sys.stderr)
+        return 2
+    except BrokenPipeError:
+        return _quiet_broken_pipe()
+    except CoreError as e:
+        print(f"beaconswarm: internal error: {e} (a bug: please report it)", file=sys.stderr)
+        return 3
+    except OSError as e:
+        if e.errno == errno.EPIPE:
+            return _quiet_broken_pipe()
+        where = f"{e.filename}: " if e.filename else ""
+        print(f"beaconswarm: error: {where}{e.strerror or e}", file=sys.stderr)
+        return 2
+    except MemoryError:
+        print("beaconswarm: error: out of memory (lower the sizes, or the limits)",
+              file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("beaconswarm: interrupted", file=sys.stderr)

@@ -2,8 +2,11 @@
 
 from __future__ import annotations
 
+import functools
 import json
+import math
 import os
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -12,22 +15,121 @@ from beaconswarm.errors import UserError
 
 KINDS = ("corridor", "open", "mixed")
 LEVELS = ("low", "medium", "high")
+SEED_MAX = 2**64 - 1
+MAP_FILE_MAX_BYTES = 64 * 1024 * 1024
+
+# Each limit: the environment variable that raises it, and what it counts.
+LIMIT_VARS = {
+    "robots": ("BEACONSWARM_MAX_ROBOTS", "robots"),
+    "cells": ("BEACONSWARM_MAX_CELLS", "corridor cells"),
+    "grid": ("BEACONSWARM_MAX_GRID", "cells of grid side"),
+    "samples": ("BEACONSWARM_MAX_SAMPLES", "samples"),
+    "map_cells": ("BEACONSWARM_MAX_MAP_CELLS", "map cells"),
+    "time_cap_s": ("BEACONSWARM_MAX_TIME_CAP_S", "simulated seconds"),
+    "replay_robot_frames": ("BEACONSWARM_MAX_REPLAY_ROBOT_FRAMES", "robot-frames"),
+}
 
 
-def _size_json(size: dict[str, Any]) -> str | None:
-    """Size parameters as the JSON the core takes, or None for the paper's defaults."""
+@functools.cache
+def _core_limits() -> dict[str, dict[str, float]]:
+    """The core's default limits and the ceiling they may be raised to."""
+    return json.loads(_core.default_limits())
+
+
+def limits() -> dict[str, float]:
+    """The size limits in force: the core's defaults, raised by BEACONSWARM_MAX_* variables."""
+    table = _core_limits()
+    out = dict(table["default"])
+    for name, (var, _) in LIMIT_VARS.items():
+        text = os.environ.get(var)
+        if text is None:
+            continue
+        ceiling = table["ceiling"][name]
+        try:
+            value = float(text) if name == "time_cap_s" else int(text)
+        except ValueError:
+            raise UserError(f"{var}={text!r}: expected a number") from None
+        if not (math.isfinite(value) and 0 < value <= ceiling):
+            raise UserError(f"{var}={text}: must be positive and at most {ceiling:g}")
+        out[name] = value
+    return out
+
+
+def check_limit(value: float, name: str, what: str) -> None:
+    """Raise UserError naming `what` (a flag or key) when `value` is above limit `name`."""
+    limit = limits()[name]
+    if value > limit:
+        var, noun = LIMIT_VARS[name]
+        raise UserError(f"{what}: {_num(value)} is above the limit of {_num(limit)} {noun} "
+                        f"(set {var} to raise it)")
+
+
+def _num(value: float) -> str:
+    """A number as people write it: integers in full, others briefly."""
+    return str(int(value)) if float(value).is_integer() else f"{value:g}"
+
+
+def check_seed(value: int, what: str) -> int:
+    """A seed the core takes: an integer from 0 to 2^64 - 1."""
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= SEED_MAX:
+        raise UserError(f"{what}: expected an integer from 0 to 2^64 - 1, got {value!r}")
+    return value
+
+
+def _size_json(kind: str, size: dict[str, Any]) -> str:
+    """Size parameters and limits as the JSON the core takes.
+
+    `corridor_cells` is the corridor cells of any kind; the core calls a mixed building's
+    `mixed_corridor_cells` (also taken here, as the core's name).
+    """
     clean = {k: v for k, v in size.items() if v is not None}
-    return json.dumps(clean) if clean else None
+    if kind == "mixed" and "corridor_cells" in clean:
+        clean["mixed_corridor_cells"] = clean.pop("corridor_cells")
+    return json.dumps({**clean, "limits": _core_payload_limits()})
+
+
+def _core_payload_limits() -> dict[str, Any]:
+    """The limits in force, in the core's types."""
+    out: dict[str, Any] = {}
+    for name, value in limits().items():
+        out[name] = float(value) if name == "time_cap_s" else int(value)
+    return out
+
+
+class CoreError(Exception):
+    """The core failed on an input it accepted (a bug in beaconswarm, not the user's)."""
+
+
+# pyo3 raises a Rust panic as PanicException, a BaseException: `except Exception` misses it.
+PanicException: type[BaseException] = getattr(_core, "PanicException", BaseException)
+
+
+def _limit_hint(message: str) -> str:
+    """The core's `(limits.NAME)` turned into the variable that raises that limit."""
+    for name, (var, _) in LIMIT_VARS.items():
+        message = message.replace(f"(limits.{name})", f"(set {var} to raise it)")
+    return message
+
+
+def _call(func: Any, *args: Any) -> Any:
+    """Calls the core; its errors (ValueError) become UserError, its panics CoreError."""
+    try:
+        return func(*args)
+    except ValueError as e:
+        raise UserError(_limit_hint(str(e))) from None
+    except (KeyboardInterrupt, SystemExit):
+        raise
+    except PanicException as e:
+        raise CoreError(f"the core panicked: {e}") from None
+    except OverflowError as e:  # a number too big for the core's integer type
+        raise UserError(f"a number is out of range: {e}") from None
 
 
 def generate_map(
     kind: str, seed: int, complexity: str = "medium", obstacles: str = "medium", **size: Any
 ) -> str:
     """A random building of the paper's kinds, as map text."""
-    try:
-        return _core.generate_map(kind, seed, complexity, obstacles, _size_json(size))
-    except ValueError as e:
-        raise UserError(str(e)) from None
+    return _call(_core.generate_map, kind, seed, complexity, obstacles, _size_json(kind, size))
 
 
 def map_stats(
@@ -39,48 +141,60 @@ def map_stats(
     **size: Any,
 ) -> dict[str, Any]:
     """Statistics over `samples` generated buildings."""
-    try:
-        return json.loads(
-            _core.map_stats(kind, samples, seed, complexity, obstacles, _size_json(size))
-        )
-    except ValueError as e:
-        raise UserError(str(e)) from None
+    return json.loads(
+        _call(_core.map_stats, kind, samples, seed, complexity, obstacles, _size_json(kind, size))
+    )
 
 
 def parse_map(text: str, source: str = "<map>") -> str:
     """Validates map text; returns its canonical form or raises UserError naming line and column."""
+    return _call(_core.parse_map, text, source, json.dumps(_core_payload_limits()))
+
+
+def read_map_text(path: str | os.PathLike[str]) -> str:
+    """A map file's text: a regular UTF-8 file of sensible size (a BOM is allowed)."""
+    p = Path(path)
     try:
-        return _core.parse_map(text, source)
-    except ValueError as e:
-        raise UserError(str(e)) from None
+        info = p.stat()
+        if not stat.S_ISREG(info.st_mode):
+            raise UserError(f"{p}: not a regular file")
+        if info.st_size > MAP_FILE_MAX_BYTES:
+            raise UserError(f"{p}: {info.st_size} bytes, too big for a map file "
+                            f"(at most {MAP_FILE_MAX_BYTES} bytes)")
+        with open(p, "rb") as f:
+            data = f.read(MAP_FILE_MAX_BYTES + 1)
+    except FileNotFoundError:
+        raise UserError(f"{p}: no such map file") from None
+    except OSError as e:
+        raise UserError(f"{p}: cannot read: {e.strerror or e}") from None
+    if len(data) > MAP_FILE_MAX_BYTES:
+        raise UserError(f"{p}: too big for a map file (at most {MAP_FILE_MAX_BYTES} bytes)")
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise UserError(f"{p}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
 
 
 def load_map(path: str | os.PathLike[str]) -> str:
     """Reads and validates a map file; errors name the file, line and column."""
-    p = Path(path)
+    return parse_map(read_map_text(path), str(path))
+
+
+def _trial_json(config: dict[str, Any]) -> str:
+    """A trial config as the core's JSON, with the limits in force (NaN and inf refused)."""
     try:
-        text = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{p}: no such map file") from None
-    except UnicodeDecodeError as e:
-        raise UserError(f"{p}: not a text file ({e.reason})") from None
-    except OSError as e:
-        raise UserError(f"{p}: cannot read: {e.strerror}") from None
-    return parse_map(text, str(p))
+        return json.dumps({**config, "limits": _core_payload_limits()}, allow_nan=False)
+    except ValueError:
+        bad = [k for k, v in config.items() if isinstance(v, float) and not math.isfinite(v)]
+        raise UserError(f"{', '.join(bad) or 'config'}: not a finite number") from None
 
 
 def run_trial(config: dict[str, Any]) -> dict[str, Any]:
     """Runs one trial (a pure function of its config and seed) and returns its metrics."""
-    try:
-        return json.loads(_core.run_trial(json.dumps(config)))
-    except ValueError as e:
-        raise UserError(str(e)) from None
+    return json.loads(_call(_core.run_trial, _trial_json(config)))
 
 
 def run_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
     """Runs many trials in parallel in the core; results in input order."""
-    try:
-        out = _core.run_trials([json.dumps(c) for c in configs], threads)
-    except ValueError as e:
-        raise UserError(str(e)) from None
+    out = _call(_core.run_trials, [_trial_json(c) for c in configs], threads)
     return [json.loads(s) for s in out]

@@ -1,7 +1,116 @@
 //! The core's JSON-level entry points: what the Python bindings call.
-//! Errors are one-line messages for the user.
+//! Errors are one-line messages for the user. Every entry point checks its
+//! input against [`Limits`] first, so that no config it accepts can make the
+//! core panic or run out of memory (docs/core-api.md).
 
 use crate::world::{self, Kind, Level, SizeParams};
+use serde::{Deserialize, Serialize};
+
+/// Size limits of what the core accepts; a caller may raise them (up to [`Limits::CEILING`]).
+#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Limits {
+    /// Robots in a trial (the paper: 15-20; the benchmark: up to 10,000).
+    pub robots: usize,
+    /// Corridor cells of a generated building.
+    pub cells: usize,
+    /// Side of the square grid corridors grow in.
+    pub grid: usize,
+    /// Buildings measured by `map_stats`.
+    pub samples: usize,
+    /// Cells of a map (width x height), read or generated.
+    pub map_cells: usize,
+    /// Simulated seconds of a trial.
+    pub time_cap_s: f64,
+    /// Replay frames times robots: what a replay holds in memory.
+    pub replay_robot_frames: u64,
+    /// Threads of `run_trials`.
+    pub threads: usize,
+}
+
+impl Default for Limits {
+    fn default() -> Self {
+        Limits {
+            robots: 10_000,
+            cells: 100_000,
+            grid: 1_000,
+            samples: 100_000,
+            map_cells: 1_000_000,
+            time_cap_s: 86_400.0,
+            replay_robot_frames: 50_000_000,
+            threads: 1_024,
+        }
+    }
+}
+
+impl Limits {
+    /// How far a caller may raise the limits: beyond these, memory or time run out.
+    pub const CEILING: Limits = Limits {
+        robots: 1_000_000,
+        cells: 10_000_000,
+        grid: 100_000,
+        samples: 10_000_000,
+        map_cells: 10_000_000,
+        time_cap_s: 31_536_000.0,
+        replay_robot_frames: 1_000_000_000,
+        threads: 65_536,
+    };
+
+    /// The limits as (name, value, ceiling), for checks and messages.
+    fn entries(&self) -> [(&'static str, f64, f64); 8] {
+        let c = Limits::CEILING;
+        [
+            ("robots", self.robots as f64, c.robots as f64),
+            ("cells", self.cells as f64, c.cells as f64),
+            ("grid", self.grid as f64, c.grid as f64),
+            ("samples", self.samples as f64, c.samples as f64),
+            ("map_cells", self.map_cells as f64, c.map_cells as f64),
+            ("time_cap_s", self.time_cap_s, c.time_cap_s),
+            (
+                "replay_robot_frames",
+                self.replay_robot_frames as f64,
+                c.replay_robot_frames as f64,
+            ),
+            ("threads", self.threads as f64, c.threads as f64),
+        ]
+    }
+
+    /// Refuses limits above the ceiling (or not a number).
+    fn checked(self) -> Result<Limits, String> {
+        for (name, value, ceiling) in self.entries() {
+            if !(value.is_finite() && value <= ceiling) {
+                return Err(format!(
+                    "limits.{name} = {value} is above the ceiling of {ceiling}"
+                ));
+            }
+        }
+        Ok(self)
+    }
+}
+
+/// The default limits as JSON (the Python layer reads them to word its messages).
+pub fn default_limits() -> String {
+    serde_json::to_string(&serde_json::json!({
+        "default": Limits::default(),
+        "ceiling": Limits::CEILING,
+    }))
+    .unwrap_or_default()
+}
+
+/// `Err` naming the key, value and limit when `value > limit`.
+fn at_most<T: PartialOrd + std::fmt::Display>(
+    key: &str,
+    value: T,
+    limit: T,
+    limit_name: &str,
+) -> Result<(), String> {
+    if value > limit {
+        return Err(format!(
+            "{key} = {value} is above the limit of {limit} (limits.{limit_name})"
+        ));
+    }
+    Ok(())
+}
 
 fn parse_kind(kind: &str) -> Result<Kind, String> {
     Kind::parse(kind)
@@ -13,11 +122,50 @@ fn parse_level(what: &str, level: &str) -> Result<Level, String> {
         .ok_or_else(|| format!("unknown {what} {level:?}; expected low, medium or high"))
 }
 
-fn parse_size(params_json: Option<&str>) -> Result<SizeParams, String> {
-    match params_json {
-        None => Ok(SizeParams::default()),
-        Some(s) => serde_json::from_str(s).map_err(|e| format!("bad size parameters: {e}")),
+/// The smallest grid side the corridor generators can work in (a border and one cell).
+pub const MIN_GRID: usize = 3;
+
+/// Size parameters and limits from the JSON the bindings pass; `limits` is an optional key.
+fn parse_size(params_json: Option<&str>) -> Result<(SizeParams, Limits), String> {
+    let Some(text) = params_json else {
+        return Ok((SizeParams::default(), Limits::default()));
+    };
+    let mut value: serde_json::Value =
+        serde_json::from_str(text).map_err(|e| format!("bad size parameters: {e}"))?;
+    let limits = match value.as_object_mut().and_then(|o| o.remove("limits")) {
+        Some(l) => serde_json::from_value::<Limits>(l)
+            .map_err(|e| format!("bad limits: {e}"))?
+            .checked()?,
+        None => Limits::default(),
+    };
+    let size: SizeParams =
+        serde_json::from_value(value).map_err(|e| format!("bad size parameters: {e}"))?;
+    check_size(&size, &limits)?;
+    Ok((size, limits))
+}
+
+/// Refuses generator sizes beyond the limits, or too small to generate in.
+fn check_size(s: &SizeParams, l: &Limits) -> Result<(), String> {
+    at_most("corridor_cells", s.corridor_cells, l.cells, "cells")?;
+    at_most("mixed_corridor_cells", s.mixed_corridor_cells, l.cells, "cells")?;
+    if let Some(g) = s.grid {
+        if g < MIN_GRID {
+            return Err(format!(
+                "grid = {g} is too small: the grid's side must be at least {MIN_GRID} cells"
+            ));
+        }
+        at_most("grid", g, l.grid, "grid")?;
     }
+    let room_area = s.room_side.saturating_mul(s.room_side);
+    at_most("room_side x room_side", room_area, l.map_cells, "map_cells")?;
+    at_most(
+        "rooms x room_side x room_side",
+        s.rooms.saturating_mul(room_area),
+        l.map_cells,
+        "map_cells",
+    )?;
+    let open_area = s.open_width.saturating_mul(s.open_height);
+    at_most("open_width x open_height", open_area, l.map_cells, "map_cells")
 }
 
 /// The level that matters for a kind: obstacle density for open spaces, branching otherwise.
@@ -28,19 +176,17 @@ fn level_for(kind: Kind, complexity: &str, obstacles: &str) -> Result<Level, Str
     }
 }
 
-/// The kind, level and size of a generated building, from the user's words.
+/// The kind, level, size and limits of a generated building, from the user's words.
 fn building(
     kind: &str,
     complexity: &str,
     obstacles: &str,
     params_json: Option<&str>,
-) -> Result<(Kind, Level, SizeParams), String> {
+) -> Result<(Kind, Level, SizeParams, Limits), String> {
     let kind = parse_kind(kind)?;
-    Ok((
-        kind,
-        level_for(kind, complexity, obstacles)?,
-        parse_size(params_json)?,
-    ))
+    let level = level_for(kind, complexity, obstacles)?;
+    let (size, limits) = parse_size(params_json)?;
+    Ok((kind, level, size, limits))
 }
 
 /// A generated building as map text.
@@ -51,14 +197,61 @@ pub fn generate_map(
     obstacles: &str,
     params_json: Option<&str>,
 ) -> Result<String, String> {
-    let (kind, level, size) = building(kind, complexity, obstacles, params_json)?;
+    let (kind, level, size, _) = building(kind, complexity, obstacles, params_json)?;
     let map = world::generate(kind, level, &size, seed).map_err(|e| e.to_string())?;
     Ok(world::print_map(&map))
 }
 
+/// Map text without a leading UTF-8 byte-order mark (some editors write one).
+fn without_bom(text: &str) -> &str {
+    text.strip_prefix('\u{feff}').unwrap_or(text)
+}
+
+/// Width and height of the map a text describes (as the parser reads it), without building it.
+fn map_extent(text: &str) -> (usize, usize) {
+    let (mut width, mut first, mut last) = (0, None, 0);
+    for (i, line) in text.lines().enumerate() {
+        let content = line.split(';').next().unwrap_or("").trim_end();
+        if !content.is_empty() {
+            width = width.max(content.chars().count());
+            first.get_or_insert(i);
+            last = i;
+        }
+    }
+    (width, first.map_or(0, |f| last - f + 1))
+}
+
+/// Parses map text after checking its size against the limits; errors give `line:col`.
+fn parse_limited(text: &str, limits: &Limits) -> Result<world::GridMap, String> {
+    let text = without_bom(text);
+    let (w, h) = map_extent(text);
+    if w.saturating_mul(h) > limits.map_cells {
+        return Err(format!(
+            "1:1: the map is {w} x {h} cells, above the limit of {} cells (limits.map_cells)",
+            limits.map_cells
+        ));
+    }
+    world::parse_map(text).map_err(|e| e.to_string())
+}
+
 /// Validates map text; returns it in canonical form or `source:line:col: message`.
 pub fn parse_map(text: &str, source: &str) -> Result<String, String> {
-    world::parse_map(text)
+    parse_map_limited(text, source, None)
+}
+
+/// [`parse_map`] with limits given as JSON (None: the defaults).
+pub fn parse_map_limited(
+    text: &str,
+    source: &str,
+    limits_json: Option<&str>,
+) -> Result<String, String> {
+    let limits = match limits_json {
+        None => Limits::default(),
+        Some(s) => serde_json::from_str::<Limits>(s)
+            .map_err(|e| format!("bad limits: {e}"))?
+            .checked()?,
+    };
+    parse_limited(text, &limits)
         .map(|m| world::print_map(&m))
         .map_err(|e| format!("{source}:{e}"))
 }
@@ -72,7 +265,11 @@ pub fn map_stats(
     obstacles: &str,
     params_json: Option<&str>,
 ) -> Result<String, String> {
-    let (kind, level, size) = building(kind, complexity, obstacles, params_json)?;
+    let (kind, level, size, limits) = building(kind, complexity, obstacles, params_json)?;
+    if samples < 1 {
+        return Err("samples must be at least 1".into());
+    }
+    at_most("samples", samples, limits.samples, "samples")?;
     let summary =
         world::stats::summarise(kind, level, &size, samples, seed).map_err(|e| e.to_string())?;
     serde_json::to_string(&summary).map_err(|e| e.to_string())
@@ -100,6 +297,9 @@ struct TrialConfigJson {
     /// The benchmark workload (docs/performance.md), not part of the model.
     #[serde(default)]
     bench_all_flying: bool,
+    /// Size limits (default: [`Limits::default`]).
+    #[serde(default)]
+    limits: Limits,
 }
 
 fn default_true() -> bool {
@@ -118,11 +318,12 @@ fn default_time_cap() -> f64 {
     3600.0
 }
 
-/// Parses and checks a trial config.
-fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> {
-    let c: TrialConfigJson =
-        serde_json::from_str(config_json).map_err(|e| format!("bad trial config: {e}"))?;
-    let map = world::parse_map(&c.map).map_err(|e| format!("<map>:{e}"))?;
+/// Refuses numbers a trial cannot run with: the swarm, its timing and its replay.
+fn check_trial_numbers(c: &TrialConfigJson, l: &Limits) -> Result<(), String> {
+    if c.robots < 1 {
+        return Err("robots must be at least 1".into());
+    }
+    at_most("robots", c.robots, l.robots, "robots")?;
     if !(c.ilp_s.is_finite() && c.ilp_s > 0.0) {
         return Err(format!(
             "ilp_s must be a positive number of seconds, not {}",
@@ -132,12 +333,32 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
     if !(c.time_cap_s.is_finite() && c.time_cap_s > 0.0) {
         return Err(format!("time_cap_s must be positive, not {}", c.time_cap_s));
     }
+    at_most("time_cap_s", c.time_cap_s, l.time_cap_s, "time_cap_s")?;
     if !(c.replay_hz.is_finite() && (0.0..=10.0).contains(&c.replay_hz)) {
         return Err(format!(
             "replay_hz must be between 0 and 10, not {}",
             c.replay_hz
         ));
     }
+    let frames = (c.replay_hz * c.time_cap_s).ceil() as u64 + 1;
+    let robot_frames = frames.saturating_mul(c.robots as u64 + 1);
+    if c.replay_hz > 0.0 && robot_frames > l.replay_robot_frames {
+        return Err(format!(
+            "a replay at replay_hz = {} of {} robots over time_cap_s = {} holds {robot_frames} \
+             robot-frames, above the limit of {} (limits.replay_robot_frames)",
+            c.replay_hz, c.robots, c.time_cap_s, l.replay_robot_frames
+        ));
+    }
+    Ok(())
+}
+
+/// Parses and checks a trial config.
+fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> {
+    let c: TrialConfigJson =
+        serde_json::from_str(config_json).map_err(|e| format!("bad trial config: {e}"))?;
+    let limits = c.limits.checked()?;
+    check_trial_numbers(&c, &limits)?;
+    let map = parse_limited(&c.map, &limits).map_err(|e| format!("<map>:{e}"))?;
     Ok(crate::trial::TrialConfig {
         map,
         robots: c.robots,
@@ -159,9 +380,15 @@ pub fn run_trial(config_json: &str) -> Result<String, String> {
     serde_json::to_string(&result).map_err(|e| e.to_string())
 }
 
+/// Checks a trial config without running it (what `run_trial` would refuse).
+pub fn check_trial(config_json: &str) -> Result<(), String> {
+    trial_config(config_json).map(|_| ())
+}
+
 /// Runs many trials on `threads` threads (0: all cores); results in input order.
 pub fn run_trials(configs: &[String], threads: usize) -> Result<Vec<String>, String> {
     use rayon::prelude::*;
+    at_most("threads", threads, Limits::default().threads, "threads")?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()

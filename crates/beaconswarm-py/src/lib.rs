@@ -25,9 +25,15 @@ fn generate_map(
 
 /// Validates map text and returns it in canonical form.
 #[pyfunction]
-#[pyo3(signature = (text, source="<map>"))]
-fn parse_map(text: &str, source: &str) -> PyResult<String> {
-    to_py(api::parse_map(text, source))
+#[pyo3(signature = (text, source="<map>", limits_json=None))]
+fn parse_map(text: &str, source: &str, limits_json: Option<&str>) -> PyResult<String> {
+    to_py(api::parse_map_limited(text, source, limits_json))
+}
+
+/// The core's size limits as JSON: `{"default": {...}, "ceiling": {...}}`.
+#[pyfunction]
+fn default_limits() -> String {
+    api::default_limits()
 }
 
 /// JSON statistics over generated buildings.
@@ -65,6 +71,12 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(map_stats, m)?)?;
     m.add_function(wrap_pyfunction!(run_trial, m)?)?;
     m.add_function(wrap_pyfunction!(run_trials, m)?)?;
+    m.add_function(wrap_pyfunction!(default_limits, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
+    // A panic reaches Python as this BaseException; the Python layer catches it by name.
+    m.add(
+        "PanicException",
+        m.py().get_type::<pyo3::panic::PanicException>(),
+    )?;
     Ok(())
 }

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import math
 import re
 import sys
 from dataclasses import dataclass
@@ -24,9 +25,19 @@ GROUP_KEYS = {
     "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
     "trials", "time_cap_s", "description", "size",
 }
-SIZE_KEYS = ("corridor_cells", "mixed_corridor_cells", "rooms", "room_side", "open_width",
-             "open_height", "obstacles", "grid")
-GROUP_NAME = re.compile(r"^[A-Za-z0-9][A-Za-z0-9_.-]*$")
+SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
+             "obstacle_count", "grid")
+# Older spellings of size keys, still read: the core's name for a mixed building's corridor
+# cells, and the `obstacles` of earlier docs (the level is `obstacles` outside `size`).
+SIZE_ALIASES = {"mixed_corridor_cells": "corridor_cells", "obstacles": "obstacle_count"}
+SIZE_APPLIES = {
+    "corridor": {"corridor_cells", "grid"},
+    "mixed": {"corridor_cells", "rooms", "room_side", "grid"},
+    "open": {"open_width", "open_height", "obstacle_count"},
+}
+MIN_GRID = 3  # the core's smallest grid side
+GROUP_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")
+STUDY_NAME_MAX = 200
 
 
 @dataclass(frozen=True)
@@ -124,10 +135,20 @@ class _Checker:
         return value
 
     def positive_number(self, value: Any, key: str) -> float:
-        """A positive number."""
-        if isinstance(value, bool) or not isinstance(value, (int, float)) or not value > 0:
-            raise self.fail(key, f"expected a positive number, got {value!r}")
+        """A positive finite number (nan and inf refused)."""
+        if (isinstance(value, bool) or not isinstance(value, (int, float))
+                or not (math.isfinite(value) and value > 0)):
+            raise self.fail(key, f"expected a positive finite number, got {value!r}")
         return float(value)
+
+    def within(self, value: float, limit: str, key: str) -> None:
+        """Refuse a value above one of the core's limits, saying how to raise it."""
+        from beaconswarm import core
+
+        try:
+            core.check_limit(value, limit, key)
+        except UserError as exc:
+            raise UserError(f"{self.path}: {exc}") from None
 
     def choice(self, value: Any, options: tuple[str, ...], key: str) -> str:
         """One of a few strings."""
@@ -149,9 +170,14 @@ def load_study(path: str | Path, trials_override: int | None = None) -> Study:
     """Read and validate a study file; raise UserError naming file, key and problem."""
     path = Path(path)
     try:
-        text = path.read_text(encoding="utf-8")
+        data = path.read_bytes()
     except OSError as exc:
-        raise UserError(f"{path}: cannot read study file: {exc.strerror or exc}") from exc
+        raise UserError(f"{path}: cannot read study file: {exc.strerror or exc}") from None
+    try:
+        text = data.decode("utf-8-sig")
+    except UnicodeDecodeError as exc:
+        raise UserError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})"
+                        ) from None
     return parse_study(text, str(path), path.parent, trials_override)
 
 
@@ -162,11 +188,9 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
     try:
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
-        raise UserError(f"{source}: invalid TOML: {exc}") from exc
+        raise UserError(f"{source}: invalid TOML: {exc}") from None
     check.known_keys(doc, TOP_KEYS, "")
-    name = doc.get("name", Path(source).stem)
-    if not isinstance(name, str) or not name:
-        raise check.fail("name", f"expected a non-empty string, got {name!r}")
+    name = _study_name(check, doc.get("name", Path(source).stem))
     base_seed = doc.get("base_seed")
     if isinstance(base_seed, bool) or not isinstance(base_seed, int) or base_seed < 0:
         raise check.fail("base_seed", f"expected a non-negative integer, got {base_seed!r}")
@@ -176,6 +200,8 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
     }
     if trials_override is not None:
         defaults["trials"] = check.positive_int(trials_override, "--trials")
+    if defaults["time_cap_s"] is not None:
+        check.within(defaults["time_cap_s"], "time_cap_s", "time_cap_s")
     groups = doc.get("groups")
     if not isinstance(groups, dict) or not groups:
         raise check.fail("groups", "expected at least one [groups.NAME] table")
@@ -185,6 +211,16 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
                                         trials_override is not None)
     return Study(name=name, path=source, base_seed=base_seed,
                  conditions=tuple(conditions), text=text)
+
+
+def _study_name(check: _Checker, name: Any) -> str:
+    """The study's name: one line of printable text (it goes into reports)."""
+    if not isinstance(name, str) or not name.strip():
+        raise check.fail("name", f"expected a non-empty string, got {name!r}")
+    if not name.isprintable() or len(name) > STUDY_NAME_MAX:
+        raise check.fail("name", f"expected one line of at most {STUDY_NAME_MAX} printable "
+                         f"characters, got {name!r}")
+    return name
 
 
 def _optional_number(check: _Checker, table: dict[str, Any], key: str,
@@ -199,8 +235,9 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
                       base_dir: Path | None, override: bool) -> list[Condition]:
     """Expand one [groups.NAME] table into its conditions (one per ILP)."""
     where = f"groups.{gname}."
-    if not GROUP_NAME.match(gname):
-        raise check.fail(f"groups.{gname}", "group names use letters, digits, '_', '.', '-'")
+    if not GROUP_NAME.fullmatch(gname):
+        raise check.fail(f"groups.{gname!r}", "group names use up to 100 letters, digits, "
+                         "'_', '.', '-', starting with a letter or digit")
     if not isinstance(table, dict):
         raise check.fail(f"groups.{gname}", "expected a table")
     check.known_keys(table, GROUP_KEYS, where)
@@ -210,6 +247,11 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
     trials = defaults["trials"]
     if "trials" in table and not override:
         trials = check.positive_int(table["trials"], f"{where}trials")
+    robots = check.positive_int(table.get("robots", 20), f"{where}robots")
+    check.within(robots, "robots", f"{where}robots")
+    time_cap_s = _optional_number(check, table, "time_cap_s", defaults["time_cap_s"], where)
+    if time_cap_s is not None:
+        check.within(time_cap_s, "time_cap_s", f"{where}time_cap_s")
     common = {
         "group": gname,
         "kind": kind,
@@ -219,27 +261,58 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
                                   f"{where}obstacles"),
         "map_path": map_path,
         "map_text": map_text,
-        "robots": check.positive_int(table.get("robots", 20), f"{where}robots"),
+        "robots": robots,
         "beacon_mode": check.choice(table.get("beacon_mode", "ceiling"), BEACON_MODES,
                                     f"{where}beacon_mode"),
-        "time_cap_s": _optional_number(check, table, "time_cap_s", defaults["time_cap_s"],
-                                       where),
+        "time_cap_s": time_cap_s,
         "trials": trials,
-        "size": _size(check, table.get("size", {}), f"{where}size", map_text is not None),
+        "size": _size(check, table.get("size", {}), f"{where}size", kind),
     }
+    _levels_apply(check, table, kind, where)
     return [Condition(ilp_s=ilp, **common) for ilp in check.ilps(table["ilp_s"], f"{where}ilp_s")]
 
 
-def _size(check: _Checker, table: Any, key: str, has_map: bool) -> tuple[tuple[str, int], ...]:
-    """The generator's size parameters (sorted), e.g. {corridor_cells = 10}."""
+def _levels_apply(check: _Checker, table: dict[str, Any], kind: str, where: str) -> None:
+    """Refuse a level that does not apply to the kind (complexity of an open space...)."""
+    wrong = {"open": "complexity", "corridor": "obstacles", "mixed": "obstacles"}.get(kind)
+    if wrong is not None and wrong in table:
+        raise check.fail(f"{where}{wrong}", f"does not apply to {kind} buildings")
+
+
+def _size(check: _Checker, table: Any, key: str, kind: str) -> tuple[tuple[str, int], ...]:
+    """The generator's size parameters (canonical names, sorted), e.g. {corridor_cells = 10}."""
     if not isinstance(table, dict):
         raise check.fail(key, f"expected a table of generator sizes, got {table!r}")
-    if table and has_map:
+    if table and kind == "map":
         raise check.fail(key, "not allowed together with 'map'")
-    for name in table:
-        if name not in SIZE_KEYS:
+    size: dict[str, int] = {}
+    for name, value in table.items():
+        canonical = SIZE_ALIASES.get(name, name)
+        if canonical not in SIZE_KEYS:
             raise check.fail(f"{key}.{name}", f"unknown size (known: {', '.join(SIZE_KEYS)})")
-    return tuple(sorted((k, check.positive_int(v, f"{key}.{k}")) for k, v in table.items()))
+        if canonical not in SIZE_APPLIES[kind]:
+            raise check.fail(f"{key}.{name}", f"does not apply to {kind} buildings")
+        if canonical in size:
+            raise check.fail(f"{key}.{name}", f"given twice (as {canonical} too)")
+        size[canonical] = check.positive_int(value, f"{key}.{name}")
+    _size_limits(check, size, key)
+    return tuple(sorted(size.items()))
+
+
+def _size_limits(check: _Checker, size: dict[str, int], key: str) -> None:
+    """Refuse sizes that the core would refuse, naming the key and the limit."""
+    if "corridor_cells" in size:
+        check.within(size["corridor_cells"], "cells", f"{key}.corridor_cells")
+    if "grid" in size:
+        if size["grid"] < MIN_GRID:
+            raise check.fail(f"{key}.grid", f"{size['grid']} is too small (at least {MIN_GRID})")
+        check.within(size["grid"], "grid", f"{key}.grid")
+    if "rooms" in size or "room_side" in size:
+        area = size.get("rooms", 1) * size.get("room_side", 1) ** 2
+        check.within(area, "map_cells", f"{key}.rooms x {key}.room_side^2")
+    if "open_width" in size or "open_height" in size:
+        area = size.get("open_width", 1) * size.get("open_height", 1)
+        check.within(area, "map_cells", f"{key}.open_width x {key}.open_height")
 
 
 def _environment(check: _Checker, table: dict[str, Any], where: str,

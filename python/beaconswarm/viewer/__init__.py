@@ -15,6 +15,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
+from beaconswarm.errors import writing
 from beaconswarm.viewer.compact import compact_replay, validate_replay
 
 __all__ = ["compact_replay", "render_replay_html", "validate_replay", "write_replay_html"]
@@ -101,7 +102,8 @@ def write_replay_html(
     """Write a self-contained offline HTML replay of a trial result and return its path."""
     out = Path(path)
     text = render_replay_html(result, title, max_bytes=max_bytes)
-    if out.parent != Path(""):
-        out.parent.mkdir(parents=True, exist_ok=True)
-    out.write_text(text, encoding="utf-8")
+    with writing(out, "replay file"):
+        if out.parent != Path(""):
+            out.parent.mkdir(parents=True, exist_ok=True)
+        out.write_text(text, encoding="utf-8")
     return out
