@@ -81,7 +81,7 @@ def test_small_study_runs_reports_and_finds_an_optimum(study_file, local_db, tmp
                                                        capsys):
     rows = stored(local_db)
     assert len(rows) == 2 * TRIALS and {v[0] for v in rows.values()} == {"ok"}
-    spec = runner.plan(load_study(study_file))[0]
+    spec = next(runner.plan(load_study(study_file)))
     fresh = core.run_trial(runner.trial_config(spec))
     assert json.loads(rows[spec.key][2]) == fresh
     capsys.readouterr()

@@ -209,7 +209,7 @@ def test_map_file_groups_read_the_map_relative_to_the_study(tmp_path, core):
     cond = study.conditions[0]
     assert cond.map_text == "#####\n#B..#\n#####\n"
     assert (cond.kind, cond.family, cond.level) == ("map", "map-office", "")
-    spec = runner.plan(study)[0]
+    spec = next(runner.plan(study))
     assert runner.trial_config(spec)["map"] == cond.map_text
     missing = text.replace("office.txt", "gone.txt")
     with pytest.raises(UserError, match=r"groups\.office\.map: map file not found"):
@@ -235,14 +235,15 @@ def test_trial_seeds_are_stable_distinct_and_fit_63_bits():
 
 def test_seeds_depend_on_what_is_simulated_not_on_group_names():
     renamed = SMALL.replace("corridor-low", "c-low")
-    a, b = runner.plan(parse_study(SMALL, "a")), runner.plan(parse_study(renamed, "b"))
+    a = list(runner.plan(parse_study(SMALL, "a")))
+    b = list(runner.plan(parse_study(renamed, "b")))
     assert [s.seed for s in a] == [s.seed for s in b]
     assert a[0].key != b[0].key
 
 
 def test_beacon_modes_compare_paired_on_the_same_buildings(core):
     text = SMALL + '[groups.mixed-ceiling]\nkind = "mixed"\nrobots = 5\nilp_s = [2]\n'
-    specs = runner.plan(parse_study(text, "t"))
+    specs = list(runner.plan(parse_study(text, "t")))
     hover = [s for s in specs if s.condition.group == "mixed-hover"]
     ceiling = [s for s in specs if s.condition.group == "mixed-ceiling"]
     assert [s.seed for s in hover] == [s.seed for s in ceiling]
@@ -254,7 +255,7 @@ def test_beacon_modes_compare_paired_on_the_same_buildings(core):
 
 
 def test_plan_runs_trial_index_first_so_partial_studies_are_balanced():
-    specs = runner.plan(parse_study(SMALL, "t"))
+    specs = list(runner.plan(parse_study(SMALL, "t")))
     assert len(specs) == 28
     assert [s.index for s in specs[:7]] == [0] * 7
     assert len({s.condition.key for s in specs[:7]}) == 7
@@ -263,7 +264,7 @@ def test_plan_runs_trial_index_first_so_partial_studies_are_balanced():
 def test_trial_config_generates_the_map_from_the_trial_seed(core):
     text = SMALL.replace('complexity = "low"', 'complexity = "low"\nsize = {corridor_cells = 8}'
                          '\ntime_cap_s = 30')
-    spec = runner.plan(parse_study(text, "t"))[0]
+    spec = next(runner.plan(parse_study(text, "t")))
     config = runner.trial_config(spec)
     assert config == {"map": f"corridor/low/medium/{spec.seed}/[('corridor_cells', 8)]",
                       "robots": 5, "ilp_s": 2.0, "seed": spec.seed, "beacon_mode": "ceiling",
@@ -326,8 +327,8 @@ def test_an_interrupted_run_resumes_to_the_uninterrupted_result(tmp_path, core):
     study = load_study(tmp_path / "study.toml")
 
     def dies_after(n):
-        def execute(specs):
-            for i, record in enumerate(runner.run_local(specs, 2)):
+        def execute(specs, count):
+            for i, record in enumerate(runner.run_local(specs, count, 2)):
                 if i == n:
                     raise KeyboardInterrupt
                 yield record
@@ -349,12 +350,12 @@ def test_store_refuses_a_second_writer_and_another_study(tmp_path, core):
     with Store(db, writer=True), pytest.raises(UserError, match="another study run"):
         Store(db, writer=True)
     other = write(tmp_path, SMALL.replace("base_seed = 11", "base_seed = 12"), "other.toml")
-    with pytest.raises(UserError, match="use another --db"):
+    with pytest.raises(UserError, match="use --force .* or another --db"):
         cli("study", "run", str(other), "--db", str(db), "--quiet")
 
 
 def test_the_unique_key_keeps_one_row_per_trial(tmp_path, core):
-    spec = runner.plan(parse_study(SMALL, "t"))[0]
+    spec = next(runner.plan(parse_study(SMALL, "t")))
     record = runner.run_one(spec)
     with Store(tmp_path / "u.sqlite", writer=True) as store:
         assert store.add(record) is True
@@ -598,8 +599,8 @@ def test_optimal_ilp_command_prints_json_and_saves_the_curves(tmp_path, capsys):
 def test_dask_batches_cover_every_trial_once():
     from beaconswarm.study.dask_runner import batch_size, batches
 
-    specs = runner.plan(parse_study(SMALL, "t"))
-    parts = batches(specs, batch_size(len(specs), threads=2))
+    specs = list(runner.plan(parse_study(SMALL, "t")))
+    parts = list(batches(specs, batch_size(len(specs), threads=2)))
     assert batch_size(len(specs), 2) == 4 and batch_size(10_000, 2) == 50
     assert [s for p in parts for s in p] == specs
 

@@ -8,6 +8,10 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from beaconswarm.errors import UserError, output_path, writing
+
+MAX_WORKERS = 1024
+
 if TYPE_CHECKING:
     from beaconswarm.study.runner import Executor
 
@@ -50,6 +54,9 @@ def _add_run(commands: argparse._SubParsersAction) -> None:
                      help="trials per Dask task (default: automatic)")
     run.add_argument("--retry-failed", action="store_true",
                      help="run failed trials again instead of keeping their failure")
+    run.add_argument("--force", action="store_true",
+                     help="if the database holds another study (or this one with other "
+                     "conditions), discard its trials and start over")
     run.add_argument("--quiet", action="store_true", help="no progress bar")
     run.set_defaults(func=cmd_run)
 
@@ -85,10 +92,14 @@ def _executor(args: argparse.Namespace) -> Executor:
     """Where the trials run: the Dask cluster of --scheduler, or local threads."""
     from beaconswarm.study.runner import default_workers, local_executor
 
-    if args.scheduler:
+    if args.scheduler is not None:
         from beaconswarm.study.dask_runner import run_dask
 
         return run_dask(args.scheduler, args.batch_size)
+    if args.batch_size is not None:
+        raise UserError("--batch-size does not apply without --scheduler")
+    if args.workers is not None and args.workers > MAX_WORKERS:
+        raise UserError(f"--workers: {args.workers} is above {MAX_WORKERS} threads")
     return local_executor(args.workers or default_workers())
 
 
@@ -100,11 +111,13 @@ def cmd_run(args: argparse.Namespace) -> int:
 
     study = load_study(args.study_file, trials_override=args.trials)
     db = Path(args.db) if args.db else Path(Path(args.study_file).stem + ".sqlite")
+    output_path(db, "--db")
+    execute = _executor(args)
     with Store(db, writer=True) as store:
         if args.retry_failed:
             store.delete_failed()
         try:
-            summary = run_study(study, store, _executor(args), quiet=args.quiet)
+            summary = run_study(study, store, execute, quiet=args.quiet, force=args.force)
         except KeyboardInterrupt:
             print(f"interrupted; finished trials are stored in {db}: run again to resume",
                   file=sys.stderr)
@@ -128,7 +141,8 @@ def cmd_report(args: argparse.Namespace) -> int:
 
     db = Path(args.db)
     out = Path(args.out) if args.out else db.with_name(db.stem + "-report")
-    with Store(db) as store:
+    output_path(out, "--out", directory=True)
+    with Store(db) as store, writing(out, "--out"):
         report = build_report(store, out)
     if args.json:
         print(json.dumps(jsonable(asdict(report)), indent=2, allow_nan=False))
@@ -148,10 +162,13 @@ def cmd_optimal(args: argparse.Namespace) -> int:
 
     weights = parse_weights(args.weights)
     db = Path(args.db)
+    png_path = Path(args.out) if args.out else db.with_name(f"optimal-ilp-{args.env}.png")
+    output_path(png_path, "--out")
     with Store(db) as store:
         summary = condition_summary(trials_frame(store))
     opt = optimise(summary, args.env, weights, args.interp)
-    png = plot(opt, Path(args.out) if args.out else db.with_name(f"optimal-ilp-{args.env}.png"))
+    with writing(png_path, "--out"):
+        png = plot(opt, png_path)
     if args.json:
         print(json.dumps({**opt.to_json(), "png": str(png)}, indent=2))
     else:

@@ -10,6 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from beaconswarm.core import check_limit
 from beaconswarm.errors import UserError
 
 if sys.version_info >= (3, 11):
@@ -143,10 +144,8 @@ class _Checker:
 
     def within(self, value: float, limit: str, key: str) -> None:
         """Refuse a value above one of the core's limits, saying how to raise it."""
-        from beaconswarm import core
-
         try:
-            core.check_limit(value, limit, key)
+            check_limit(value, limit, key)
         except UserError as exc:
             raise UserError(f"{self.path}: {exc}") from None
 

@@ -1,14 +1,20 @@
-"""Running a study's trials on a Dask cluster, in batches; the driver stores the results."""
+"""Running a study's trials on a Dask cluster, in batches; the driver stores the results.
+
+The driver trusts the cluster with the trials' specs and the code that runs them, and checks
+what comes back: a batch's records must be exactly its trials (docs/study.md).
+"""
 
 from __future__ import annotations
 
+import asyncio
+import itertools
 import math
 import sys
-from collections.abc import Iterator
-from typing import TYPE_CHECKING
+from collections.abc import Iterable, Iterator
+from typing import TYPE_CHECKING, Any
 
 from beaconswarm.errors import UserError
-from beaconswarm.study.runner import Executor, TrialSpec, run_one
+from beaconswarm.study.runner import Executor, TrialSpec, record_of, run_one
 from beaconswarm.study.store import TrialRecord
 
 if TYPE_CHECKING:
@@ -16,6 +22,7 @@ if TYPE_CHECKING:
 
 MAX_BATCH = 50
 BATCHES_PER_THREAD = 4
+IN_FLIGHT_PER_THREAD = 2 * BATCHES_PER_THREAD  # batches submitted ahead: bounded memory
 CONNECT_TIMEOUT = "10s"
 
 
@@ -29,9 +36,11 @@ def batch_size(trials: int, threads: int) -> int:
     return max(1, min(MAX_BATCH, math.ceil(trials / max(1, BATCHES_PER_THREAD * threads))))
 
 
-def batches(specs: list[TrialSpec], size: int) -> list[list[TrialSpec]]:
-    """Split the trials into consecutive batches of `size`."""
-    return [specs[i:i + size] for i in range(0, len(specs), size)]
+def batches(specs: Iterable[TrialSpec], size: int) -> Iterator[list[TrialSpec]]:
+    """Split the trials into consecutive batches of `size`, lazily."""
+    it = iter(specs)
+    while batch := list(itertools.islice(it, size)):
+        yield batch
 
 
 def connect(address: str) -> Client:
@@ -40,34 +49,75 @@ def connect(address: str) -> Client:
 
     try:
         return Client(address, timeout=CONNECT_TIMEOUT)
-    except (OSError, TimeoutError) as exc:
-        raise UserError(f"cannot reach the Dask scheduler at {address}: {exc}") from exc
+    except (OSError, TimeoutError, ValueError, TypeError) as exc:
+        raise UserError(f"--scheduler {address}: cannot reach the Dask scheduler: {exc}"
+                        ) from None
+
+
+def checked_records(batch: list[TrialSpec], result: Any) -> list[TrialRecord]:
+    """The batch's records as the driver builds them from the worker's outcomes.
+
+    Refuses (UserError) a result that is not one record per trial of the batch, in order;
+    the condition's fields come from the driver's own specs, never from the worker.
+    """
+    if not isinstance(result, list) or len(result) != len(batch):
+        raise UserError(f"expected {len(batch)} trial records, got {type(result).__name__}")
+    out = []
+    for spec, rec in zip(batch, result, strict=True):
+        if not isinstance(rec, TrialRecord) or (rec.condition, rec.seed, rec.trial_index) != (
+                spec.condition.key, spec.seed, spec.index):
+            raise UserError(f"a record that does not match the trial asked for "
+                            f"(seed {spec.seed} of {spec.condition.key})")
+        if rec.status not in ("ok", "failed") or not (
+                rec.metrics is None or isinstance(rec.metrics, dict)):
+            raise UserError(f"a malformed record for seed {spec.seed}")
+        out.append(record_of(spec, rec.status, None if rec.error is None else str(rec.error),
+                             rec.metrics, str(rec.code_version), float(rec.wall_s)))
+    return out
+
+
+def _refill(client: Client, parts: Iterator[list[TrialSpec]], pending: dict[Any, Any],
+            ahead: int) -> None:
+    """Submit batches until `ahead` are in flight (or none are left)."""
+    for batch in itertools.islice(parts, max(0, ahead - len(pending))):
+        pending[client.submit(run_batch, batch, pure=False)] = batch
 
 
 def run_dask(address: str, size: int | None = None) -> Executor:
     """An executor that sends batches of trials to the cluster at `address`."""
 
-    def execute(specs: list[TrialSpec]) -> Iterator[TrialRecord]:
+    def execute(specs: Iterable[TrialSpec], count: int) -> Iterator[TrialRecord]:
         """Submit the batches and yield their trials as each batch finishes."""
         from dask.distributed import as_completed
 
-        if not specs:
+        if count == 0:
             return
         client = connect(address)
         try:
-            threads = sum(client.nthreads().values())
-            parts = batches(specs, size or batch_size(len(specs), threads))
-            futures = [client.submit(run_batch, b, pure=False) for b in parts]
-            for future in as_completed(futures):
-                try:
-                    records = future.result()
-                except Exception as exc:  # the cluster lost it: the trials stay missing
-                    print(f"a batch failed on the cluster ({type(exc).__name__}: {exc}); "
-                          "its trials stay missing: run the study again", file=sys.stderr)
-                    continue
-                yield from records
+            threads = max(1, sum(client.nthreads().values()))
+            parts = batches(specs, size or batch_size(count, threads))
+            pending: dict[Any, list[TrialSpec]] = {}
+            _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
+            running = as_completed(list(pending))
+            for future in running:
+                batch = pending.pop(future)
+                yield from _batch_records(future, batch)
+                before = set(pending)
+                _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
+                for new in set(pending) - before:
+                    running.add(new)
         finally:
             client.close()
 
     return execute
 
+
+def _batch_records(future: Any, batch: list[TrialSpec]) -> list[TrialRecord]:
+    """A finished batch's checked records; none (with a warning) if it failed or is wrong."""
+    try:
+        return checked_records(batch, future.result())
+    except (Exception, asyncio.CancelledError) as exc:  # lost or mangled: trials stay missing
+        print(f"a batch of {len(batch)} trials failed on the cluster "
+              f"({type(exc).__name__}: {exc}); its trials stay missing: run the study again",
+              file=sys.stderr)
+        return []

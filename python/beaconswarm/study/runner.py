@@ -5,12 +5,14 @@ from __future__ import annotations
 import functools
 import hashlib
 import importlib.metadata
+import itertools
+import json
 import os
 import subprocess
 import sys
 import time
 from collections.abc import Callable, Iterable, Iterator
-from concurrent.futures import Future, ThreadPoolExecutor, as_completed
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -49,20 +51,34 @@ class RunSummary:
     wall_s: float
 
 
-Executor = Callable[[list[TrialSpec]], Iterator[TrialRecord]]
+# An executor runs the given trials (an iterator, consumed lazily; `count` of them) and
+# yields their records as they finish.
+Executor = Callable[[Iterable["TrialSpec"], int], Iterator[TrialRecord]]
+IN_FLIGHT_PER_WORKER = 4  # local trials submitted ahead of the results: bounded memory
 
 
-def plan(study: Study) -> list[TrialSpec]:
-    """Every trial of the study, trial index first, so a partial study is balanced."""
-    specs = [TrialSpec(c, i, trial_seed(study.base_seed, c.seed_spec(), i))
-             for c in study.conditions for i in range(c.trials)]
-    order = {c.key: n for n, c in enumerate(study.conditions)}
-    return sorted(specs, key=lambda s: (s.index, order[s.condition.key]))
+def plan(study: Study) -> Iterator[TrialSpec]:
+    """Every trial of the study, lazily, trial index first, so a partial study is balanced."""
+    most = max((c.trials for c in study.conditions), default=0)
+    for index in range(most):
+        for cond in study.conditions:
+            if index < cond.trials:
+                yield TrialSpec(cond, index, trial_seed(study.base_seed, cond.seed_spec(), index))
 
 
-def missing(specs: Iterable[TrialSpec], done: set[tuple[str, int]]) -> list[TrialSpec]:
-    """The trials whose key is not stored yet."""
-    return [s for s in specs if s.key not in done]
+def planned_count(study: Study) -> int:
+    """How many trials the study has."""
+    return sum(c.trials for c in study.conditions)
+
+
+def missing(specs: Iterable[TrialSpec], store: Store) -> Iterator[TrialSpec]:
+    """The trials not stored yet, lazily (one look-up each: memory stays bounded)."""
+    return (s for s in specs if not store.has(*s.key))
+
+
+def stored_count(study: Study, store: Store) -> int:
+    """How many of the study's trials the store holds."""
+    return sum(store.count_below(c.key, c.trials) for c in study.conditions)
 
 
 def trial_config(spec: TrialSpec) -> dict[str, Any]:
@@ -134,22 +150,42 @@ def run_one(spec: TrialSpec) -> TrialRecord:
         metrics.pop("replay", None)
     except Exception as exc:  # a failed trial is data: the study goes on
         metrics, error = None, f"{type(exc).__name__}: {exc}"
+    except getattr(core, "PanicException", ()) as exc:  # a core bug (a BaseException)
+        metrics, error = None, f"core panic: {exc}"
+    return record_of(spec, "ok" if error is None else "failed", error, metrics,
+                     code_version(metrics), time.perf_counter() - start)
+
+
+def record_of(spec: TrialSpec, status: str, error: str | None, metrics: dict[str, Any] | None,
+              version: str, wall_s: float) -> TrialRecord:
+    """The record of a trial: the condition's fields from the spec, the outcome as given."""
     cond = spec.condition
     return TrialRecord(
         condition=cond.key, seed=spec.seed, trial_index=spec.index, group_name=cond.group,
         family=cond.family, kind=cond.kind, level=cond.level, map_path=cond.map_path,
-        robots=cond.robots, ilp_s=cond.ilp_s, beacon_mode=cond.beacon_mode,
-        status="ok" if error is None else "failed", error=error, metrics=metrics,
-        code_version=code_version(metrics), wall_s=time.perf_counter() - start)
+        robots=cond.robots, ilp_s=cond.ilp_s, beacon_mode=cond.beacon_mode, status=status,
+        error=error, metrics=metrics, code_version=version, wall_s=wall_s)
 
 
-def run_local(specs: list[TrialSpec], workers: int) -> Iterator[TrialRecord]:
-    """Run trials on a thread pool (the core releases the GIL); yield them as they finish."""
+def run_local(specs: Iterable[TrialSpec], count: int, workers: int) -> Iterator[TrialRecord]:
+    """Run trials on a thread pool (the core releases the GIL); yield them as they finish.
+
+    At most IN_FLIGHT_PER_WORKER trials per worker are submitted ahead, so memory stays
+    bounded whatever the number of trials.
+    """
+    del count  # the local pool needs no batch sizes
+    todo = iter(specs)
     pool = ThreadPoolExecutor(max_workers=workers, thread_name_prefix="trial")
-    futures: list[Future[TrialRecord]] = [pool.submit(run_one, s) for s in specs]
+    pending: set[Future[TrialRecord]] = set()
     try:
-        for future in as_completed(futures):
-            yield future.result()
+        while True:
+            for spec in itertools.islice(todo, workers * IN_FLIGHT_PER_WORKER - len(pending)):
+                pending.add(pool.submit(run_one, spec))
+            if not pending:
+                return
+            done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            for future in done:
+                yield future.result()
     finally:
         pool.shutdown(wait=False, cancel_futures=True)
 
@@ -167,30 +203,60 @@ def default_workers() -> int:
         return os.cpu_count() or 1
 
 
-def claim_store(store: Store, study: Study) -> None:
-    """Bind the store to this study (name, base seed); refuse a store of another study."""
-    for key, value in (("study_name", study.name), ("base_seed", str(study.base_seed))):
-        stored = store.get_meta(key)
-        if stored is not None and stored != value:
-            raise UserError(f"{store.path}: holds study {store.get_meta('study_name')!r} with "
-                            f"base seed {store.get_meta('base_seed')}; this is {study.name!r} "
-                            f"with base seed {study.base_seed}: use another --db")
-        store.set_meta(key, value)
+def conditions_digest(study: Study) -> str:
+    """A digest of the study's resolved conditions and base seed (not of trial counts)."""
+    keys = sorted(c.key for c in study.conditions)
+    text = json.dumps({"base_seed": study.base_seed, "conditions": keys})
+    return hashlib.blake2b(text.encode("utf-8"), digest_size=16).hexdigest()
+
+
+def claim_store(store: Store, study: Study, force: bool = False) -> None:
+    """Bind the store to this study; refuse a store of another study or of changed conditions.
+
+    With `force`, a store that holds another study is emptied first (a fresh start).
+    """
+    digest = conditions_digest(study)
+    problem = _claim_problem(store, study, digest)
+    if problem and not force:
+        raise UserError(f"{store.path}: {problem}: use --force to discard its trials and "
+                        "start over, or another --db")
+    if problem:
+        store.clear()
+    store.set_meta("study_name", study.name)
+    store.set_meta("base_seed", str(study.base_seed))
+    store.set_meta("conditions_digest", digest)
     store.set_meta("study_file", study.path)
     store.set_meta("study_toml", study.text)
 
 
-def run_study(study: Study, store: Store, execute: Executor, quiet: bool = False) -> RunSummary:
+def _claim_problem(store: Store, study: Study, digest: str) -> str | None:
+    """Why the store cannot take this study's trials (None: it can)."""
+    name, seed = store.get_meta("study_name"), store.get_meta("base_seed")
+    if name is not None and (name, seed) != (study.name, str(study.base_seed)):
+        return (f"holds study {name!r} with base seed {seed}; this is {study.name!r} "
+                f"with base seed {study.base_seed}")
+    stored = store.get_meta("conditions_digest")
+    if stored is not None and stored != digest:
+        return f"holds study {name!r} with other conditions (the study file changed)"
+    if stored is None:  # a store from before digests: its trials must be of these conditions
+        foreign = set(store.conditions()) - {c.key for c in study.conditions}
+        if foreign:
+            return f"holds trials of {len(foreign)} condition(s) that this study does not have"
+    return None
+
+
+def run_study(study: Study, store: Store, execute: Executor, quiet: bool = False,
+              force: bool = False) -> RunSummary:
     """Run the study's missing trials with `execute`, storing each result in the driver."""
     start = time.perf_counter()
-    claim_store(store, study)
-    specs = plan(study)
-    todo = missing(specs, store.done_keys())
+    claim_store(store, study, force)
+    total, already = planned_count(study), stored_count(study, store)
+    todo = total - already
     ran = failed = 0
-    bar = tqdm(total=len(specs), initial=len(specs) - len(todo), unit="trial",
-               desc=study.name, file=sys.stderr, disable=quiet, dynamic_ncols=True)
+    bar = tqdm(total=total, initial=already, unit="trial", desc=study.name, file=sys.stderr,
+               disable=quiet or todo == 0, dynamic_ncols=True)
     try:
-        for record in execute(todo):
+        for record in execute(missing(plan(study), store), todo):
             ran += store.add(record)
             failed += record.status == "failed"
             bar.update(1)
@@ -198,5 +264,5 @@ def run_study(study: Study, store: Store, execute: Executor, quiet: bool = False
                 bar.write(f"trial failed: {record.condition} seed {record.seed}: {record.error}")
     finally:
         bar.close()
-    return RunSummary(planned=len(specs), already=len(specs) - len(todo), ran=ran,
-                      failed_now=failed, lost=len(todo) - ran, wall_s=time.perf_counter() - start)
+    return RunSummary(planned=total, already=already, ran=ran, failed_now=failed,
+                      lost=todo - ran, wall_s=time.perf_counter() - start)

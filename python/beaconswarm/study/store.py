@@ -2,18 +2,23 @@
 
 from __future__ import annotations
 
-import fcntl
 import json
 import sqlite3
 import time
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
+from functools import wraps
 from pathlib import Path
-from typing import IO, Any
+from typing import Any, TypeVar
+
+from filelock import FileLock, Timeout
 
 from beaconswarm.errors import UserError
 
 SCHEMA_VERSION = "1"
+# PRAGMA application_id of a study store ("BSW1"), written when the store is created.
+APPLICATION_ID = 0x42535731
+T = TypeVar("T")
 SCHEMA = """
 CREATE TABLE IF NOT EXISTS meta (key TEXT PRIMARY KEY, value TEXT NOT NULL);
 CREATE TABLE IF NOT EXISTS trials (
@@ -73,57 +78,98 @@ class TrialRecord:
         return tuple(values[c] for c in COLUMNS)
 
 
+def _database_errors(method: Callable[..., T]) -> Callable[..., T]:
+    """A store method whose SQLite or JSON failures become one-line UserErrors."""
+
+    @wraps(method)
+    def wrapper(self: Store, *args: Any, **kwargs: Any) -> T:
+        try:
+            return method(self, *args, **kwargs)
+        except sqlite3.DatabaseError as exc:
+            raise UserError(f"{self.path}: damaged or not a study database ({exc})") from None
+        except (json.JSONDecodeError, TypeError) as exc:
+            raise UserError(f"{self.path}: damaged study database (bad metrics: {exc})"
+                            ) from None
+
+    return wrapper
+
+
 class Store:
     """A study database; open it for writing with `writer=True` (one writer at a time)."""
 
     def __init__(self, path: str | Path, writer: bool = False) -> None:
         self.path = Path(path)
-        self._lock: IO[str] | None = None
+        self.db: sqlite3.Connection | None = None
+        self._lock: FileLock | None = None
         if writer:
             self._take_lock()
         elif not self.path.is_file():
             raise UserError(f"{self.path}: no such study database")
         try:
-            self.db = sqlite3.connect(self.path, timeout=30.0)
-            self.db.execute("PRAGMA journal_mode=WAL")
-            self.db.execute("PRAGMA synchronous=NORMAL")
-            if writer:
-                self.db.executescript(SCHEMA)
-            self._check_schema()
+            self._open(writer)
         except sqlite3.DatabaseError as exc:
             self.close()
-            raise UserError(f"{self.path}: not a study database ({exc})") from exc
+            raise UserError(f"{self.path}: not a study database ({exc})") from None
+        except BaseException:
+            self.close()
+            raise
+
+    def _open(self, writer: bool) -> None:
+        """Connect, check that the file is a study store (or new), and create the schema."""
+        if self.path.exists() and not self.path.is_file():
+            raise UserError(f"{self.path}: not a file")
+        self.db = sqlite3.connect(self.path, timeout=30.0)
+        tables = {r[0] for r in self.db.execute("SELECT name FROM sqlite_master")}
+        if tables:
+            self._check_schema(tables)
+        elif not writer:
+            raise UserError(f"{self.path}: not a study database (it is empty)")
+        self.db.execute("PRAGMA journal_mode=WAL")
+        self.db.execute("PRAGMA synchronous=NORMAL")
+        if writer and not tables:
+            self.db.executescript(SCHEMA)
+            self.db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
+            self.set_meta("schema_version", SCHEMA_VERSION)
 
     def _take_lock(self) -> None:
-        """Hold an exclusive lock beside the database so that only one driver writes."""
-        self.path.parent.mkdir(parents=True, exist_ok=True)
-        self._lock = open(f"{self.path}.lock", "w")  # held open while writing
+        """Hold an exclusive lock beside the database (its real path) so only one driver writes."""
         try:
-            fcntl.flock(self._lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            lock = FileLock(f"{self.path.resolve()}.lock")
+            lock.acquire(timeout=0)
+        except Timeout:
+            raise UserError(f"{self.path}: another study run is writing to it") from None
         except OSError as exc:
-            self._lock.close()
-            self._lock = None
-            raise UserError(f"{self.path}: another study run is writing to it") from exc
+            raise UserError(f"{self.path}: cannot create its lock file: "
+                            f"{exc.strerror or exc}") from None
+        self._lock = lock
 
-    def _check_schema(self) -> None:
-        """Refuse files that are SQLite but not a study store."""
-        tables = {r[0] for r in self.db.execute("SELECT name FROM sqlite_master")}
-        if not {"meta", "trials"} <= tables:
-            raise UserError(f"{self.path}: not a study database (no trials table)")
+    def _check_schema(self, tables: set[str]) -> None:
+        """Refuse a file that is SQLite but not a study store of this schema, before writing."""
+        app_id = self.db.execute("PRAGMA application_id").fetchone()[0]
+        if app_id not in (0, APPLICATION_ID) or not {"meta", "trials"} <= tables:
+            raise UserError(f"{self.path}: not a study database (another application's "
+                            "SQLite file?): use another --db")
         version = self.get_meta("schema_version")
-        if version is None and self._lock is not None:
-            self.set_meta("schema_version", SCHEMA_VERSION)
-        elif version is not None and version != SCHEMA_VERSION:
+        if version is None:
+            raise UserError(f"{self.path}: not a study database (no schema version): "
+                            "use another --db")
+        if version != SCHEMA_VERSION:
             raise UserError(f"{self.path}: study database schema {version}, "
                             f"this version reads {SCHEMA_VERSION}")
+        columns = {r[1] for r in self.db.execute("PRAGMA table_info(trials)")}
+        lacking = [c for c in COLUMNS if c not in columns]
+        if lacking:
+            raise UserError(f"{self.path}: damaged study database (trials lack the column(s) "
+                            f"{', '.join(lacking)})")
 
     def close(self) -> None:
         """Close the database and release the writer's lock."""
-        if getattr(self, "db", None) is not None:
+        if self.db is not None:
             self.db.close()
             self.db = None
         if self._lock is not None:
-            self._lock.close()
+            self._lock.release()
             self._lock = None
 
     def __enter__(self) -> Store:
@@ -134,11 +180,13 @@ class Store:
         """Close on leaving the context."""
         self.close()
 
+    @_database_errors
     def get_meta(self, key: str) -> str | None:
         """A value from the meta table, or None."""
         row = self.db.execute("SELECT value FROM meta WHERE key = ?", (key,)).fetchone()
         return None if row is None else row[0]
 
+    @_database_errors
     def set_meta(self, key: str, value: str) -> None:
         """Set a meta value (committed at once)."""
         with self.db:
@@ -146,10 +194,37 @@ class Store:
                             "ON CONFLICT (key) DO UPDATE SET value = excluded.value",
                             (key, value))
 
+    @_database_errors
     def done_keys(self) -> set[tuple[str, int]]:
         """The (condition, seed) keys already stored."""
         return {(c, s) for c, s in self.db.execute("SELECT condition, seed FROM trials")}
 
+    @_database_errors
+    def has(self, condition: str, seed: int) -> bool:
+        """Whether the trial (condition, seed) is stored."""
+        return self.db.execute("SELECT 1 FROM trials WHERE condition = ? AND seed = ?",
+                               (condition, seed)).fetchone() is not None
+
+    @_database_errors
+    def count_below(self, condition: str, trials: int) -> int:
+        """How many trials of `condition` with an index below `trials` are stored."""
+        return self.db.execute("SELECT COUNT(*) FROM trials WHERE condition = ? "
+                               "AND trial_index < ?", (condition, trials)).fetchone()[0]
+
+    @_database_errors
+    def conditions(self) -> list[str]:
+        """The distinct condition keys of the stored trials."""
+        return [r[0] for r in self.db.execute("SELECT DISTINCT condition FROM trials")]
+
+    @_database_errors
+    def clear(self) -> int:
+        """Forget every trial and the study's meta data (a fresh start); how many trials."""
+        with self.db:
+            n = self.db.execute("DELETE FROM trials").rowcount
+            self.db.execute("DELETE FROM meta WHERE key != 'schema_version'")
+        return n
+
+    @_database_errors
     def add(self, record: TrialRecord) -> bool:
         """Store one trial and commit at once; False if that key was already stored."""
         placeholders = ", ".join("?" for _ in COLUMNS)
@@ -163,11 +238,13 @@ class Store:
         """Store trials one commit each; the number newly stored."""
         return sum(self.add(r) for r in records)
 
+    @_database_errors
     def delete_failed(self) -> int:
         """Forget failed trials so that the next run retries them; how many were removed."""
         with self.db:
             return self.db.execute("DELETE FROM trials WHERE status = 'failed'").rowcount
 
+    @_database_errors
     def rows(self) -> list[dict[str, Any]]:
         """All stored trials as dicts (metrics parsed), in key order."""
         cur = self.db.execute(f"SELECT {', '.join(COLUMNS)} FROM trials "
@@ -176,14 +253,19 @@ class Store:
         for values in cur:
             row = dict(zip(COLUMNS, values, strict=True))
             row["metrics"] = None if row["metrics"] is None else json.loads(row["metrics"])
+            if row["metrics"] is not None and not isinstance(row["metrics"], dict):
+                raise UserError(f"{self.path}: damaged study database (trial {row['seed']}: "
+                                "metrics are not an object)")
             out.append(row)
         return out
 
+    @_database_errors
     def code_versions(self) -> list[str]:
         """The distinct code versions of the stored trials."""
         return [r[0] for r in self.db.execute(
             "SELECT DISTINCT code_version FROM trials ORDER BY code_version")]
 
+    @_database_errors
     def counts(self) -> dict[str, int]:
         """How many trials are stored per status."""
         return dict(self.db.execute("SELECT status, COUNT(*) FROM trials GROUP BY status"))
