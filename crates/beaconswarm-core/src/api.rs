@@ -147,7 +147,12 @@ fn parse_size(params_json: Option<&str>) -> Result<(SizeParams, Limits), String>
 /// Refuses generator sizes beyond the limits, or too small to generate in.
 fn check_size(s: &SizeParams, l: &Limits) -> Result<(), String> {
     at_most("corridor_cells", s.corridor_cells, l.cells, "cells")?;
-    at_most("mixed_corridor_cells", s.mixed_corridor_cells, l.cells, "cells")?;
+    at_most(
+        "mixed_corridor_cells",
+        s.mixed_corridor_cells,
+        l.cells,
+        "cells",
+    )?;
     if let Some(g) = s.grid {
         if g < MIN_GRID {
             return Err(format!(
@@ -165,7 +170,12 @@ fn check_size(s: &SizeParams, l: &Limits) -> Result<(), String> {
         "map_cells",
     )?;
     let open_area = s.open_width.saturating_mul(s.open_height);
-    at_most("open_width x open_height", open_area, l.map_cells, "map_cells")
+    at_most(
+        "open_width x open_height",
+        open_area,
+        l.map_cells,
+        "map_cells",
+    )
 }
 
 /// The level that matters for a kind: obstacle density for open spaces, branching otherwise.
@@ -200,6 +210,16 @@ pub fn generate_map(
     let (kind, level, size, _) = building(kind, complexity, obstacles, params_json)?;
     let map = world::generate(kind, level, &size, seed).map_err(|e| e.to_string())?;
     Ok(world::print_map(&map))
+}
+
+/// Checks a building's words and sizes against the limits without generating it.
+pub fn check_building(
+    kind: &str,
+    complexity: &str,
+    obstacles: &str,
+    params_json: Option<&str>,
+) -> Result<(), String> {
+    building(kind, complexity, obstacles, params_json).map(|_| ())
 }
 
 /// Map text without a leading UTF-8 byte-order mark (some editors write one).
