@@ -84,16 +84,16 @@ def _refill(client: Client, parts: Iterator[list[TrialSpec]], pending: dict[Any,
 
 
 def run_dask(address: str, size: int | None = None) -> Executor:
-    """An executor that sends batches of trials to the cluster at `address`."""
+    """An executor that sends batches of trials to the cluster at `address` (connected now)."""
+    client = connect(address)
 
     def execute(specs: Iterable[TrialSpec], count: int) -> Iterator[TrialRecord]:
         """Submit the batches and yield their trials as each batch finishes."""
         from dask.distributed import as_completed
 
-        if count == 0:
-            return
-        client = connect(address)
         try:
+            if count == 0:
+                return
             threads = max(1, sum(client.nthreads().values()))
             parts = batches(specs, size or batch_size(count, threads))
             pending: dict[Any, list[TrialSpec]] = {}
