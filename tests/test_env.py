@@ -111,5 +111,15 @@ def test_missing_and_binary_map_files(cli, tmp_path):
     binary = tmp_path / "bin.txt"
     binary.write_bytes(b"\xff\xfe\x00")
     proc = cli("run", "--map", str(binary))
-    assert proc.returncode == 2 and "not a text file" in proc.stderr
+    assert proc.returncode == 2 and "not a UTF-8 text file" in proc.stderr
     assert "Traceback" not in proc.stderr
+
+
+def test_one_name_for_corridor_cells_in_the_cli_and_in_python(cli):
+    from beaconswarm import core
+
+    for kind, floor in (("corridor", 30), ("mixed", 30 + 2 * 3 * 3)):  # two 3 x 3 rooms
+        text = core.generate_map(kind, 4, corridor_cells=30)
+        assert cli("env", "generate", kind, "--seed", "4", "--corridor-cells", "30",
+                   check=True).stdout == text
+        assert text.count(".") + text.count("B") == floor

@@ -1,0 +1,33 @@
+#!/usr/bin/env bash
+# The longer fuzz run of issue 13: the property tests of the suite with many more cases.
+#   Rust (proptest, crates/beaconswarm-core/tests/api_props.rs): map texts, generator sizes,
+#     trial configs (trials run when short) and arbitrary JSON at the core's entry points;
+#     a panic fails the property, an abort kills the test binary.
+#   Python (Hypothesis, tests/test_property.py): command lines run in-process through
+#     beaconswarm.cli.main, study files through the loader and the core, map texts;
+#     an exception other than a clean exit fails the property (a traceback for a user).
+# Usage: scripts/fuzz.sh [RUST_CASES_PER_PROPERTY] [PYTHON_EXAMPLES_PER_PROPERTY]
+# Default 2500 and 2000: 4 x 2500 + 3 x 2000 = 16,000 generated inputs, ~10 min on 2 cores.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+rust_cases="${1:-2500}"
+py_examples="${2:-2000}"
+start=$(date +%s)
+
+echo "== Rust: 4 properties x ${rust_cases} cases (proptest)"
+PROPTEST_CASES="$rust_cases" cargo test --release -p beaconswarm-core --test api_props \
+  -- --test-threads=2 2>&1 | tee /tmp/beaconswarm-fuzz-rust.log | grep -E "^test |test result"
+rust_props=$(grep -cE "^test any_.* \.\.\. ok$" /tmp/beaconswarm-fuzz-rust.log || true)
+
+echo "== Python: 3 properties x ${py_examples} examples (Hypothesis)"
+HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
+  .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_property.py \
+  --hypothesis-show-statistics 2>&1 | tee /tmp/beaconswarm-fuzz-python.log \
+  | grep -E "::|passing|passed|failed"
+py_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-python.log \
+  | awk '{s += $1} END {print s + 0}')
+
+echo "== figures"
+echo "rust: ${rust_props} of 4 properties passed, ${rust_cases} cases each: $((rust_props * rust_cases)) inputs, 0 panics, 0 aborts"
+echo "python: ${py_passing} passing examples (3 properties), 0 tracebacks"
+echo "total: $((rust_props * rust_cases + py_passing)) generated inputs in $(( $(date +%s) - start )) s"
