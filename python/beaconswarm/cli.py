@@ -17,8 +17,7 @@ from beaconswarm.errors import UserError, output_path, writing
 
 MIN_GRID = 3  # a border and one cell: the core's smallest grid
 OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
-SEED_HELP = ("seed of the building and of the trial (sensor noise, launches); "
-             "an integer from 0 to 2^64 - 1")
+SEED_HELP = "seed of the building and of the trial (sensor noise, launches)"
 
 # The size flags: (flag and its older spelling, key in Python and study files, help).
 SIZE_FLAGS = (
@@ -81,7 +80,8 @@ def positive_float(text: str) -> float:
     return value
 
 
-def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True) -> None:
+def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True,
+                       seed_help: str = "the building's seed") -> None:
     """Flags that choose a generated building: kind, level, seed and sizes."""
     p.add_argument(
         "kind", choices=["corridor", "open", "mixed"], nargs=None if kind_required else "?"
@@ -96,10 +96,11 @@ def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True) -
         choices=["low", "medium", "high"],
         help="obstacle density (open spaces; default medium)",
     )
-    p.add_argument("--seed", type=seed_arg, default=1, help=SEED_HELP + " (default 1)")
+    p.add_argument("--seed", type=seed_arg, default=1, metavar="N",
+                   help=seed_help + "; an integer from 0 to 2^64 - 1 (default 1)")
     size = p.add_argument_group("size (defaults: the paper's)")
     for flags, key, text in SIZE_FLAGS:
-        size.add_argument(*flags, dest=key, type=positive_int, help=text)
+        size.add_argument(*flags, dest=key, type=positive_int, metavar="N", help=text)
 
 
 def _building_given(args: argparse.Namespace) -> list[str]:
@@ -335,7 +336,8 @@ def build_parser() -> argparse.ArgumentParser:
 
     demo = sub.add_parser("demo", help="one mixed-building search: metrics and a replay")
     demo.add_argument("--out", default="out/demo", help="folder for replay.html, map.txt, metrics")
-    demo.add_argument("--seed", type=seed_arg, default=1, help=SEED_HELP + " (default 1)")
+    demo.add_argument("--seed", type=seed_arg, default=1, metavar="N",
+                      help=SEED_HELP + "; an integer from 0 to 2^64 - 1 (default 1)")
     demo.set_defaults(func=cmd_demo)
 
     env = sub.add_parser("env", help="generate and measure buildings")
@@ -346,13 +348,13 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("--png", help="also draw the map into this PNG file")
     gen.set_defaults(func=cmd_env_generate)
     stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
-    _add_building_args(stats)
+    _add_building_args(stats, seed_help="seed of the first building (the next ones: +1, +2...)")
     stats.add_argument("--samples", type=positive_int, default=1000)
     stats.add_argument("--json", action="store_true")
     stats.set_defaults(func=cmd_env_stats)
 
     run = sub.add_parser("run", help="one search trial")
-    _add_building_args(run, kind_required=False)
+    _add_building_args(run, kind_required=False, seed_help=SEED_HELP)
     run.add_argument("--map", help="a map file instead of a generated building")
     run.add_argument("--ilp", type=positive_float, default=6.0, help="inter-launch period, s")
     run.add_argument("--robots", type=positive_int,
