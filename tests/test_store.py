@@ -184,3 +184,13 @@ def test_the_progress_bar_prints_once_on_resume(tmp_path, capsys):
 def test_a_study_file_loads_through_the_real_core(tmp_path):
     study = load_study(write(tmp_path, STUDY))
     assert [c.size for c in study.conditions] == [(("corridor_cells", 10),)] * 2
+
+
+def test_retry_failed_on_another_studys_database_deletes_nothing(tmp_path, panics_on_one_seed):
+    with Store(tmp_path / "s.sqlite", writer=True) as store:
+        runner.run_study(panics_on_one_seed, store, runner.local_executor(2), quiet=True)
+    before = stored(tmp_path / "s.sqlite")
+    other = STUDY.replace("base_seed = 5", "base_seed = 6")
+    with pytest.raises(UserError, match="base seed 5"):
+        run(tmp_path, other, "s.sqlite", "--retry-failed")
+    assert stored(tmp_path / "s.sqlite") == before

@@ -106,7 +106,7 @@ def _executor(args: argparse.Namespace) -> Executor:
 def cmd_run(args: argparse.Namespace) -> int:
     """Run a study; exit 0 when every trial is stored and none failed, else 1."""
     from beaconswarm.study.config import load_study
-    from beaconswarm.study.runner import run_study
+    from beaconswarm.study.runner import claim_store, run_study
     from beaconswarm.study.store import Store
 
     study = load_study(args.study_file, trials_override=args.trials)
@@ -114,6 +114,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     output_path(db, "--db")
     execute = _executor(args)
     with Store(db, writer=True) as store:
+        claim_store(store, study, force=args.force)  # before anything is deleted
         if args.retry_failed:
             store.delete_failed()
         try:
