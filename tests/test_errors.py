@@ -78,6 +78,8 @@ CASES = [
     (["env", "generate", "mixed", "--room-side", "100000"], ["--room-side", "limit"]),
     (["env", "generate", "open", "--width", "100000", "--height", "100000"], ["--open-width"]),
     (["env", "stats", "corridor", "--samples", "100000000"], ["--samples", "limit"]),
+    (["env", "stats", "corridor", "--cells", "100000", "--samples", "100000"],
+     ["samples x floor cells", "BEACONSWARM_MAX_STATS_CELLS"]),
     (["run", "--map", "{big}"], ["big.txt", "8000 x 8000", "BEACONSWARM_MAX_MAP_CELLS"]),
     (["run", "--map", "/dev/zero"], ["/dev/zero", "not a regular file"]),
     (["run", "--map", "{fifo}"], ["fifo.txt", "not a regular file"]),

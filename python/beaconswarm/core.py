@@ -27,6 +27,7 @@ LIMIT_VARS = {
     "map_cells": ("BEACONSWARM_MAX_MAP_CELLS", "map cells"),
     "time_cap_s": ("BEACONSWARM_MAX_TIME_CAP_S", "simulated seconds"),
     "replay_robot_frames": ("BEACONSWARM_MAX_REPLAY_ROBOT_FRAMES", "robot-frames"),
+    "stats_cells": ("BEACONSWARM_MAX_STATS_CELLS", "building cells"),
 }
 
 

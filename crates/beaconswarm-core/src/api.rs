@@ -26,6 +26,8 @@ pub struct Limits {
     pub replay_robot_frames: u64,
     /// Threads of `run_trials`.
     pub threads: usize,
+    /// Buildings measured by `map_stats` times the floor cells of each (all are held at once).
+    pub stats_cells: usize,
 }
 
 impl Default for Limits {
@@ -39,6 +41,7 @@ impl Default for Limits {
             time_cap_s: 86_400.0,
             replay_robot_frames: 50_000_000,
             threads: 1_024,
+            stats_cells: 200_000_000,
         }
     }
 }
@@ -54,10 +57,11 @@ impl Limits {
         time_cap_s: 31_536_000.0,
         replay_robot_frames: 1_000_000_000,
         threads: 65_536,
+        stats_cells: 2_000_000_000,
     };
 
     /// The limits as (name, value, ceiling), for checks and messages.
-    fn entries(&self) -> [(&'static str, f64, f64); 8] {
+    fn entries(&self) -> [(&'static str, f64, f64); 9] {
         let c = Limits::CEILING;
         [
             ("robots", self.robots as f64, c.robots as f64),
@@ -72,6 +76,7 @@ impl Limits {
                 c.replay_robot_frames as f64,
             ),
             ("threads", self.threads as f64, c.threads as f64),
+            ("stats_cells", self.stats_cells as f64, c.stats_cells as f64),
         ]
     }
 
@@ -199,6 +204,18 @@ fn building(
     Ok((kind, level, size, limits))
 }
 
+/// The floor cells a generated building of these sizes has (about, for open spaces).
+fn floor_cells(kind: Kind, s: &SizeParams) -> usize {
+    let room_area = s.room_side.saturating_mul(s.room_side);
+    match kind {
+        Kind::Corridor => s.corridor_cells,
+        Kind::Mixed => s
+            .mixed_corridor_cells
+            .saturating_add(s.rooms.saturating_mul(room_area)),
+        Kind::Open => s.open_width.saturating_mul(s.open_height),
+    }
+}
+
 /// A generated building as map text.
 pub fn generate_map(
     kind: &str,
@@ -290,6 +307,13 @@ pub fn map_stats(
         return Err("samples must be at least 1".into());
     }
     at_most("samples", samples, limits.samples, "samples")?;
+    let floor = floor_cells(kind, &size);
+    at_most(
+        "samples x floor cells",
+        samples.saturating_mul(floor),
+        limits.stats_cells,
+        "stats_cells",
+    )?;
     let summary =
         world::stats::summarise(kind, level, &size, samples, seed).map_err(|e| e.to_string())?;
     serde_json::to_string(&summary).map_err(|e| e.to_string())
