@@ -15,7 +15,6 @@ from typing import Any, NoReturn
 from beaconswarm import __version__
 from beaconswarm.errors import UserError, output_path, writing
 
-MIN_GRID = 3  # a border and one cell: the core's smallest grid
 OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
 SEED_HELP = "seed of the building and of the trial (sensor noise, launches)"
 
@@ -116,18 +115,7 @@ def _check_building_flags(args: argparse.Namespace) -> None:
     for key in _building_given(args):
         if key not in APPLIES[args.kind]:
             raise UserError(f"{FLAG_OF[key]} does not apply to {args.kind} buildings")
-    if args.corridor_cells is not None:
-        core.check_limit(args.corridor_cells, "cells", "--corridor-cells")
-    if args.grid is not None:
-        if args.grid < MIN_GRID:
-            raise UserError(f"--grid: {args.grid} is too small (at least {MIN_GRID} cells)")
-        core.check_limit(args.grid, "grid", "--grid")
-    if args.rooms is not None or args.room_side is not None:
-        side, rooms = args.room_side or 1, args.rooms or 1
-        core.check_limit(rooms * side * side, "map_cells", "--rooms x --room-side^2")
-    if args.open_width is not None or args.open_height is not None:
-        area = (args.open_width or 1) * (args.open_height or 1)
-        core.check_limit(area, "map_cells", "--open-width x --open-height")
+    core.check_sizes(_size_params(args), FLAG_OF.__getitem__)
 
 
 def _size_params(args: argparse.Namespace) -> dict[str, Any]:

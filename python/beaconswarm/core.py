@@ -7,6 +7,7 @@ import json
 import math
 import os
 import stat
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -68,6 +69,27 @@ def check_limit(value: float, name: str, what: str) -> None:
 def _num(value: float) -> str:
     """A number as people write it: integers in full, others briefly."""
     return str(int(value)) if float(value).is_integer() else f"{value:g}"
+
+
+MIN_GRID = 3  # a border and one cell: the core's smallest grid side
+
+
+def check_sizes(size: dict[str, int | None], name: Callable[[str], str]) -> None:
+    """Refuse generator sizes above the limits (or a grid too small); `name` words a key."""
+    given = {k: v for k, v in size.items() if v is not None}
+    if "corridor_cells" in given:
+        check_limit(given["corridor_cells"], "cells", name("corridor_cells"))
+    if "grid" in given:
+        if given["grid"] < MIN_GRID:
+            raise UserError(f"{name('grid')}: {given['grid']} is too small "
+                            f"(at least {MIN_GRID} cells)")
+        check_limit(given["grid"], "grid", name("grid"))
+    if "rooms" in given or "room_side" in given:
+        area = given.get("rooms", 1) * given.get("room_side", 1) ** 2
+        check_limit(area, "map_cells", f"{name('rooms')} x {name('room_side')}^2")
+    if "open_width" in given or "open_height" in given:
+        area = given.get("open_width", 1) * given.get("open_height", 1)
+        check_limit(area, "map_cells", f"{name('open_width')} x {name('open_height')}")
 
 
 def check_seed(value: int, what: str) -> int:

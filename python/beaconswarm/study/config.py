@@ -10,7 +10,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from beaconswarm.core import check_limit
+from beaconswarm.core import check_limit, check_sizes
 from beaconswarm.errors import UserError
 
 if sys.version_info >= (3, 11):
@@ -36,7 +36,6 @@ SIZE_APPLIES = {
     "mixed": {"corridor_cells", "rooms", "room_side", "grid"},
     "open": {"open_width", "open_height", "obstacle_count"},
 }
-MIN_GRID = 3  # the core's smallest grid side
 GROUP_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")
 STUDY_NAME_MAX = 200
 
@@ -300,18 +299,10 @@ def _size(check: _Checker, table: Any, key: str, kind: str) -> tuple[tuple[str, 
 
 def _size_limits(check: _Checker, size: dict[str, int], key: str) -> None:
     """Refuse sizes that the core would refuse, naming the key and the limit."""
-    if "corridor_cells" in size:
-        check.within(size["corridor_cells"], "cells", f"{key}.corridor_cells")
-    if "grid" in size:
-        if size["grid"] < MIN_GRID:
-            raise check.fail(f"{key}.grid", f"{size['grid']} is too small (at least {MIN_GRID})")
-        check.within(size["grid"], "grid", f"{key}.grid")
-    if "rooms" in size or "room_side" in size:
-        area = size.get("rooms", 1) * size.get("room_side", 1) ** 2
-        check.within(area, "map_cells", f"{key}.rooms x {key}.room_side^2")
-    if "open_width" in size or "open_height" in size:
-        area = size.get("open_width", 1) * size.get("open_height", 1)
-        check.within(area, "map_cells", f"{key}.open_width x {key}.open_height")
+    try:
+        check_sizes(dict(size), lambda name: f"{key}.{name}")
+    except UserError as exc:
+        raise UserError(f"{check.path}: {exc}") from None
 
 
 def _environment(check: _Checker, table: dict[str, Any], where: str,
