@@ -77,6 +77,8 @@ CASES = [
     (["env", "generate", "corridor", "--grid", "100000000"], ["--grid", "BEACONSWARM_MAX_GRID"]),
     (["env", "generate", "mixed", "--room-side", "100000"], ["--room-side", "limit"]),
     (["env", "generate", "open", "--width", "100000", "--height", "100000"], ["--open-width"]),
+    (["env", "generate", "open", "--width", "100001", "--height", "4"],
+     ["--open-width x --open-height", "BEACONSWARM_MAX_OPEN_CELLS"]),
     (["env", "stats", "corridor", "--samples", "100000000"], ["--samples", "limit"]),
     (["env", "stats", "corridor", "--cells", "100000", "--samples", "100000"],
      ["samples x floor cells", "BEACONSWARM_MAX_STATS_CELLS"]),

@@ -29,6 +29,7 @@ LIMIT_VARS = {
     "time_cap_s": ("BEACONSWARM_MAX_TIME_CAP_S", "simulated seconds"),
     "replay_robot_frames": ("BEACONSWARM_MAX_REPLAY_ROBOT_FRAMES", "robot-frames"),
     "stats_cells": ("BEACONSWARM_MAX_STATS_CELLS", "building cells"),
+    "open_cells": ("BEACONSWARM_MAX_OPEN_CELLS", "open-space cells"),
 }
 
 
@@ -89,7 +90,7 @@ def check_sizes(size: dict[str, int | None], name: Callable[[str], str]) -> None
         check_limit(area, "map_cells", f"{name('rooms')} x {name('room_side')}^2")
     if "open_width" in given or "open_height" in given:
         area = given.get("open_width", 1) * given.get("open_height", 1)
-        check_limit(area, "map_cells", f"{name('open_width')} x {name('open_height')}")
+        check_limit(area, "open_cells", f"{name('open_width')} x {name('open_height')}")
 
 
 def check_seed(value: int, what: str) -> int:

@@ -28,6 +28,8 @@ pub struct Limits {
     pub threads: usize,
     /// Buildings measured by `map_stats` times the floor cells of each (all are held at once).
     pub stats_cells: usize,
+    /// Cells of a generated open space (its generator's time grows with the square of it).
+    pub open_cells: usize,
 }
 
 impl Default for Limits {
@@ -42,6 +44,7 @@ impl Default for Limits {
             replay_robot_frames: 50_000_000,
             threads: 1_024,
             stats_cells: 200_000_000,
+            open_cells: 10_000,
         }
     }
 }
@@ -58,10 +61,11 @@ impl Limits {
         replay_robot_frames: 1_000_000_000,
         threads: 65_536,
         stats_cells: 2_000_000_000,
+        open_cells: 1_000_000,
     };
 
     /// The limits as (name, value, ceiling), for checks and messages.
-    fn entries(&self) -> [(&'static str, f64, f64); 9] {
+    fn entries(&self) -> [(&'static str, f64, f64); 10] {
         let c = Limits::CEILING;
         [
             ("robots", self.robots as f64, c.robots as f64),
@@ -77,6 +81,7 @@ impl Limits {
             ),
             ("threads", self.threads as f64, c.threads as f64),
             ("stats_cells", self.stats_cells as f64, c.stats_cells as f64),
+            ("open_cells", self.open_cells as f64, c.open_cells as f64),
         ]
     }
 
@@ -178,8 +183,8 @@ fn check_size(s: &SizeParams, l: &Limits) -> Result<(), String> {
     at_most(
         "open_width x open_height",
         open_area,
-        l.map_cells,
-        "map_cells",
+        l.open_cells,
+        "open_cells",
     )
 }
 
