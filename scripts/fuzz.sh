@@ -7,7 +7,8 @@
 #     beaconswarm.cli.main, study files through the loader and the core, map texts;
 #     an exception other than a clean exit fails the property (a traceback for a user).
 # Usage: scripts/fuzz.sh [RUST_CASES_PER_PROPERTY] [PYTHON_EXAMPLES_PER_PROPERTY]
-# Default 2500 and 2000: 4 x 2500 + 3 x 2000 = 16,000 generated inputs, ~10 min on 2 cores.
+# Default 2500 and 2000: 4 x 2500 + 3 x 2000 = 16,000 generated inputs, ~5 min on 2 cores.
+# A stage that runs over an hour is killed (a hang) and the script fails.
 set -euo pipefail
 cd "$(dirname "$0")/.."
 rust_cases="${1:-2500}"
@@ -15,13 +16,13 @@ py_examples="${2:-2000}"
 start=$(date +%s)
 
 echo "== Rust: 4 properties x ${rust_cases} cases (proptest)"
-PROPTEST_CASES="$rust_cases" cargo test --release -p beaconswarm-core --test api_props \
+PROPTEST_CASES="$rust_cases" timeout 3600 cargo test --release -p beaconswarm-core --test api_props \
   -- --test-threads=2 2>&1 | tee /tmp/beaconswarm-fuzz-rust.log | grep -E "^test |test result"
 rust_props=$(grep -cE "^test any_.* \.\.\. ok$" /tmp/beaconswarm-fuzz-rust.log || true)
 
 echo "== Python: 3 properties x ${py_examples} examples (Hypothesis)"
 HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
-  .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_property.py \
+  timeout 3600 .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_property.py \
   --hypothesis-show-statistics 2>&1 | tee /tmp/beaconswarm-fuzz-python.log \
   | grep -E "::|passing|passed|failed"
 py_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-python.log \
