@@ -193,3 +193,11 @@ def test_optimal_ilp_command_gives_the_interval(tmp_path, capsys):
     assert png.read_bytes()[:4] == b"\x89PNG"
     text = optimal.Interval(7.1, 9.0, 0.95, 1000, 2010).text()
     assert text == "95 % bootstrap interval 7.10-9.00 s (1000 resamples of the trials, seed 2010)"
+
+
+def test_user_text_is_escaped_in_the_markdown_summary():
+    from beaconswarm.study.summary_md import md, table
+
+    assert md("a*b_[c](d)|e<f>") == "a\\*b\\_\\[c\\]\\(d\\)\\|e\\<f\\>"
+    row = table(["group"], [["x|y"]])[2]
+    assert row == "| x\\|y |", "a pipe in a group name does not split the table"

@@ -16,7 +16,6 @@ from collections import Counter
 from collections.abc import Iterator, Sequence
 from typing import Any
 
-from beaconswarm import _core
 from beaconswarm.errors import UserError
 
 #: The paper's conditions (Sect. 3.5): kind, level, inter-launch periods, swarm size.
@@ -53,11 +52,9 @@ def audit_trial(config: dict[str, Any]) -> dict[str, Any]:
 
 def audit_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
     """Audits many trials in parallel in the core; audits in input order."""
-    try:
-        out = _core.audit_trials([json.dumps(c) for c in configs], threads)
-    except ValueError as e:
-        raise UserError(str(e)) from None
-    return [json.loads(s) for s in out]
+    from beaconswarm import core
+
+    return core.audit_trials(configs, threads)
 
 
 def compact(audit: dict[str, Any], **labels: Any) -> dict[str, Any]:
@@ -140,50 +137,50 @@ def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str
     return plan
 
 
+def _robots(args: argparse.Namespace, kind: str) -> int:
+    """`--robots`, or the paper's swarm size for the building."""
+    from beaconswarm import core
+    from beaconswarm.cli import _level_args, default_robots
+
+    robots = args.robots or default_robots(kind, _level_args(args)[1])
+    core.check_limit(robots, "robots", "--robots")
+    return robots
+
+
 def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """`--samples` seeds of the building the flags describe."""
     from beaconswarm import core
-    from beaconswarm.cli import _size_params, default_robots
+    from beaconswarm.cli import _check_building_flags, _level_args, _size_params
 
-    kind = args.kind or "mixed"
-    level = args.obstacles if kind == "open" else args.complexity
-    robots = args.robots if args.robots is not None else default_robots(kind, args.obstacles)
+    args.kind = args.kind or "mixed"
+    _check_building_flags(args)
+    complexity, obstacles = _level_args(args)
+    level = obstacles if args.kind == "open" else complexity
+    robots = _robots(args, args.kind)
     plan = []
     for k in range(args.samples):
-        args.kind = kind
         seed = args.seed + k
-        text = core.generate_map(kind, seed, args.complexity, args.obstacles, **_size_params(args))
+        text = core.generate_map(args.kind, seed, complexity, obstacles, **_size_params(args))
         cfg = _trial_config(args, text, robots, args.ilp, seed)
-        plan.append(({"kind": kind, "level": level}, cfg))
+        plan.append(({"kind": args.kind, "level": level}, cfg))
     return plan
 
 
 def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """The one trial of `--map` or of the building the flags describe."""
-    from beaconswarm import core
-    from beaconswarm.cli import _generate, default_robots
+    from beaconswarm.cli import _level_args, _run_map
 
-    if args.map:
-        text, kind, level = core.load_map(args.map), "map", ""
-    else:
-        args.kind = args.kind or "mixed"
-        text, kind = _generate(args), args.kind
-        level = args.obstacles if kind == "open" else args.complexity
-    robots = args.robots if args.robots is not None else default_robots(kind, args.obstacles)
-    cfg = _trial_config(args, text, robots, args.ilp, args.seed)
+    text, kind = _run_map(args)
+    complexity, obstacles = _level_args(args)
+    level = "" if kind == "map" else (obstacles if kind == "open" else complexity)
+    cfg = _trial_config(args, text, _robots(args, kind), args.ilp, args.seed)
     return [({"kind": kind, "level": level}, cfg)]
 
 
 def _check(args: argparse.Namespace) -> None:
-    if args.samples is not None and args.samples < 1:
-        raise UserError("--samples must be at least 1")
-    if args.robots is not None and args.robots < 1:
-        raise UserError("--robots must be at least 1")
-    if not (args.ilp > 0 and args.ilp < float("inf")):
-        raise UserError("--ilp must be a positive number of seconds")
     if args.paper and args.samples is None:
         raise UserError("--paper needs --samples N (trials per condition)")
-    if args.map and (args.samples is not None or args.paper):
+    if args.map is not None and (args.samples is not None or args.paper):
         raise UserError("--map audits one trial; --samples and --paper generate buildings")
 
 
@@ -251,15 +248,11 @@ def cmd_audit(args: argparse.Namespace) -> int:
 
 def add_audit_parser(sub: Any) -> None:
     """The `audit` command's flags: those of `run`, plus --samples and --paper."""
-    from beaconswarm.cli import _add_building_args
+    from beaconswarm.cli import add_trial_args, positive_int
 
     p = sub.add_parser("audit", help="why a trial did not complete: the rules' ideal and classes")
-    _add_building_args(p, kind_required=False)
-    p.add_argument("--map", help="a map file instead of a generated building")
-    p.add_argument("--ilp", type=float, default=6.0, help="inter-launch period, seconds")
-    p.add_argument("--robots", type=int, help="robots (default: the paper's for the building)")
-    p.add_argument("--beacon-mode", choices=["ceiling", "hover", "land"], default="ceiling")
-    p.add_argument("--samples", type=int, help="audit this many seeds from --seed")
+    add_trial_args(p)
+    p.add_argument("--samples", type=positive_int, help="audit this many seeds from --seed")
     p.add_argument(
         "--paper", action="store_true", help="every condition of the paper's study (with --samples)"
     )

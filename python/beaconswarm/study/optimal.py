@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -79,8 +80,8 @@ def parse_weights(text: str) -> dict[str, float]:
             weights[name.strip()] = float(value)
         except ValueError as exc:
             raise UserError(f"--weights: {name.strip()}: not a number: {value!r}") from exc
-        if not weights[name.strip()] >= 0:
-            raise UserError(f"--weights: {name.strip()}: weights are non-negative")
+        if not (math.isfinite(weights[name.strip()]) and weights[name.strip()] >= 0):
+            raise UserError(f"--weights: {name.strip()}: weights are finite and non-negative")
     if sum(weights.values()) <= 0:
         raise UserError("--weights: at least one weight must be positive")
     return weights

@@ -49,10 +49,21 @@ def fmt(value: Any, digits: int = 3) -> str:
     return str(value)
 
 
+MARKDOWN_SPECIALS = set("\\`*_[]()#|<>&!{}~")
+
+
+def md(value: Any) -> str:
+    """User text (a study, group or map name) made inert in Markdown: specials escaped."""
+    return "".join(f"\\{c}" if c in MARKDOWN_SPECIALS else c for c in str(value))
+
+
 def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
-    """A Markdown table."""
+    """A Markdown table; text cells are escaped (numbers are shown as they are)."""
+    def shown(v: Any) -> str:
+        return md(v) if isinstance(v, str) else fmt(v)
+
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in rows]
+    lines += ["| " + " | ".join(shown(v) for v in row) + " |" for row in rows]
     return lines + [""]
 
 
@@ -113,10 +124,10 @@ def percent(value: float | None) -> str:
 def write(report: Report, path: Path) -> str:
     """Write summary.md and return its path."""
     info = report.study
-    lines = [f"# Study report: {info['name']}", "",
-             f"Database `{info['db']}`, base seed {info['base_seed']}, "
+    lines = [f"# Study report: {md(info['name'])}", "",
+             f"Database {md(info['db'])}, base seed {info['base_seed']}, "
              f"{info['trials_ok']} trials finished, {info['trials_failed']} failed.",
-             f"Code: {', '.join(info['code_versions']) or '-'}.", "",
+             f"Code: {md(', '.join(info['code_versions']) or '-')}.", "",
              "Means are given ± their standard error; collisions also as the median "
              "[25th, 75th percentile], since a few trials with thousands of collisions "
              "rule their mean. Energy in kJ.", ""]
@@ -161,7 +172,7 @@ def write(report: Report, path: Path) -> str:
                     for b in report.beacon_mode_energy])
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
-    lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
+    lines += [f"- {md(s)}" for s in report.skipped] or ["- nothing"]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return str(path)
 
