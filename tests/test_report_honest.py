@@ -196,8 +196,8 @@ def test_optimal_ilp_command_gives_the_interval(tmp_path, capsys):
 
 
 def test_user_text_is_escaped_in_the_markdown_summary():
-    from beaconswarm.study.summary_md import md, table
+    from beaconswarm.study.summary_md import cell, md
 
     assert md("a*b_[c](d)|e<f>") == "a\\*b\\_\\[c\\]\\(d\\)\\|e\\<f\\>"
-    row = table(["group"], [["x|y"]])[2]
-    assert row == "| x\\|y |", "a pipe in a group name does not split the table"
+    assert cell({"group_name": "x|y"}, "group_name", "plain") == "x\\|y", (
+        "a pipe in a group name does not split the table")

@@ -58,12 +58,9 @@ def md(value: Any) -> str:
 
 
 def table(header: Sequence[str], rows: Sequence[Sequence[Any]]) -> list[str]:
-    """A Markdown table; text cells are escaped (numbers are shown as they are)."""
-    def shown(v: Any) -> str:
-        return md(v) if isinstance(v, str) else fmt(v)
-
+    """A Markdown table."""
     lines = ["| " + " | ".join(header) + " |", "|" + "---|" * len(header)]
-    lines += ["| " + " | ".join(shown(v) for v in row) + " |" for row in rows]
+    lines += ["| " + " | ".join(fmt(v) for v in row) + " |" for row in rows]
     return lines + [""]
 
 
@@ -88,7 +85,8 @@ def cell(row: dict[str, Any], key: str, how: str) -> Any:
         return median_quartiles(row, key)
     if how == "kj":
         return mean_se(row, key, 1000.0)
-    return row.get(key)
+    value = row.get(key)
+    return md(value) if isinstance(value, str) else value
 
 
 def has_cells(report: Report) -> bool:
@@ -110,7 +108,7 @@ def condition_table(report: Report, columns: Sequence[tuple[str, str, str]]) -> 
 
 def anova_rows(report: Report) -> list[list[Any]]:
     """One row per ANOVA term."""
-    return [[a["family"] if a["beacon_mode"] == "ceiling" else f"{a['family']} "
+    return [[md(a["family"]) if a["beacon_mode"] == "ceiling" else f"{md(a['family'])} "
              f"({a['beacon_mode']})", a["metric"], a["design"], t["term"], t["F"],
              f"{t['df']:g}, {t['df_resid']:g}", t["p"]]
             for a in report.anova for t in a["terms"]]
@@ -124,8 +122,9 @@ def percent(value: float | None) -> str:
 def write(report: Report, path: Path) -> str:
     """Write summary.md and return its path."""
     info = report.study
+    db = str(info["db"]).replace("`", "'")  # shown as code: only a backtick could break it
     lines = [f"# Study report: {md(info['name'])}", "",
-             f"Database {md(info['db'])}, base seed {info['base_seed']}, "
+             f"Database `{db}`, base seed {info['base_seed']}, "
              f"{info['trials_ok']} trials finished, {info['trials_failed']} failed.",
              f"Code: {md(', '.join(info['code_versions']) or '-')}.", "",
              "Means are given ± their standard error; collisions also as the median "
@@ -159,7 +158,7 @@ def write(report: Report, path: Path) -> str:
               "paper's definition; collisions are means, ruled by their outliers.", ""]
     lines += table(["group", "from (s)", "to (s)", "flight time", "collisions",
                     "coverage time", "energy"],
-                   [[c["group"], c["from_ilp_s"], c["to_ilp_s"], percent(c["flight_time_s"]),
+                   [[md(c["group"]), c["from_ilp_s"], c["to_ilp_s"], percent(c["flight_time_s"]),
                      percent(c["collisions"]), percent(c["coverage_time_s"]),
                      percent(c["energy_total_j"])] for c in report.relative_changes])
     lines += ["## Mean flight time against mean energy (Pearson's r)", ""]
@@ -167,12 +166,12 @@ def write(report: Report, path: Path) -> str:
                    [[c["scope"], c["n_conditions"], c["r"], c["p"]] for c in report.correlations])
     lines += ["## Beacon mode: energy against ceiling beacons", ""]
     lines += table(["group", "mode", "ILP (s)", "energy (kJ)", "ceiling energy (kJ)", "ratio"],
-                   [[b["group"], b["beacon_mode"], b["ilp_s"], _kj(b["energy_total_j"]),
+                   [[md(b["group"]), b["beacon_mode"], b["ilp_s"], _kj(b["energy_total_j"]),
                      _kj(b["ceiling_energy_total_j"]), b["ratio"]]
                     for b in report.beacon_mode_energy])
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
-    lines += [f"- {md(s)}" for s in report.skipped] or ["- nothing"]
+    lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
     path.write_text("\n".join(lines) + "\n", encoding="utf-8")
     return str(path)
 
