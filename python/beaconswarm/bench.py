@@ -77,9 +77,13 @@ def paper_configs(kind: str, trials: int) -> list[dict[str, Any]]:
 
 
 def swarm_map(robots: int) -> str:
-    """A generated mixed building sized to the swarm: 2 corridor cells a robot, a room per 50."""
+    """A generated mixed building sized to the swarm: 2 corridor cells a robot, a room per 50.
+
+    The tree generator's, as before issue 10: the benchmark's buildings stay the same
+    across versions (and the compact generator cannot place 200 rooms at 20,000 cells).
+    """
     return core.generate_map(
-        "mixed", 1, rooms=max(2, robots // 50), mixed_corridor_cells=2 * robots
+        "mixed", 1, rooms=max(2, robots // 50), corridor_cells=2 * robots, generator="tree"
     )
 
 
