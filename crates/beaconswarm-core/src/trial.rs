@@ -213,6 +213,9 @@ impl Life {
     }
 }
 
+// One brain per robot in a Vec, switched at every attach and detach: a beacon's
+// memory (about 250 bytes) inline costs less than an allocation per switch.
+#[allow(clippy::large_enum_variant)]
 enum Brain {
     Idle,
     Explorer(ExplorerMemory),

@@ -38,6 +38,8 @@ pub struct IdealResult {
 /// still point there, and it attaches again at once, for ever.
 const DESCENT_S: f64 = 1.5;
 
+// Inline like the trial's robots' brains: a handful of robots, switched often.
+#[allow(clippy::large_enum_variant)]
 enum Role {
     Waiting,
     /// Descending after detaching: the seconds left before it flies.

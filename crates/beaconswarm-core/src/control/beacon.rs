@@ -442,10 +442,8 @@ fn give_up_if_starved(
     };
     let patience = (p.frontier_patience_ilps * p.ilp_s).max(p.frontier_patience_min_s);
     if mem.idle_s + 1e-9 >= patience {
-        for d in 0..4 {
-            if labels[d] == Label::Empty {
-                mem.searched[d] = true;
-            }
+        for (searched, label) in mem.searched.iter_mut().zip(labels) {
+            *searched |= *label == Label::Empty;
         }
         mem.idle_s = 0.0;
         return (false, true);
