@@ -86,8 +86,10 @@ RUN = [st.one_of(building(kind_optional=True), flag("--map", *MAPS),
 COMMANDS = st.one_of(
     st.tuples(st.just(["run"]), *RUN),
     st.tuples(st.just(["env", "generate"]), building(), flag("-o", PATHS[1:2], PATHS)),
+    # Always a small --samples: the default (1,000 buildings) of a building that barely
+    # fits (12 rooms of 12 x 12) takes minutes, which says nothing more about errors.
     st.tuples(st.just(["env", "stats"]), building(),
-              flag("--samples", ["1", "2"], ["0", "x", "100000001"])),
+              st.sampled_from([["--samples", v] for v in ("1", "2", "2", "0", "x", "100000001")])),
 )
 
 
