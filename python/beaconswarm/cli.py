@@ -46,37 +46,31 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
+def _typed(text: str, convert: Callable[[str], Any], ok: Callable[[Any], bool],
+           expected: str) -> Any:
+    """`text` converted, or an argparse error saying what was expected."""
+    try:
+        value = convert(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+    if not ok(value):
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text}")
+    return value
+
+
 def seed_arg(text: str) -> int:
     """An argparse type: a seed, an integer from 0 to 2^64 - 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if not 0 <= value < 2**64:
-        raise argparse.ArgumentTypeError(f"expected an integer from 0 to 2^64 - 1, got {text}")
-    return value
+    return _typed(text, int, lambda v: 0 <= v < 2**64, "an integer from 0 to 2^64 - 1")
 
 
 def positive_int(text: str) -> int:
     """An argparse type: an integer of at least 1."""
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"expected a positive integer, got {text}")
-    return value
+    return _typed(text, int, lambda v: v >= 1, "a positive integer")
 
 
 def positive_float(text: str) -> float:
     """An argparse type: a finite number above 0 (nan and inf refused)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
-    if not (math.isfinite(value) and value > 0):
-        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {text}")
-    return value
+    return _typed(text, float, lambda v: math.isfinite(v) and v > 0, "a finite number above 0")
 
 
 def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True,
