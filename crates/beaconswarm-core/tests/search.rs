@@ -243,9 +243,9 @@ fn same_seed_same_bits_other_seed_other_trial() {
 
 #[test]
 fn hovering_beacons_cost_more_energy_than_ceiling_beacons() {
-    // Compared as mean power (energy per simulated second): one trial in twenty or so
-    // runs long (the search stalls until batteries are spent), and its length, not
-    // its beacons, would decide a comparison of energies.
+    // Compared as mean power (energy per simulated second): trials differ in length
+    // (a chain that runs out of robots waits its patience, then searches on), and
+    // their length, not their beacons, would decide a comparison of energies.
     let power = |r: &TrialResult, joules: f64| joules / r.sim_time_s;
     for seed in SEEDS {
         let ceiling = run_trial(generated(Kind::Mixed, Level::Medium, seed));
