@@ -510,13 +510,14 @@ impl Trial {
         (energy, flight_time)
     }
 
-    /// The mean of `beacon_wall_samples` readings of each ray from robot `i`'s place.
-    fn read_walls_averaged(&mut self, i: usize) -> [f64; 8] {
+    /// Robot `i`'s eight infrared readings, each the mean of `samples` noisy readings
+    /// (one for a flying robot; a new beacon averages its first second's).
+    fn read_walls(&mut self, i: usize, samples: usize) -> [f64; 8] {
         let at = self.bodies[i].pos.xy();
         if self.is_open(at) {
-            return [self.m.sensors.ir_range_m; 8];
+            return [self.m.sensors.ir_range_m; 8]; // what noisy_distance gives a clear ray
         }
-        let k = self.m.sensors.beacon_wall_samples.max(1);
+        let k = samples.max(1);
         let mut out = [0.0; 8];
         for (o, d) in out.iter_mut().zip(self.ray_dirs) {
             let truth = sensing::ray_to_wall(&self.map, at, d, self.m.sensors.ir_range_m);
@@ -529,16 +530,7 @@ impl Trial {
     }
 
     fn read_rays(&mut self, i: usize) -> [f64; 8] {
-        let at = self.bodies[i].pos.xy();
-        if self.is_open(at) {
-            return [self.m.sensors.ir_range_m; 8]; // what noisy_distance gives a clear ray
-        }
-        let mut out = [0.0; 8];
-        for (k, d) in self.ray_dirs.iter().enumerate() {
-            let truth = sensing::ray_to_wall(&self.map, at, *d, self.m.sensors.ir_range_m);
-            out[k] = sensing::noisy_distance(truth, &self.m.sensors, &mut self.rng);
-        }
-        out
+        self.read_walls(i, 1)
     }
 
     /// Fills `heard_buf` with what robot `i` hears: robots in radio range with line of sight.
@@ -815,7 +807,7 @@ impl Trial {
                     self.stations[i] = None;
                     // Walls read where the beacon now hangs, averaged over its first
                     // readings (it watches them continuously; neither moves).
-                    self.rays[i] = self.read_walls_averaged(i);
+                    self.rays[i] = self.read_walls(i, self.m.sensors.beacon_wall_samples);
                     let at = self.bodies[i].pos.xy();
                     self.coverage
                         .see_disc(&self.map, at, self.m.camera_radius_m);

@@ -186,7 +186,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         // the base made every explorer still in the air converge on one spot).
         return ExplorerAction::Land;
     }
-    let l = n + dir_vec(beacon.msg.dir) * p.interspace_m;
+    let l = place(n, beacon.msg.dir, p);
     mem.committed = !place_taken(obs.heard, beacon.source, l, p);
     mem.dir = beacon.msg.dir;
     let walls = wall_avoidance(obs, p);
@@ -256,8 +256,13 @@ impl Station {
             return walls;
         };
         self.n_smooth = self.n_smooth + (guide.rel - self.n_smooth) * p.filter_alpha;
-        self.n_smooth + dir_vec(self.dir) * p.interspace_m + walls
+        place(self.n_smooth, self.dir, p) + walls
     }
+}
+
+/// The desired location L = N + D (Sect. 3.4.1): `dir` of the beacon at `n`, I_r along.
+fn place(n: Vec2, dir: super::Dir, p: &ExplorerParams) -> Vec2 {
+    n + dir_vec(dir) * p.interspace_m
 }
 
 /// A goal distance as sent in a message (cm, capped at 127).
