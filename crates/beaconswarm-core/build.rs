@@ -20,6 +20,8 @@ fn visit(dir: &Path, files: &mut Vec<std::path::PathBuf>) {
 
 fn main() {
     let mut files = Vec::new();
+    // The directory too, so that a new source file re-stamps the build.
+    println!("cargo:rerun-if-changed=src");
     visit(Path::new("src"), &mut files);
     files.sort();
     // FNV-1a over the sorted sources: stable across machines and toolchains.

@@ -99,7 +99,7 @@ def open_room_map(side: int) -> str:
 def flying_config(map_text: str, robots: int, sim_s: float, seed: int) -> dict[str, Any]:
     """The benchmark workload: every robot airborne the whole time, none attaching."""
     return {"map": map_text, "robots": robots, "ilp_s": ILP_S, "seed": seed,
-            "time_cap_s": sim_s, "bench_all_flying": True}
+            "time_cap_s": sim_s, "model": {"launch": {"policy": "bench_scatter"}}}
 
 
 def bench_paper(plan: Plan) -> dict[str, Run]:

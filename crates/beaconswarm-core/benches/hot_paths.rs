@@ -34,9 +34,9 @@ fn free_points(map: &GridMap, count: usize) -> Vec<Vec2> {
 
 fn control_tick_200(c: &mut Criterion) {
     let mut cfg = TrialConfig::paper(room(), 200, 1);
-    cfg.bench_all_flying = true;
+    cfg.model.launch.policy = beaconswarm_core::params::LaunchPolicy::BenchScatter;
     cfg.time_cap_s = 1e9;
-    let mut trial = Trial::new(cfg);
+    let mut trial = Trial::<beaconswarm_core::control::stirling2010::Stirling2010>::new(cfg);
     for _ in 0..20 {
         trial.tick(); // past take-off
     }

@@ -3,21 +3,24 @@
 //! kind, livelocked trials (a battery spent, > 50 collisions or the time cap) and
 //! mean coverage. Usage: ablation [seeds per condition] [first seed]
 
-use beaconswarm_core::trial::{run_trial, ModelParams, TrialConfig};
+use beaconswarm_core::params::ModelParams;
+use beaconswarm_core::trial::{run_trial, TrialConfig};
 use beaconswarm_core::world::{self, Kind, Level, SizeParams};
 use rayon::prelude::*;
 
 type Variant = (&'static str, fn(&mut ModelParams));
 
-const VARIANTS: [Variant; 8] = [
+// The obstacle threshold is derived now (I_r + body radius, params/views.rs), so
+// issue 9's "obstacle 2.25 m" variant is not a parameter any more; docs/model.md
+// (beacon rule 1) keeps what it measured.
+const VARIANTS: [Variant; 7] = [
     ("all fixes", |_| {}),
-    ("obstacle 2.25 m", |m| m.beacon.obstacle_m = 2.25),
     ("links 35/50 deg, one reading", |m| {
         m.beacon.sector_half_width_deg = 35.0;
         m.beacon.sector_keep_deg = 50.0;
         m.beacon.link_min_readings = 1;
     }),
-    ("one wall reading", |m| m.sensors.beacon_wall_samples = 1),
+    ("one wall reading", |m| m.sensing.beacon_wall_samples = 1),
     ("no guide hysteresis", |m| {
         m.explorer.guide_switch_margin_m = 0.0
     }),
@@ -27,7 +30,7 @@ const VARIANTS: [Variant; 8] = [
     ("fill every empty direction", |m| {
         m.beacon.strict_dfs = false
     }),
-    ("finish without settling", |m| m.finish_settle_s = 0.0),
+    ("finish without settling", |m| m.sim.finish_settle_s = 0.0),
 ];
 
 fn conditions() -> Vec<(Kind, Level, f64, usize)> {

@@ -45,7 +45,7 @@ fn all_flying(robots: usize, sim_s: f64, in_room: bool) {
         world::generate(Kind::Mixed, Level::Medium, &size, 1).unwrap()
     };
     let mut cfg = TrialConfig::paper(map, robots, 1);
-    cfg.bench_all_flying = true;
+    cfg.model.launch.policy = beaconswarm_core::params::LaunchPolicy::BenchScatter;
     cfg.time_cap_s = sim_s;
     let start = Instant::now();
     let r = run_trial(cfg);

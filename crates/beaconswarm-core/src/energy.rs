@@ -18,25 +18,8 @@ pub enum BeaconMode {
     Land,
 }
 
-/// Power figures (W).
-#[derive(Clone, Debug)]
-pub struct PowerParams {
-    pub motors_w: f64,
-    pub ground_electronics_w: f64,
-    pub beacon_electronics_w: f64,
-    pub flying_electronics_w: f64,
-}
-
-impl Default for PowerParams {
-    fn default() -> Self {
-        PowerParams {
-            motors_w: 110.0,
-            ground_electronics_w: 0.5,
-            beacon_electronics_w: 5.0,
-            flying_electronics_w: 10.0,
-        }
-    }
-}
+/// Power figures (W): the parameter tree's `energy` section.
+pub use crate::params::Energy as PowerParams;
 
 /// Where a robot's energy goes.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

@@ -3,7 +3,7 @@
 //!
 //! Layout: `world` (buildings), `physics` (engines behind a trait), `sensing`
 //! (noisy sensors), `control` (the robots' controllers: local observations only),
-//! `energy`, `metrics`, `trial` (the loop), `replay`, `audit` (why a trial fell
+//! `params` (the model's parameter tree), `energy`, `metrics` (coverage, an observer), `trial` (the loop), `replay`, `audit` (why a trial fell
 //! short: the rules' ideal and failure classes), `api` (JSON entry points).
 
 pub mod api;
@@ -12,6 +12,7 @@ pub mod control;
 pub mod energy;
 pub mod geom;
 pub mod metrics;
+pub mod params;
 pub mod physics;
 pub mod replay;
 pub mod sensing;

@@ -4,6 +4,7 @@
 //! (the cell measure). docs/model.md says which the paper probably used.
 
 use crate::geom::Vec2;
+use crate::params::{Cameras, Coverage as CoverageParams};
 use crate::sensing::line_of_sight;
 use crate::world::{cell_of, GridMap, CELL_M};
 
@@ -183,5 +184,42 @@ impl Coverage {
     /// Raster size: (resolution m, columns, rows, free squares).
     pub fn shape(&self) -> (f64, usize, usize, usize) {
         (self.res_m, self.cols, self.rows, self.free_count)
+    }
+}
+
+/// Coverage as an observer of the trial: it watches robots attach (and, if the
+/// metric's setting says so, every robot in the air) and marks what their
+/// cameras see. The controllers know nothing of it.
+#[derive(Clone, Debug)]
+pub struct CoverageObserver {
+    pub coverage: Coverage,
+    cameras: Cameras,
+    radius_m: f64,
+}
+
+impl CoverageObserver {
+    /// The metric of `map` by setting `p`; the base's camera at `base` sees from the start.
+    pub fn new(map: &GridMap, p: &CoverageParams, base: Vec2) -> Self {
+        let mut coverage = Coverage::new(map, p.raster_m);
+        coverage.see_disc(map, base, p.camera_radius_m);
+        CoverageObserver {
+            coverage,
+            cameras: p.cameras,
+            radius_m: p.camera_radius_m,
+        }
+    }
+
+    /// A robot has attached at `at`: its camera sees.
+    pub fn attached(&mut self, map: &GridMap, at: Vec2) {
+        self.coverage.see_disc(map, at, self.radius_m);
+    }
+
+    /// One control tick: with every robot's camera counting, the airborne ones see.
+    pub fn tick(&mut self, map: &GridMap, airborne: impl Iterator<Item = Vec2>) {
+        if self.cameras == Cameras::All {
+            for at in airborne {
+                self.coverage.see_disc(map, at, self.radius_m);
+            }
+        }
     }
 }

@@ -272,7 +272,7 @@ fn the_all_flying_benchmark_keeps_every_robot_in_the_air_to_the_cap() {
     );
     let room = format!("{room}{}\n", "#".repeat(22)).replacen('.', "B", 1);
     let mut cfg = config(&room, 50, 3);
-    cfg.bench_all_flying = true;
+    cfg.model.launch.policy = beaconswarm_core::params::LaunchPolicy::BenchScatter;
     cfg.time_cap_s = 60.0;
     let r = run_trial(cfg);
     assert_eq!(r.end_reason, EndReason::TimeCap);

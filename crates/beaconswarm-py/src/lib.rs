@@ -81,6 +81,24 @@ fn audit_trials(
     to_py(py.detach(|| api::audit_trials(&config_jsons, threads)))
 }
 
+/// Checks a trial config without running it; raises what `run_trial` would.
+#[pyfunction]
+fn check_trial(config_json: &str) -> PyResult<()> {
+    to_py(api::check_trial(config_json))
+}
+
+/// Every model parameter (key, default, unit, source, allowed, meaning) as JSON.
+#[pyfunction]
+fn model_reference() -> String {
+    api::model_reference()
+}
+
+/// The defaults of a trial config's top-level keys and the registered algorithms, as JSON.
+#[pyfunction]
+fn trial_defaults() -> String {
+    api::trial_defaults()
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(generate_map, m)?)?;
@@ -91,6 +109,9 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(audit_trial, m)?)?;
     m.add_function(wrap_pyfunction!(audit_trials, m)?)?;
     m.add_function(wrap_pyfunction!(default_limits, m)?)?;
+    m.add_function(wrap_pyfunction!(check_trial, m)?)?;
+    m.add_function(wrap_pyfunction!(model_reference, m)?)?;
+    m.add_function(wrap_pyfunction!(trial_defaults, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A panic reaches Python as this BaseException; the Python layer catches it by name.
     m.add(

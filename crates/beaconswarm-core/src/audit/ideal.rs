@@ -9,13 +9,15 @@
 //! here is what their rules reach when placement is perfect; the gap between a
 //! trial and this is what noise, drift and interference cost.
 
-use crate::control::beacon::{self, BeaconMemory, BeaconObs};
-use crate::control::explorer::{self, ExplorerAction, ExplorerMemory, ExplorerObs};
-use crate::control::{Heard, Message};
+use crate::control::stirling2010::{
+    beacon, explorer, BeaconMemory, ExplorerAction, ExplorerMemory,
+};
+use crate::control::{BeaconObs, ExplorerObs, Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::metrics::Coverage;
+use crate::params::{Derived, ModelParams};
 use crate::sensing::{line_of_sight, ray_dirs, ray_to_wall};
-use crate::trial::{beacon_altitude, EndReason, ModelParams, TrialConfig};
+use crate::trial::{beacon_altitude, EndReason, TrialConfig};
 use crate::world::{cell_of, GridMap};
 use serde::Serialize;
 use std::collections::HashMap;
@@ -60,7 +62,7 @@ struct Robot {
 struct IdealWorld<'a> {
     map: &'a GridMap,
     m: &'a ModelParams,
-    beacon_params: crate::control::beacon::BeaconParams,
+    d: Derived,
     robots: Vec<Robot>,
     msgs: Vec<Message>,
     coverage: Coverage,
@@ -76,7 +78,7 @@ struct IdealWorld<'a> {
 /// Runs `cfg`'s trial in the ideal world (its seed is not used: nothing is random).
 pub fn run_ideal(cfg: &TrialConfig) -> IdealResult {
     let mut w = IdealWorld::new(cfg);
-    let dt = cfg.model.control_dt_s;
+    let dt = cfg.model.sim.control_dt_s;
     let (mut ticks, mut quiet) = (0u64, 0u64);
     loop {
         let wants_detach = w.tick(ticks as f64 * dt);
@@ -102,8 +104,8 @@ pub fn run_ideal(cfg: &TrialConfig) -> IdealResult {
 }
 
 /// The top speed: the flight computer's largest force against drag, k v^2 = F_max (m/s).
-fn top_speed(m: &ModelParams) -> f64 {
-    (m.flight.max_xy_n / m.body.drag_k()).sqrt()
+fn top_speed(m: &ModelParams, d: &Derived) -> f64 {
+    (m.flight.max_xy_n / d.body.drag_k()).sqrt()
 }
 
 /// The centre of the cell holding `p`.
@@ -120,7 +122,7 @@ impl<'a> IdealWorld<'a> {
         let mut robots: Vec<Robot> = (0..=cfg.robots)
             .map(|_| Robot {
                 role: Role::Waiting,
-                pos: Vec3::new(bx, by, m.flight_altitude_m),
+                pos: Vec3::new(bx, by, m.flight.altitude_m),
                 rays: [0.0; 8],
                 flown_s: 0.0,
             })
@@ -133,20 +135,19 @@ impl<'a> IdealWorld<'a> {
             fwd: 1,
             ..Message::default()
         };
-        let mut coverage = Coverage::new(&cfg.map, m.coverage_res_m);
-        coverage.see_disc(&cfg.map, Vec2::new(bx, by), m.camera_radius_m);
-        let mut beacon_params = m.beacon.clone();
-        beacon_params.ilp_s = cfg.ilp_s;
+        let mut coverage = Coverage::new(&cfg.map, m.coverage.raster_m);
+        coverage.see_disc(&cfg.map, Vec2::new(bx, by), m.coverage.camera_radius_m);
+        let d = Derived::new(m, cfg.ilp_s);
         let mut w = IdealWorld {
             map: &cfg.map,
             m,
-            beacon_params,
+            top_speed: top_speed(m, &d),
+            d,
             robots,
             msgs,
             coverage,
             ilp_s: cfg.ilp_s,
             perch,
-            top_speed: top_speed(m),
             los: HashMap::new(),
             ray_dirs: ray_dirs(),
             redeployments: 0,
@@ -156,7 +157,7 @@ impl<'a> IdealWorld<'a> {
     }
 
     fn exact_rays(&self, at: Vec2) -> [f64; 8] {
-        let range = self.m.sensors.ir_range_m;
+        let range = self.d.sensors.ir_range_m;
         self.ray_dirs.map(|d| ray_to_wall(self.map, at, d, range))
     }
 
@@ -194,7 +195,7 @@ impl<'a> IdealWorld<'a> {
                 continue;
             }
             let d = self.robots[j].pos - self.robots[i].pos;
-            if d.norm() <= self.m.sensors.radio_range_m && self.sees(i, j) {
+            if d.norm() <= self.d.sensors.radio_range_m && self.sees(i, j) {
                 heard.push(Heard {
                     source: j as u32,
                     rel: d.xy(),
@@ -248,12 +249,12 @@ impl<'a> IdealWorld<'a> {
         let obs = BeaconObs {
             dist: &robot.rays,
             heard: &heard,
-            dt: self.m.control_dt_s,
+            dt: self.m.sim.control_dt_s,
         };
-        let out = beacon::step(mem, &obs, &self.beacon_params);
+        let out = beacon::step(mem, &obs, &self.d.beacon);
         if out.detach && i != 0 {
             robot.role = Role::Detaching(DESCENT_S);
-            robot.pos.z = self.m.flight_altitude_m;
+            robot.pos.z = self.m.flight.altitude_m;
             self.redeployments += 1;
             return (Message::EXPLORER, out.pending);
         }
@@ -264,16 +265,20 @@ impl<'a> IdealWorld<'a> {
         let heard = self.hear(i);
         let at = self.robots[i].pos.xy();
         let dist = self.exact_rays(at);
+        let dt = self.m.sim.control_dt_s;
+        let robot = &mut self.robots[i];
+        let Role::Explorer(mem) = &mut robot.role else {
+            return Message::EXPLORER;
+        };
+        robot.flown_s += dt; // the battery gauge
         let obs = ExplorerObs {
             dist: &dist,
             ray_dirs: &self.ray_dirs,
             heard: &heard,
-            dt: self.m.control_dt_s,
+            dt,
+            flown_s: robot.flown_s,
         };
-        let Role::Explorer(mem) = &mut self.robots[i].role else {
-            return Message::EXPLORER;
-        };
-        match explorer::step(mem, &obs, &self.m.explorer) {
+        match explorer::step(mem, &obs, &self.d.explorer) {
             ExplorerAction::Fly { t, goal_m } => {
                 self.fly(i, t);
                 Message::explorer(goal_m)
@@ -289,11 +294,11 @@ impl<'a> IdealWorld<'a> {
     /// One tick of a detached beacon's descent; then it flies as an explorer.
     fn descend(&mut self, i: usize, left: f64) {
         let robot = &mut self.robots[i];
-        let left = left - self.m.control_dt_s;
+        let left = left - self.m.sim.control_dt_s;
         robot.role = if left > 1e-9 {
             Role::Detaching(left)
         } else {
-            Role::Explorer(ExplorerMemory::resuming(robot.flown_s))
+            Role::Explorer(ExplorerMemory::default())
         };
     }
 
@@ -302,7 +307,7 @@ impl<'a> IdealWorld<'a> {
     fn fly(&mut self, i: usize, t: Vec2) {
         let f = &self.m.flight;
         let v = (t * (f.kp_xy / f.kd_xy)).clamp_norm(self.top_speed);
-        let dt = self.m.control_dt_s;
+        let dt = self.m.sim.control_dt_s;
         let p = &mut self.robots[i].pos;
         let nx = p.x + v.x * dt;
         if !self.map.is_wall_at(nx, p.y) {
@@ -322,20 +327,15 @@ impl<'a> IdealWorld<'a> {
         if taken {
             return Message::EXPLORER;
         }
-        let flown = match &self.robots[i].role {
-            Role::Explorer(mem) => mem.flown_s(),
-            _ => 0.0,
-        };
         let rays = self.exact_rays(centre);
         let robot = &mut self.robots[i];
         robot.pos = Vec3::new(centre.x, centre.y, self.perch);
         robot.rays = rays;
-        robot.flown_s = flown;
         let mem = BeaconMemory::new(false, fwd);
         let msg = mem.message();
         robot.role = Role::Beacon(mem);
         self.coverage
-            .see_disc(self.map, centre, self.m.camera_radius_m);
+            .see_disc(self.map, centre, self.m.coverage.camera_radius_m);
         msg
     }
 
@@ -355,7 +355,7 @@ impl<'a> IdealWorld<'a> {
             Role::Waiting => !over,
             _ => false,
         });
-        if !busy && !wants_detach && quiet_s + 1e-9 >= self.m.finish_settle_s {
+        if !busy && !wants_detach && quiet_s + 1e-9 >= self.m.sim.finish_settle_s {
             return Some(EndReason::Finished);
         }
         (t >= cfg.time_cap_s - 1e-9).then_some(EndReason::TimeCap)

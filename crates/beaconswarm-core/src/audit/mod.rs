@@ -33,8 +33,8 @@ pub fn audit_trial(cfg: TrialConfig) -> Audit {
     let bound = reach_bound(
         &cfg.map,
         cfg.robots,
-        cfg.model.camera_radius_m,
-        cfg.model.coverage_res_m,
+        cfg.model.coverage.camera_radius_m,
+        cfg.model.coverage.raster_m,
     );
     let ideal = run_ideal(&cfg);
     let map = cfg.map.clone();

@@ -4,32 +4,8 @@
 
 use crate::geom::{Vec2, Vec3};
 
-/// Gains and limits of the flight computer (assumed; docs/model.md).
-#[derive(Clone, Debug)]
-pub struct FlightParams {
-    /// Horizontal force per metre of T (N/m).
-    pub kp_xy: f64,
-    /// Horizontal velocity damping (N s/m).
-    pub kd_xy: f64,
-    /// Largest horizontal control force (N).
-    pub max_xy_n: f64,
-    /// Altitude proportional gain (N/m).
-    pub kp_z: f64,
-    /// Altitude derivative gain (N s/m).
-    pub kd_z: f64,
-}
-
-impl Default for FlightParams {
-    fn default() -> Self {
-        FlightParams {
-            kp_xy: 1.5,
-            kd_xy: 1.0,
-            max_xy_n: 2.0,
-            kp_z: 4.0,
-            kd_z: 2.0,
-        }
-    }
-}
+/// Gains and limits of the flight computer: the parameter tree's `flight` section.
+pub use crate::params::Flight as FlightParams;
 
 /// The control force F_c = (f_p, f_r, f_a) for translation `t` and target altitude.
 pub fn control_force(

@@ -1,12 +1,17 @@
 //! The robots' controllers: pure functions of what a robot's own sensors and
 //! radio report. Nothing here can reach the world: the types below are all a
 //! controller ever receives (no map, no positions, no other robot's state).
+//!
+//! A controller pair is a plug-in ([`Algorithm`]); `stirling2010` is the paper's,
+//! and `registry` picks one by name.
 
-pub mod beacon;
-pub mod explorer;
+pub mod algorithm;
 pub mod flight;
 pub mod message;
+pub mod registry;
+pub mod stirling2010;
 
+pub use algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
 pub use message::{Dir, Message};
 
 use crate::geom::Vec2;

@@ -7,7 +7,8 @@ pub mod point_mass;
 use crate::geom::Vec3;
 use crate::world::GridMap;
 
-/// The body and air figures (eye-bot, DESIGN.md) and the engine's settings.
+/// The body and air figures the engine reads (derived from the parameter tree's
+/// `body` and `building` sections, `params/views.rs`).
 #[derive(Clone, Debug)]
 pub struct BodyParams {
     /// Mass (kg).
@@ -28,22 +29,6 @@ pub struct BodyParams {
     pub ceiling_m: f64,
     /// Coefficient of restitution of contacts.
     pub restitution: f64,
-}
-
-impl Default for BodyParams {
-    fn default() -> Self {
-        BodyParams {
-            mass_kg: 0.5,
-            radius_m: 0.25,
-            height_m: 0.566,
-            air_density: 1.205,
-            drag_area_m2: 0.2,
-            drag_coefficient: 16.6,
-            gravity: 9.81,
-            ceiling_m: 3.0,
-            restitution: 0.3,
-        }
-    }
 }
 
 impl BodyParams {

@@ -2,12 +2,15 @@
 //! bearing, line-of-sight radio. Pure functions of the world's geometry; the
 //! trial feeds their readings to the controllers.
 
+pub mod radio;
+
 use crate::geom::Vec2;
 use crate::world::{cell_of, GridMap, CELL_M};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
-/// Sensor figures (Sect. 3.1, Appendix B, issue text) and their noise.
+/// Sensor figures and their noise, as the sensors read them (derived from the
+/// parameter tree's `sensing` and `radio` sections, `params/views.rs`).
 #[derive(Clone, Debug)]
 pub struct SensorParams {
     /// Infrared distance sensor range S_r (m).
@@ -26,21 +29,6 @@ pub struct SensorParams {
     pub altitude_std_m: f64,
     /// Readings of each ray a new beacon averages (its first second at 10 Hz).
     pub beacon_wall_samples: usize,
-}
-
-impl Default for SensorParams {
-    fn default() -> Self {
-        SensorParams {
-            ir_range_m: 3.5,
-            ir_std_m: 0.05,
-            radio_range_m: 4.0,
-            range_std_m: 0.17,
-            bearing_std_rad: 6.1_f64.to_radians(),
-            rb_ref_m: 3.0,
-            altitude_std_m: 0.025,
-            beacon_wall_samples: 10,
-        }
-    }
 }
 
 /// The eight ray directions: N, NE, E, SE, S, SW, W, NW (clockwise from North).

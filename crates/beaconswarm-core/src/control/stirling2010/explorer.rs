@@ -1,11 +1,12 @@
 //! The explorer controller (Fig. 4): L = N + D, collision avoidance C, T = L + C;
 //! attach and become a beacon when |T| <= epsilon.
 
-use super::{dir_vec, Heard, Message};
+use crate::control::message::{Dir, HOP_MAX};
+use crate::control::{dir_vec, ExplorerObs, Heard, Message};
 use crate::geom::Vec2;
 
 /// Explorer settings (I_r from the paper; the rest assumed, docs/model.md).
-#[derive(Clone, Debug)]
+#[derive(Clone, Debug, PartialEq)]
 pub struct ExplorerParams {
     /// Beacon interspace distance I_r (m).
     pub interspace_m: f64,
@@ -35,64 +36,17 @@ pub struct ExplorerParams {
     pub place_taken_m: f64,
 }
 
-impl Default for ExplorerParams {
-    fn default() -> Self {
-        ExplorerParams {
-            interspace_m: 3.0,
-            epsilon_m: 0.3,
-            avoid_gain: 0.4,
-            avoid_range_m: 1.0,
-            body_radius_m: 0.25,
-            avoid_dz_m: 1.0,
-            filter_alpha: 0.3,
-            lost_land_s: 10.0,
-            ir_range_m: 3.5,
-            endurance_s: 900.0,
-            guide_switch_margin_m: 0.5,
-            place_taken_m: 1.5,
-        }
-    }
-}
-
-/// What an explorer senses in one control step.
-pub struct ExplorerObs<'a> {
-    /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
-    pub dist: &'a [f64; 8],
-    /// Unit vectors of those rays.
-    pub ray_dirs: &'a [Vec2; 8],
-    /// Every robot heard: beacons and explorers (relative positions, heights, messages).
-    pub heard: &'a [Heard],
-    /// Control period (s).
-    pub dt: f64,
-}
-
 /// An explorer's own memory.
 #[derive(Clone, Debug)]
 pub struct ExplorerMemory {
     source: u32,
     n_smooth: Vec2,
     lost_s: f64,
-    flown_s: f64,
     /// The guide's direction leads to a place where no beacon is heard: the explorer
     /// keeps this guide until it attaches there or the guide changes its direction.
     committed: bool,
     /// The guide's direction when the commitment was made.
-    dir: super::Dir,
-}
-
-impl ExplorerMemory {
-    /// An explorer whose battery has already given `flown_s` seconds of flight.
-    pub fn resuming(flown_s: f64) -> Self {
-        ExplorerMemory {
-            flown_s,
-            ..ExplorerMemory::default()
-        }
-    }
-
-    /// Seconds of flight this robot's battery has given so far.
-    pub fn flown_s(&self) -> f64 {
-        self.flown_s
-    }
+    dir: Dir,
 }
 
 impl Default for ExplorerMemory {
@@ -101,7 +55,6 @@ impl Default for ExplorerMemory {
             source: u32::MAX,
             n_smooth: Vec2::default(),
             lost_s: 0.0,
-            flown_s: 0.0,
             committed: false,
             dir: 0,
         }
@@ -158,8 +111,7 @@ pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -
 
 /// One control step of an explorer.
 pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> ExplorerAction {
-    mem.flown_s += obs.dt;
-    if mem.flown_s > p.endurance_s {
+    if obs.flown_s > p.endurance_s {
         return ExplorerAction::LandSpent;
     }
     let Some(beacon) = choose_guide(mem, obs.heard, p) else {
@@ -241,7 +193,7 @@ fn place_taken(heard: &[Heard], guide: u32, l: Vec2, p: &ExplorerParams) -> bool
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Station {
     guide: u32,
-    dir: super::Dir,
+    dir: Dir,
     n_smooth: Vec2,
 }
 
@@ -261,7 +213,7 @@ impl Station {
 }
 
 /// The desired location L = N + D (Sect. 3.4.1): `dir` of the beacon at `n`, I_r along.
-fn place(n: Vec2, dir: super::Dir, p: &ExplorerParams) -> Vec2 {
+fn place(n: Vec2, dir: Dir, p: &ExplorerParams) -> Vec2 {
     n + dir_vec(dir) * p.interspace_m
 }
 
@@ -272,7 +224,7 @@ fn goal_cm(m: f64) -> u8 {
 
 /// The forwards hop-count a new beacon starts with: one more than the beacon it came from.
 fn next_hop(m: Message) -> u8 {
-    if m.fwd == 0 || m.fwd >= super::message::HOP_MAX {
+    if m.fwd == 0 || m.fwd >= HOP_MAX {
         0
     } else {
         m.fwd + 1

@@ -3,109 +3,13 @@
 //! input against [`Limits`] first, so that no config it accepts can make the
 //! core panic or run out of memory (docs/core-api.md).
 
+use crate::control::registry;
+use crate::params::ModelParams;
 use crate::world::{self, Kind, Level, SizeParams};
-use serde::{Deserialize, Serialize};
 
-/// Size limits of what the core accepts; a caller may raise them (up to [`Limits::CEILING`]).
-#[derive(Clone, Copy, Debug, PartialEq, Deserialize, Serialize)]
-#[serde(default, deny_unknown_fields)]
-pub struct Limits {
-    /// Robots in a trial (the paper: 15-20; the benchmark: up to 10,000).
-    pub robots: usize,
-    /// Corridor cells of a generated building.
-    pub cells: usize,
-    /// Side of the square grid corridors grow in.
-    pub grid: usize,
-    /// Buildings measured by `map_stats`.
-    pub samples: usize,
-    /// Cells of a map (width x height), read or generated.
-    pub map_cells: usize,
-    /// Simulated seconds of a trial.
-    pub time_cap_s: f64,
-    /// Replay frames times robots: what a replay holds in memory.
-    pub replay_robot_frames: u64,
-    /// Threads of `run_trials`.
-    pub threads: usize,
-    /// Buildings measured by `map_stats` times the floor cells of each (all are held at once).
-    pub stats_cells: usize,
-    /// Cells of a generated open space (its generator's time grows with the square of it).
-    pub open_cells: usize,
-}
+mod limits;
 
-impl Default for Limits {
-    fn default() -> Self {
-        Limits {
-            robots: 10_000,
-            cells: 100_000,
-            grid: 1_000,
-            samples: 100_000,
-            map_cells: 1_000_000,
-            time_cap_s: 86_400.0,
-            replay_robot_frames: 50_000_000,
-            threads: 1_024,
-            stats_cells: 200_000_000,
-            open_cells: 10_000,
-        }
-    }
-}
-
-impl Limits {
-    /// How far a caller may raise the limits: beyond these, memory or time run out.
-    pub const CEILING: Limits = Limits {
-        robots: 1_000_000,
-        cells: 10_000_000,
-        grid: 100_000,
-        samples: 10_000_000,
-        map_cells: 10_000_000,
-        time_cap_s: 31_536_000.0,
-        replay_robot_frames: 1_000_000_000,
-        threads: 65_536,
-        stats_cells: 2_000_000_000,
-        open_cells: 1_000_000,
-    };
-
-    /// The limits as (name, value, ceiling), for checks and messages.
-    fn entries(&self) -> [(&'static str, f64, f64); 10] {
-        let c = Limits::CEILING;
-        [
-            ("robots", self.robots as f64, c.robots as f64),
-            ("cells", self.cells as f64, c.cells as f64),
-            ("grid", self.grid as f64, c.grid as f64),
-            ("samples", self.samples as f64, c.samples as f64),
-            ("map_cells", self.map_cells as f64, c.map_cells as f64),
-            ("time_cap_s", self.time_cap_s, c.time_cap_s),
-            (
-                "replay_robot_frames",
-                self.replay_robot_frames as f64,
-                c.replay_robot_frames as f64,
-            ),
-            ("threads", self.threads as f64, c.threads as f64),
-            ("stats_cells", self.stats_cells as f64, c.stats_cells as f64),
-            ("open_cells", self.open_cells as f64, c.open_cells as f64),
-        ]
-    }
-
-    /// Refuses limits above the ceiling (or not a number).
-    fn checked(self) -> Result<Limits, String> {
-        for (name, value, ceiling) in self.entries() {
-            if !(value.is_finite() && value <= ceiling) {
-                return Err(format!(
-                    "limits.{name} = {value} is above the ceiling of {ceiling}"
-                ));
-            }
-        }
-        Ok(self)
-    }
-}
-
-/// The default limits as JSON (the Python layer reads them to word its messages).
-pub fn default_limits() -> String {
-    serde_json::to_string(&serde_json::json!({
-        "default": Limits::default(),
-        "ceiling": Limits::CEILING,
-    }))
-    .unwrap_or_default()
-}
+pub use limits::{default_limits, Limits};
 
 /// `Err` naming the key, value and limit when `value > limit`.
 fn at_most<T: PartialOrd + std::fmt::Display>(
@@ -343,9 +247,12 @@ struct TrialConfigJson {
     replay_hz: f64,
     #[serde(default = "default_true")]
     stop_at_complete: bool,
-    /// The benchmark workload (docs/performance.md), not part of the model.
+    /// The controller pair, by registry name.
+    #[serde(default = "default_algorithm")]
+    algorithm: String,
+    /// The model's parameters (default: the documented defaults).
     #[serde(default)]
-    bench_all_flying: bool,
+    model: ModelParams,
     /// Size limits (default: [`Limits::default`]).
     #[serde(default)]
     limits: Limits,
@@ -355,16 +262,40 @@ fn default_true() -> bool {
     true
 }
 
+/// The default swarm: the paper's 20 robots (3.5).
+pub const DEFAULT_ROBOTS: usize = 20;
+
 fn default_robots() -> usize {
-    20
+    DEFAULT_ROBOTS
 }
 
 fn default_ilp() -> f64 {
-    6.0
+    crate::params::DEFAULT_ILP_S
 }
 
 fn default_time_cap() -> f64 {
     3600.0
+}
+
+fn default_algorithm() -> String {
+    registry::DEFAULT.to_string()
+}
+
+/// The defaults of a trial config's top-level keys, as JSON (the Python layer's one source).
+pub fn trial_defaults() -> String {
+    serde_json::json!({
+        "robots": DEFAULT_ROBOTS,
+        "ilp_s": default_ilp(),
+        "time_cap_s": default_time_cap(),
+        "algorithm": default_algorithm(),
+        "algorithms": registry::names(),
+    })
+    .to_string()
+}
+
+/// Every model parameter with its default, unit, source, allowed values and meaning, as JSON.
+pub fn model_reference() -> String {
+    ModelParams::reference_json()
 }
 
 /// Refuses numbers a trial cannot run with: the swarm, its timing and its replay.
@@ -404,9 +335,17 @@ fn check_trial_numbers(c: &TrialConfigJson, l: &Limits) -> Result<(), String> {
 /// Parses and checks a trial config.
 fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> {
     let c: TrialConfigJson =
-        serde_json::from_str(config_json).map_err(|e| format!("bad trial config: {e}"))?;
+        from_json_at(config_json).map_err(|e| format!("bad trial config: {e}"))?;
     let limits = c.limits.checked()?;
     check_trial_numbers(&c, &limits)?;
+    c.model.check()?;
+    if registry::runner(&c.algorithm).is_none() {
+        return Err(format!(
+            "algorithm = {:?} is not registered; expected one of {}",
+            c.algorithm,
+            registry::names().join(", ")
+        ));
+    }
     let map = parse_limited(&c.map, &limits).map_err(|e| format!("<map>:{e}"))?;
     Ok(crate::trial::TrialConfig {
         map,
@@ -417,8 +356,8 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         time_cap_s: c.time_cap_s,
         replay_hz: c.replay_hz,
         stop_at_complete: c.stop_at_complete,
-        bench_all_flying: c.bench_all_flying,
-        model: crate::trial::ModelParams::default(),
+        algorithm: c.algorithm,
+        model: c.model,
     })
 }
 
@@ -463,4 +402,21 @@ fn in_parallel(
         .build()
         .map_err(|e| e.to_string())?;
     pool.install(|| configs.par_iter().map(|c| job(c)).collect())
+}
+
+/// Deserialises JSON, naming the key path of an error (`model.radio.range_m: ...`).
+fn from_json_at<T: serde::de::DeserializeOwned>(text: &str) -> Result<T, String> {
+    let de = &mut serde_json::Deserializer::from_str(text);
+    serde_path_to_error::deserialize(de).map_err(|e| {
+        let path = e.path().to_string();
+        let inner = e.into_inner();
+        // serde_json's own "at line 1 column N" points into JSON the user never wrote.
+        let text = inner.to_string();
+        let text = text.split(" at line ").next().unwrap_or(&text).to_string();
+        if path == "." || path.is_empty() {
+            text
+        } else {
+            format!("{path}: {text}")
+        }
+    })
 }

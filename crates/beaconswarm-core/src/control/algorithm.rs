@@ -1,0 +1,101 @@
+//! The plug-in boundary: what a controller pair (explorer and beacon) receives
+//! and what it may answer. A trial runs any [`Algorithm`]; the registry
+//! (`registry.rs`) picks one by name. Everything here is local to one robot.
+
+use super::{Heard, Message};
+use crate::geom::Vec2;
+use crate::params::Derived;
+
+/// What an explorer senses in one control step.
+pub struct ExplorerObs<'a> {
+    /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
+    pub dist: &'a [f64; 8],
+    /// Unit vectors of those rays.
+    pub ray_dirs: &'a [Vec2; 8],
+    /// Every robot heard: beacons and explorers (relative positions, heights, messages).
+    pub heard: &'a [Heard],
+    /// Control period (s).
+    pub dt: f64,
+    /// Seconds of flight the robot's battery has given, all sorties (its charge gauge).
+    pub flown_s: f64,
+}
+
+/// What a beacon senses in one control step.
+pub struct BeaconObs<'a> {
+    /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
+    pub dist: &'a [f64; 8],
+    /// Every robot heard this tick (beacons and explorers).
+    pub heard: &'a [Heard],
+    /// Control period (s).
+    pub dt: f64,
+}
+
+/// What an explorer does next.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Explore<B> {
+    /// Fly by translation vector T (m) and broadcast `msg`.
+    Fly { t: Vec2, msg: Message },
+    /// Climb to the beacon altitude and become this beacon.
+    Attach(B),
+    /// Land where it is; `spent` if the battery is what ended the flight.
+    Land { spent: bool },
+}
+
+/// What a beacon decided this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Relay {
+    /// The message to broadcast.
+    pub msg: Message,
+    /// Detach now and fly again as an explorer.
+    pub detach: bool,
+    /// The beacon may still change the network (the search is not finished).
+    pub pending: bool,
+    /// This step the beacon gave a frontier's empty places up (no explorer came).
+    pub gave_up: bool,
+}
+
+/// A beacon's state as the results and the viewer show it (what it would tell an
+/// operator; a controller without such state reports the default).
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct BeaconReport {
+    pub fwd: u8,
+    pub rev: u8,
+    /// Desired direction (0 N .. 3 W), if it has one.
+    pub dir: Option<u8>,
+    pub redeploying: bool,
+    pub open_space: bool,
+    /// Radio source of the lattice neighbour in each direction N, E, S, W.
+    pub links: [Option<u32>; 4],
+    /// Directions where this beacon, a frontier, wants a new beacon.
+    pub frontier_dirs: [bool; 4],
+}
+
+/// A beacon/explorer controller pair. Its memories live inline in the trial's
+/// robots; its settings come from the parameter tree.
+pub trait Algorithm: Sized + Send + Sync + 'static {
+    /// An explorer's memory.
+    type Explorer: Send;
+    /// A beacon's memory.
+    type Beacon: Send;
+
+    /// The algorithm configured from the trial's parameter views.
+    fn new(params: &Derived) -> Self;
+    /// A robot that has just taken off, or detached to fly again.
+    fn explorer(&self) -> Self::Explorer;
+    /// The pre-deployed base beacon.
+    fn base(&self) -> Self::Beacon;
+    /// One control step of a flying explorer.
+    fn explore(&self, mem: &mut Self::Explorer, obs: &ExplorerObs<'_>) -> Explore<Self::Beacon>;
+    /// One control step of a beacon (also while it climbs to its place).
+    fn relay(&self, mem: &mut Self::Beacon, obs: &BeaconObs<'_>) -> Relay;
+    /// The translation that holds a climbing new beacon on its place (default: none).
+    fn climb(&self, _mem: &mut Self::Beacon, _obs: &ExplorerObs<'_>) -> Vec2 {
+        Vec2::default()
+    }
+    /// The message a beacon sends when it has just attached.
+    fn message(&self, mem: &Self::Beacon) -> Message;
+    /// What the results and the viewer show of a beacon.
+    fn report(&self, _mem: &Self::Beacon) -> BeaconReport {
+        BeaconReport::default()
+    }
+}

@@ -1,0 +1,157 @@
+//! Where a beacon points explorers (Fig. 2) and the hop-count gradients it relays.
+
+use super::{BeaconMemory, Label};
+use crate::control::message::{Dir, Message, HOP_MAX};
+use crate::control::Heard;
+
+/// The labelled beacon direction whose message maximises `key`; ties go clockwise from North.
+pub(super) fn best_dir(
+    labels: &[Label; 4],
+    heard: &[Heard],
+    allowed: impl Fn(usize) -> bool,
+    key: impl Fn(&Message) -> i32,
+) -> Option<Dir> {
+    let mut best: Option<(i32, Dir)> = None;
+    for (d, label) in labels.iter().enumerate() {
+        if let Label::Beacon(k) = *label {
+            let v = key(&heard[k].msg);
+            if allowed(d) && best.is_none_or(|(bv, _)| v > bv) {
+                best = Some((v, d as Dir));
+            }
+        }
+    }
+    best.map(|(_, d)| d)
+}
+
+/// The messages of the lattice neighbours: the beacons that label a direction.
+/// The network is the paper's square lattice: a beacon heard near a diagonal
+/// (across a corner, say) is not one of its links.
+pub(super) fn lattice<'a>(
+    labels: &'a [Label; 4],
+    heard: &'a [Heard],
+) -> impl Iterator<Item = Message> + 'a {
+    labels.iter().filter_map(move |l| match *l {
+        Label::Beacon(k) => Some(heard[k].msg),
+        _ => None,
+    })
+}
+
+/// Forwards hop-count from the neighbours: the smallest known plus one (the base: 1).
+pub(super) fn forwards(mem: &BeaconMemory, links: impl Iterator<Item = Message>) -> u8 {
+    if mem.is_base {
+        return 1;
+    }
+    match links.filter(|m| m.fwd > 0).map(|m| m.fwd).min() {
+        Some(m) if m < HOP_MAX - 1 => m + 1,
+        _ => 0,
+    }
+}
+
+/// A relayed maximum-minus-one gradient, or `max` at a source.
+pub(super) fn relay_max(
+    source: bool,
+    max: u8,
+    links: impl Iterator<Item = Message>,
+    value: impl Fn(&Message) -> u8,
+) -> u8 {
+    if source {
+        return max;
+    }
+    links
+        .map(|m| value(&m))
+        .max()
+        .unwrap_or(0)
+        .saturating_sub(1)
+}
+
+/// Whether an unblocked neighbour lies deeper (higher or unknown forwards hop-count).
+pub(super) fn has_deeper_unblocked(
+    mem: &BeaconMemory,
+    labels: &[Label; 4],
+    heard: &[Heard],
+    blocked: &impl Fn(usize) -> bool,
+) -> bool {
+    labels.iter().enumerate().any(|(d, l)| match *l {
+        Label::Beacon(k) => !blocked(d) && (heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd),
+        _ => false,
+    })
+}
+
+/// Whether the link in direction `d` is deeper and points back at us (D ~ -N, Fig. 3):
+/// explorers sent there would be sent straight back. A corridor beacon does not send
+/// explorers that way (a room beside a corridor, steering by the reverse gradient,
+/// points at the door beacon while the door beacon, steering by the forwards one,
+/// points into the room: explorers crowd the door for ever).
+pub(super) fn deeper_points_back(
+    mem: &BeaconMemory,
+    labels: &[Label; 4],
+    heard: &[Heard],
+    d: usize,
+) -> bool {
+    match labels[d] {
+        Label::Beacon(k) => {
+            let m = heard[k].msg;
+            usize::from(m.dir) == (d + 2) % 4 && (m.fwd == 0 || m.fwd > mem.fwd)
+        }
+        _ => false,
+    }
+}
+
+/// The desired direction for the phase (Fig. 2), or `None` to keep the last one.
+pub(super) fn choose_direction(
+    mem: &BeaconMemory,
+    labels: &[Label; 4],
+    heard: &[Heard],
+    empty: Option<usize>,
+    blocked: &impl Fn(usize) -> bool,
+    strict_dfs: bool,
+) -> Option<Dir> {
+    let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
+    if !mem.redeploying {
+        if strict_dfs && !mem.open_space {
+            let onward = |d: usize| match labels[d] {
+                Label::Empty => mem.empty[d],
+                Label::Beacon(k) => {
+                    let deeper = heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd;
+                    deeper && !blocked(d) && !deeper_points_back(mem, labels, heard, d)
+                }
+                _ => false,
+            };
+            if let Some(d) = (0..4).find(|&d| onward(d)) {
+                return Some(d as Dir);
+            }
+        }
+        if let Some(d) = empty {
+            return Some(d as Dir);
+        }
+        let deploy = if mem.open_space {
+            best_dir(labels, heard, |d| !blocked(d), |m| m.rev as i32)
+        } else {
+            let sends_back = |d: usize| deeper_points_back(mem, labels, heard, d);
+            best_dir(
+                labels,
+                heard,
+                |d| !blocked(d) && !sends_back(d),
+                unknown_deepest,
+            )
+        };
+        if deploy.is_some() {
+            return deploy;
+        }
+    }
+    if mem.rev > 0 {
+        return best_dir(labels, heard, |_| true, |m| m.rev as i32);
+    }
+    best_dir(
+        labels,
+        heard,
+        |_| true,
+        |m| {
+            if m.fwd == 0 {
+                i32::MIN
+            } else {
+                -(m.fwd as i32)
+            }
+        },
+    )
+}

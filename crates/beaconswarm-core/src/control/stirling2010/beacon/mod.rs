@@ -1,0 +1,245 @@
+//! The beacon controller (Figs. 2 and 3): label the four directions, keep the
+//! searched-direction memory, relay the hop-count gradients, choose the phase
+//! and the desired direction, and decide when to detach.
+//!
+//! Decisions the paper leaves open (docs/model.md, "Beacon rules"):
+//! - open space iff some quadrant is free (two adjacent cardinals and the diagonal);
+//! - a direction is recorded as searched when the beacon there signals the
+//!   redeployment phase and has a forwards hop-count >= ours;
+//! - the reverse gradient is emitted by every frontier and relayed by every beacon
+//!   (it guides explorers to the nearest frontier); a second, room gradient is
+//!   emitted and relayed by open-space beacons only and ends a room's deployment;
+//! - in redeployment a beacon points to its highest-reverse neighbour while any
+//!   frontier exists, else to its lowest-forwards neighbour (home), and detaches
+//!   only while a frontier exists (there is somewhere to go).
+
+mod direction;
+mod labels;
+#[cfg(test)]
+mod tests;
+
+pub use labels::{is_open_space, label_directions, Label};
+
+use super::super::message::{Dir, Message};
+use super::super::message::{HOP_MAX, ROOM_HOP_MAX};
+use super::super::{BeaconObs, Heard};
+use direction::{choose_direction, forwards, has_deeper_unblocked, lattice, relay_max};
+use labels::NeighbourTrack;
+
+/// Beacon settings (I_r from the paper; thresholds assumed, docs/model.md).
+#[derive(Clone, Debug)]
+pub struct BeaconParams {
+    /// A cardinal reading shorter than this is an obstacle (m).
+    pub obstacle_m: f64,
+    /// A diagonal reading at least this long is free (m).
+    pub diagonal_free_m: f64,
+    /// No explorer may be this close when a beacon detaches (m).
+    pub detach_clearance_m: f64,
+    /// The inter-launch period: how long a beacon waits before detaching (s).
+    pub ilp_s: f64,
+    /// A beacon becomes the link in a direction when heard within this angle of it (degrees).
+    pub sector_half_width_deg: f64,
+    /// A link stays while heard within this wider angle (degrees): hysteresis
+    /// against bearing noise flipping a neighbour in and out of a sector.
+    pub sector_keep_deg: f64,
+    /// Beacon interspace distance I_r (m): where a new beacon would go.
+    pub interspace_m: f64,
+    /// A direction is not empty if a beacon is heard this close to where a new one would go (m).
+    pub occupied_radius_m: f64,
+    /// A beacon becomes a new link only after this many readings of it have been
+    /// averaged: one noisy bearing near a sector's edge must not make a link...
+    pub link_min_readings: u16,
+    /// ...unless it is heard this close to the direction (degrees): a new beacon
+    /// placed on the lattice links at once, so its parent never sees a gap.
+    pub link_sure_deg: f64,
+    /// Strict depth-first order in corridors: a beacon sends explorers down its
+    /// first unblocked direction clockwise, a branch being deployed or an empty
+    /// place alike, and to the next only once that one is searched. False: fill
+    /// every empty direction first, then the deepest branch.
+    pub strict_dfs: bool,
+    /// A frontier that hears no explorer for this many inter-launch periods
+    /// (at least `frontier_patience_min_s`) gives its empty places up as searched:
+    /// no robot is coming, so the chain redeploys and searches elsewhere (a ring
+    /// longer than the chain is then searched from its other side, App. A).
+    /// Infinite: never give up.
+    pub frontier_patience_ilps: f64,
+    /// The shortest patience (s), for short inter-launch periods.
+    pub frontier_patience_min_s: f64,
+}
+
+/// A beacon's own memory.
+#[derive(Clone, Debug)]
+pub struct BeaconMemory {
+    pub is_base: bool,
+    pub fwd: u8,
+    pub rev: u8,
+    pub room_rev: u8,
+    pub searched: [bool; 4],
+    pub redeploying: bool,
+    pub open_space: bool,
+    pub dir: Dir,
+    /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
+    pub links: [u32; 4],
+    /// The directions labelled empty and unblocked: where this frontier wants a beacon.
+    pub empty: [bool; 4],
+    /// Running averages of where the beacons heard are.
+    track: NeighbourTrack,
+    wait_s: f64,
+    /// Seconds this frontier has heard no explorer.
+    idle_s: f64,
+}
+
+/// What a beacon decided this step.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct BeaconDecision {
+    /// The message to broadcast.
+    pub msg: Message,
+    /// Detach now and fly again as an explorer.
+    pub detach: bool,
+    /// Waiting to detach (eligible; the inter-launch wait or a near explorer holds it).
+    pub wants_detach: bool,
+    /// The beacon may still change the network: it wants to detach, or it is a
+    /// frontier still waiting, within its patience, for an explorer.
+    pub pending: bool,
+    /// This step the beacon gave its empty places up (no explorer came).
+    pub gave_up: bool,
+}
+
+impl BeaconMemory {
+    /// A new beacon; the base starts at forwards hop-count 1.
+    pub fn new(is_base: bool, fwd: u8) -> Self {
+        BeaconMemory {
+            is_base,
+            fwd: if is_base { 1 } else { fwd },
+            rev: 0,
+            room_rev: 0,
+            searched: [false; 4],
+            redeploying: false,
+            open_space: false,
+            dir: 0,
+            links: [u32::MAX; 4],
+            empty: [false; 4],
+            track: NeighbourTrack::default(),
+            wait_s: 0.0,
+            idle_s: 0.0,
+        }
+    }
+
+    /// The message this beacon broadcasts.
+    pub fn message(&self) -> Message {
+        Message {
+            beacon: true,
+            redeploying: self.redeploying,
+            dir: self.dir,
+            fwd: self.fwd,
+            rev: self.rev,
+            room_rev: self.room_rev,
+            goal_cm: 0,
+        }
+    }
+}
+
+/// One control step of a beacon.
+pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> BeaconDecision {
+    let labels = label_directions(mem, obs, p);
+    mem.open_space = is_open_space(obs.dist, p);
+    record_searched(mem, &labels, obs.heard);
+    let (patient, gave_up) = give_up_if_starved(mem, &labels, obs, p);
+    let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;
+    mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
+    let empty = (0..4).find(|&d| mem.empty[d]);
+    let frontier = empty.is_some();
+
+    mem.fwd = forwards(mem, lattice(&labels, obs.heard));
+    let last_rev = mem.rev;
+    mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels, obs.heard), |m| m.rev);
+    mem.room_rev = if mem.open_space {
+        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels, obs.heard), |m| {
+            m.room_rev
+        })
+    } else {
+        0
+    };
+    mem.redeploying = if mem.open_space {
+        mem.room_rev == 0
+    } else {
+        !frontier && !has_deeper_unblocked(mem, &labels, obs.heard, &blocked)
+    };
+    mem.dir =
+        choose_direction(mem, &labels, obs.heard, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
+
+    // A falling reverse hop-count is a frontier gone, counting down: no place to go.
+    let eligible = !mem.is_base
+        && mem.redeploying
+        && mem.rev > 0
+        && mem.rev >= last_rev
+        && mem.fwd > 0
+        && lattice(&labels, obs.heard).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
+    mem.wait_s = if eligible { mem.wait_s + obs.dt } else { 0.0 };
+    let explorer_near = obs
+        .heard
+        .iter()
+        .any(|h| !h.msg.beacon && h.rel.norm() < p.detach_clearance_m);
+    BeaconDecision {
+        msg: mem.message(),
+        detach: eligible && mem.wait_s + 1e-9 >= p.ilp_s && !explorer_near,
+        wants_detach: eligible,
+        pending: eligible || patient,
+        gave_up,
+    }
+}
+
+/// A frontier that asks for a beacon (its desired direction points at an empty
+/// place) and has heard no explorer for its patience records its empty places as
+/// searched (given up); hearing an explorer, or a link in its redeployment phase
+/// no shallower than itself (whose robot may be about to fly), resets the count. Frontiers that send
+/// explorers elsewhere (a junction whose first branch is being searched) wait.
+/// Returns (still waiting within its patience, gave up this step).
+fn give_up_if_starved(
+    mem: &mut BeaconMemory,
+    labels: &[Label; 4],
+    obs: &BeaconObs<'_>,
+    p: &BeaconParams,
+) -> (bool, bool) {
+    let d = usize::from(mem.dir & 3);
+    let asking = labels[d] == Label::Empty && !mem.searched[d];
+    // A redeploying link no shallower than us is a supply on its way: it may detach
+    // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock).
+    let supply = obs.heard.iter().any(|h| {
+        let releasing = h.msg.redeploying && h.msg.fwd >= mem.fwd && mem.links.contains(&h.source);
+        !h.msg.beacon || releasing
+    });
+    mem.idle_s = if asking && !supply {
+        mem.idle_s + obs.dt
+    } else {
+        0.0
+    };
+    let patience = (p.frontier_patience_ilps * p.ilp_s).max(p.frontier_patience_min_s);
+    if mem.idle_s + 1e-9 >= patience {
+        for (searched, label) in mem.searched.iter_mut().zip(labels) {
+            *searched |= *label == Label::Empty;
+        }
+        mem.idle_s = 0.0;
+        return (false, true);
+    }
+    (asking && patience.is_finite(), false)
+}
+
+/// Records as searched each direction whose beacon is redeploying with forwards >= ours.
+fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], heard: &[Heard]) {
+    if mem.fwd == 0 {
+        return;
+    }
+    for (d, label) in labels.iter().enumerate() {
+        if let Label::Beacon(k) = *label {
+            let m = heard[k].msg;
+            if m.redeploying && m.fwd >= mem.fwd {
+                mem.searched[d] = true;
+            } else if !m.redeploying {
+                // A link back in deployment has found more to search: the memory
+                // matters only for places a redeployed beacon has left empty.
+                mem.searched[d] = false;
+            }
+        }
+    }
+}

@@ -1,0 +1,98 @@
+//! The paper's controller pair (Stirling, Wischmann & Floreano 2010): beacons
+//! that label, relay hop-count gradients and redeploy (Figs. 2-3), explorers
+//! that fly by L = N + D + C and attach where |T| <= epsilon (Fig. 4).
+
+pub mod beacon;
+pub mod explorer;
+
+pub use beacon::{BeaconDecision, BeaconMemory, BeaconParams};
+pub use explorer::{ExplorerAction, ExplorerMemory, ExplorerParams, Station};
+
+use super::algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
+use super::Message;
+use crate::geom::Vec2;
+use crate::params::Derived;
+
+/// The paper's algorithm, configured.
+pub struct Stirling2010 {
+    explorer: ExplorerParams,
+    beacon: BeaconParams,
+}
+
+/// A Stirling beacon: its memory and, while it climbs, the place it holds.
+#[derive(Clone, Debug)]
+pub struct Beacon {
+    pub mem: BeaconMemory,
+    station: Option<Station>,
+}
+
+impl Algorithm for Stirling2010 {
+    type Explorer = ExplorerMemory;
+    type Beacon = Beacon;
+
+    fn new(params: &Derived) -> Self {
+        Stirling2010 {
+            explorer: params.explorer.clone(),
+            beacon: params.beacon.clone(),
+        }
+    }
+
+    fn explorer(&self) -> ExplorerMemory {
+        ExplorerMemory::default()
+    }
+
+    fn base(&self) -> Beacon {
+        Beacon {
+            mem: BeaconMemory::new(true, 1),
+            station: None,
+        }
+    }
+
+    fn explore(&self, mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>) -> Explore<Beacon> {
+        match explorer::step(mem, obs, &self.explorer) {
+            ExplorerAction::Fly { t, goal_m } => Explore::Fly {
+                t,
+                msg: Message::explorer(goal_m),
+            },
+            ExplorerAction::Attach { fwd, station } => Explore::Attach(Beacon {
+                mem: BeaconMemory::new(false, fwd),
+                station: Some(station),
+            }),
+            ExplorerAction::Land => Explore::Land { spent: false },
+            ExplorerAction::LandSpent => Explore::Land { spent: true },
+        }
+    }
+
+    fn relay(&self, b: &mut Beacon, obs: &BeaconObs<'_>) -> Relay {
+        let out = beacon::step(&mut b.mem, obs, &self.beacon);
+        Relay {
+            msg: out.msg,
+            detach: out.detach,
+            pending: out.pending,
+            gave_up: out.gave_up,
+        }
+    }
+
+    fn climb(&self, b: &mut Beacon, obs: &ExplorerObs<'_>) -> Vec2 {
+        b.station
+            .as_mut()
+            .map_or(Vec2::default(), |s| s.steer(obs, &self.explorer))
+    }
+
+    fn message(&self, b: &Beacon) -> Message {
+        b.mem.message()
+    }
+
+    fn report(&self, b: &Beacon) -> BeaconReport {
+        let m = &b.mem;
+        BeaconReport {
+            fwd: m.fwd,
+            rev: m.rev,
+            dir: Some(m.dir),
+            redeploying: m.redeploying,
+            open_space: m.open_space,
+            links: m.links.map(|l| (l != u32::MAX).then_some(l)),
+            frontier_dirs: m.empty,
+        }
+    }
+}

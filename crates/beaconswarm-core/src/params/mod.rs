@@ -1,0 +1,345 @@
+//! The model's parameter tree: every figure of the simulation once, nested by
+//! concern, with its unit, source, allowed values and meaning beside its
+//! default (the `section!` tables below). Trial configs take it under `model`;
+//! `beaconswarm params` prints it and docs/model.md's reference is generated
+//! from it. What the controllers, sensors and physics read is derived from it
+//! (`views.rs`), so no figure is stated twice.
+
+mod section;
+mod views;
+
+pub use section::{Domain, ParamDoc};
+pub use views::{Derived, DEFAULT_ILP_S};
+
+use section::{section, Check};
+use serde::{Deserialize, Serialize};
+
+section! {
+    /// The simulation's clocks and its end rule.
+    Sim "sim" {
+        control_dt_s: f64 = 0.1, "s", "paper 3.1", Positive,
+            "controller period: the robots' 10 Hz";
+        physics_substeps: usize = 5, "", "assumed", AtLeastOne,
+            "physics steps per control step (0.02 s: stable for the drag and PD gains)";
+        finish_settle_s: f64 = 2.0, "s", "assumed", NonNegative,
+            "no message may change this long before a trial counts as finished";
+    }
+}
+
+section! {
+    /// The robot's body and the air (the eye-bot).
+    Body "body" {
+        mass_kg: f64 = 0.5, "kg", "eye-bot", Positive, "mass";
+        radius_m: f64 = 0.25, "m", "eye-bot", Positive, "body radius (a vertical cylinder)";
+        height_m: f64 = 0.566, "m", "eye-bot", Positive, "body height";
+        air_density: f64 = 1.205, "kg/m^3", "paper App. B", Positive, "air density rho";
+        drag_area_m2: f64 = 0.2, "m^2", "eye-bot", NonNegative, "drag reference area A";
+        drag_coefficient: f64 = 16.6, "", "eye-bot", NonNegative, "drag coefficient C_d";
+        gravity: f64 = 9.81, "m/s^2", "physics", Positive, "gravity";
+        restitution: f64 = 0.3, "", "assumed", Unit,
+            "coefficient of restitution of contacts (a soft plastic frame)";
+        noise_m: f64 = 0.025, "m", "paper App. B", NonNegative,
+            "std of the Gaussian body noise per control step and horizontal axis";
+    }
+}
+
+section! {
+    /// The building's third dimension.
+    Building "building" {
+        ceiling_m: f64 = 3.0, "m", "assumed", Positive,
+            "ceiling height: one storey, explorers at 1.5 m pass under attached beacons";
+    }
+}
+
+section! {
+    /// The flight computer (App. B, Eq. 2) and the heights flown at.
+    Flight "flight" {
+        kp_xy: f64 = 1.5, "N/m", "assumed", NonNegative, "horizontal force per metre of T";
+        kd_xy: f64 = 1.0, "N s/m", "assumed", NonNegative, "horizontal velocity damping";
+        max_xy_n: f64 = 2.0, "N", "assumed", Positive,
+            "largest horizontal control force: against the drag, a top speed of 1.0 m/s";
+        kp_z: f64 = 4.0, "N/m", "assumed", NonNegative, "altitude proportional gain";
+        kd_z: f64 = 2.0, "N s/m", "assumed", NonNegative, "altitude derivative gain";
+        altitude_m: f64 = 1.5, "m", "assumed", Positive,
+            "explorers' flight altitude: mid-height, clear of floor and ceiling beacons";
+        hover_altitude_m: f64 = 2.4, "m", "assumed", Positive,
+            "altitude at which hover-mode beacons hold, above the explorers";
+    }
+}
+
+section! {
+    /// Infrared distance sensors and the altimeter.
+    Sensing "sensing" {
+        ir_range_m: f64 = 3.5, "m", "paper 3.1", Positive,
+            "infrared range S_r: a reading this long saw nothing";
+        ir_std_m: f64 = 0.05, "m", "issue", NonNegative, "infrared noise (std)";
+        altitude_std_m: f64 = 0.025, "m", "issue", NonNegative, "ultrasound altimeter noise (std)";
+        beacon_wall_samples: usize = 10, "", "assumed", AtLeastOne,
+            "readings of each ray a new beacon averages where it hangs (its first second)";
+    }
+}
+
+section! {
+    /// The radio and its range-and-bearing sensor.
+    Radio "radio" {
+        range_m: f64 = 4.0, "m", "paper 3.1", Positive,
+            "radio and relative-positioning range C_r (3-D distance, line of sight)";
+        range_std_m: f64 = 0.17, "m", "issue", NonNegative,
+            "relative range noise (std) at range_ref_m, proportional to range";
+        range_ref_m: f64 = 3.0, "m", "issue", Positive, "the range the range noise was measured at";
+        bearing_std_deg: f64 = 6.1, "deg", "issue", NonNegative, "relative bearing noise (std)";
+    }
+}
+
+section! {
+    /// The beacon controller's rules (Figs. 2-3; docs/model.md, "Beacon rules").
+    Beacon "beacon" {
+        interspace_m: f64 = 3.0, "m", "paper 3.3", Positive,
+            "beacon interspace I_r: where a new beacon goes (the obstacle threshold is I_r + body radius)";
+        diagonal_free_m: f64 = 3.2, "m", "assumed", Positive,
+            "a diagonal reading at least this long is free (open-space test)";
+        detach_clearance_m: f64 = 2.0, "m", "assumed", NonNegative,
+            "no explorer may be this close when a beacon detaches";
+        sector_half_width_deg: f64 = 30.0, "deg", "assumed", Angle,
+            "a beacon becomes the link in a direction when heard within this angle of it";
+        sector_keep_deg: f64 = 40.0, "deg", "assumed", Angle,
+            "a link stays while heard within this wider angle (hysteresis)";
+        occupied_radius_m: f64 = 2.0, "m", "assumed", NonNegative,
+            "a direction is occupied if a beacon is heard this close to where a new one would go";
+        link_min_readings: u16 = 5, "", "assumed", AtLeastOne,
+            "readings averaged before a beacon becomes a new link...";
+        link_sure_deg: f64 = 15.0, "deg", "assumed", Angle,
+            "...unless it is heard this close to the direction";
+        strict_dfs: bool = true, "", "assumed", Any,
+            "corridors searched strictly depth-first (false: fill every empty direction first)";
+        frontier_patience_ilps: f64 = 10.0, "ILPs", "assumed", NonNegative,
+            "a frontier that hears no explorer this many inter-launch periods gives its places up";
+        frontier_patience_min_s: f64 = 60.0, "s", "assumed", NonNegative,
+            "the shortest such patience, for short inter-launch periods";
+    }
+}
+
+section! {
+    /// The explorer controller's rules (Fig. 4; docs/model.md, "Explorer rules").
+    Explorer "explorer" {
+        epsilon_m: f64 = 0.3, "m", "assumed", Any, "attach threshold epsilon on |T|";
+        avoid_gain: f64 = 0.4, "m^2", "assumed", NonNegative,
+            "collision-avoidance gain: |C| = gain (1/s - 1/range) at surface distance s";
+        avoid_range_m: f64 = 1.0, "m", "assumed", Positive,
+            "surface distance beyond which walls and robots do not repel";
+        avoid_dz_m: f64 = 1.0, "m", "assumed", NonNegative,
+            "robots whose height differs by more than this are not avoided";
+        filter_alpha: f64 = 0.3, "", "assumed", Unit,
+            "weight of a new reading in the smoothed nearest-beacon vector";
+        lost_land_s: f64 = 10.0, "s", "assumed", Positive,
+            "seconds with no beacon heard before an explorer lands where it is";
+        guide_switch_margin_m: f64 = 0.5, "m", "assumed", NonNegative,
+            "another beacon becomes the guide only when heard this much nearer";
+        place_taken_m: f64 = 1.5, "m", "assumed", NonNegative,
+            "a place is taken if a beacon other than the guide is heard this close to it";
+    }
+}
+
+section! {
+    /// The power model (App. C) and the battery.
+    Energy "energy" {
+        motors_w: f64 = 110.0, "W", "issue (paper App. C)", NonNegative, "motors while airborne";
+        ground_electronics_w: f64 = 0.5, "W", "issue (paper App. C)", NonNegative,
+            "electronics on the ground (waiting or landed)";
+        beacon_electronics_w: f64 = 5.0, "W", "issue (paper App. C)", NonNegative,
+            "electronics of a beacon";
+        flying_electronics_w: f64 = 10.0, "W", "issue (paper App. C)", NonNegative,
+            "electronics in flight";
+        endurance_s: f64 = 900.0, "s", "paper 1 (10-15 minutes)", Positive,
+            "flight one battery charge gives, all sorties together; then the explorer lands";
+    }
+}
+
+section! {
+    /// The coverage metric: whose cameras see, how far, on what raster.
+    Coverage "coverage" {
+        cameras: Cameras = Cameras::Beacons, "", "paper 3.5", Any,
+            "whose downward cameras count: beacons (the paper) or every robot in the air too";
+        camera_radius_m: f64 = 3.5, "m", "assumed (S_r)", Positive,
+            "radius of a camera's disc on the floor, blocked by walls";
+        raster_m: f64 = 0.5, "m", "assumed", Positive, "side of a coverage raster square";
+    }
+}
+
+section! {
+    /// When the robots take off.
+    Launch "launch" {
+        policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1", Any,
+            "staggered: robot i at i x ILP; all_at_once: every robot at 0 s; \
+             bench_scatter: the benchmark workload (docs/performance.md)";
+    }
+}
+
+/// Whose cameras count towards coverage.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Cameras {
+    /// Attached beacons' cameras (the paper's measure).
+    Beacons,
+    /// Every robot's camera, in the air or attached (for algorithms without beacons).
+    All,
+}
+
+/// When the robots take off.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum LaunchPolicy {
+    /// Robot i launches at i x ILP (the paper's temporal incremental deployment).
+    Staggered,
+    /// Every robot launches at once (an inter-launch period of 0 for the take-offs;
+    /// beacons still wait the ILP before they detach).
+    AllAtOnce,
+    /// The benchmark workload, not a search: every robot airborne at once over a
+    /// random free cell, explorers that never attach or land, run to the time cap.
+    BenchScatter,
+}
+
+/// Every model figure of a trial; `Default` gives the documented defaults.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct ModelParams {
+    pub sim: Sim,
+    pub body: Body,
+    pub building: Building,
+    pub flight: Flight,
+    pub sensing: Sensing,
+    pub radio: Radio,
+    pub beacon: Beacon,
+    pub explorer: Explorer,
+    pub energy: Energy,
+    pub coverage: Coverage,
+    pub launch: Launch,
+}
+
+impl ModelParams {
+    /// Every parameter's documentation, sections in order, as (section key, doc).
+    pub fn docs() -> Vec<(&'static str, &'static ParamDoc)> {
+        let sections: [(&str, &[ParamDoc]); 11] = [
+            (Sim::KEY, Sim::DOCS),
+            (Body::KEY, Body::DOCS),
+            (Building::KEY, Building::DOCS),
+            (Flight::KEY, Flight::DOCS),
+            (Sensing::KEY, Sensing::DOCS),
+            (Radio::KEY, Radio::DOCS),
+            (Beacon::KEY, Beacon::DOCS),
+            (Explorer::KEY, Explorer::DOCS),
+            (Energy::KEY, Energy::DOCS),
+            (Coverage::KEY, Coverage::DOCS),
+            (Launch::KEY, Launch::DOCS),
+        ];
+        sections
+            .into_iter()
+            .flat_map(|(key, docs)| docs.iter().map(move |d| (key, d)))
+            .collect()
+    }
+
+    /// Refuses values outside their allowed range, naming the key path (`model.x.y`).
+    pub fn check(&self) -> Result<(), String> {
+        self.sim.check()?;
+        self.body.check()?;
+        self.building.check()?;
+        self.flight.check()?;
+        self.sensing.check()?;
+        self.radio.check()?;
+        self.beacon.check()?;
+        self.explorer.check()?;
+        self.energy.check()?;
+        self.coverage.check()?;
+        self.launch.check()?;
+        self.check_geometry()
+    }
+
+    /// Relations between figures that no single value's range can state.
+    fn check_geometry(&self) -> Result<(), String> {
+        let (b, f) = (&self.body, &self.flight);
+        let top = self.building.ceiling_m - b.height_m / 2.0;
+        for (key, z) in [
+            ("altitude_m", f.altitude_m),
+            ("hover_altitude_m", f.hover_altitude_m),
+        ] {
+            if !(b.height_m / 2.0..=top).contains(&z) {
+                return Err(format!(
+                    "model.flight.{key} = {z}: must lie between half the body's height ({}) \
+                     and the ceiling less half of it ({top})",
+                    b.height_m / 2.0
+                ));
+            }
+        }
+        if self.beacon.sector_keep_deg < self.beacon.sector_half_width_deg {
+            return Err(format!(
+                "model.beacon.sector_keep_deg = {}: must be at least sector_half_width_deg ({})",
+                self.beacon.sector_keep_deg, self.beacon.sector_half_width_deg
+            ));
+        }
+        Ok(())
+    }
+
+    /// The parameter reference as JSON: one entry per parameter, with its default.
+    pub fn reference_json() -> String {
+        let defaults = serde_json::to_value(ModelParams::default()).unwrap_or_default();
+        let entries: Vec<serde_json::Value> = Self::docs()
+            .into_iter()
+            .map(|(section, d)| {
+                serde_json::json!({
+                    "key": format!("model.{section}.{}", d.key),
+                    "default": defaults[section][d.key],
+                    "unit": d.unit,
+                    "source": d.source,
+                    "allowed": d.domain.describe(),
+                    "meaning": d.doc,
+                })
+            })
+            .collect();
+        serde_json::to_string(&entries).unwrap_or_default()
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_field_is_documented_once() {
+        let value = serde_json::to_value(ModelParams::default()).unwrap();
+        let mut leaves: Vec<String> = Vec::new();
+        for (section, fields) in value.as_object().unwrap() {
+            for key in fields.as_object().unwrap().keys() {
+                leaves.push(format!("{section}.{key}"));
+            }
+        }
+        let mut documented: Vec<String> = ModelParams::docs()
+            .iter()
+            .map(|(s, d)| format!("{s}.{}", d.key))
+            .collect();
+        leaves.sort();
+        documented.sort();
+        assert_eq!(leaves, documented);
+    }
+
+    #[test]
+    fn defaults_pass_their_own_checks_and_bad_values_are_named() {
+        ModelParams::default().check().unwrap();
+        let mut m = ModelParams::default();
+        m.radio.range_m = -1.0;
+        assert!(m.check().unwrap_err().starts_with("model.radio.range_m"));
+        let mut m = ModelParams::default();
+        m.flight.altitude_m = 3.5;
+        assert!(m
+            .check()
+            .unwrap_err()
+            .starts_with("model.flight.altitude_m"));
+    }
+
+    #[test]
+    fn a_partial_tree_keeps_the_other_defaults() {
+        let m: ModelParams = serde_json::from_str(r#"{"radio": {"range_m": 5}}"#).unwrap();
+        assert_eq!(m.radio.range_m, 5.0);
+        assert_eq!(m.radio.bearing_std_deg, 6.1);
+        assert_eq!(m.body, Body::default());
+    }
+}

@@ -1,0 +1,192 @@
+//! The world as the sensors meet it ([`Scene`]: the map, and where no wall can be
+//! near) and the radio ([`Radio`]): who hears whom, with line of sight, and
+//! the cache of links between attached beacons, which never move.
+
+use super::OPEN_REACH_M;
+use super::{line_of_sight, noisy_distance, noisy_relative, ray_to_wall, OpenCells, SensorParams};
+use crate::control::{Heard, Message};
+use crate::geom::{Vec2, Vec3};
+use crate::physics::Body;
+use crate::spatial::{SpatialGrid, StaticIndex};
+use crate::world::GridMap;
+use rand_chacha::ChaCha8Rng;
+
+/// The map and its open cells, where rays and radio links cannot meet a wall.
+pub struct Scene {
+    pub map: GridMap,
+    /// None when a sensor reaches farther than an open cell guarantees.
+    open: Option<OpenCells>,
+}
+
+impl Scene {
+    /// The scene of `map` for sensors of these ranges.
+    pub fn new(map: GridMap, p: &SensorParams) -> Self {
+        let near = p.ir_range_m <= OPEN_REACH_M && p.radio_range_m <= OPEN_REACH_M;
+        Scene {
+            open: near.then(|| OpenCells::new(&map)),
+            map,
+        }
+    }
+
+    fn is_open(&self, p: Vec2) -> bool {
+        self.open.as_ref().is_some_and(|o| o.at(p))
+    }
+
+    /// Eight infrared readings at `at` along `dirs`, each the mean of `samples` noisy ones.
+    pub fn read_walls(
+        &self,
+        at: Vec2,
+        dirs: &[Vec2; 8],
+        samples: usize,
+        p: &SensorParams,
+        rng: &mut ChaCha8Rng,
+    ) -> [f64; 8] {
+        if self.is_open(at) {
+            return [p.ir_range_m; 8]; // what noisy_distance gives a clear ray
+        }
+        let k = samples.max(1);
+        let mut out = [0.0; 8];
+        for (o, &d) in out.iter_mut().zip(dirs) {
+            let truth = ray_to_wall(&self.map, at, d, p.ir_range_m);
+            let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
+            *o = sum / k as f64;
+        }
+        out
+    }
+
+    /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
+    pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
+        (b - a).norm() <= range
+            && (self.is_open(a.xy()) || line_of_sight(&self.map, a.xy(), b.xy()))
+    }
+}
+
+/// Who hears whom: robots that move in a grid rebuilt each tick, attached
+/// beacons in an index updated when one attaches or detaches, with their links.
+pub struct Radio {
+    range: f64,
+    /// Robots heard that move (all but attached beacons), rebuilt each tick.
+    flying: SpatialGrid,
+    /// Attached beacons.
+    beacons: StaticIndex,
+    /// Per attached beacon: the attached beacons it hears (worked out once, when either attaches).
+    links: Vec<Vec<u32>>,
+    near: Vec<usize>,
+    added: Vec<usize>,
+    heard: Vec<Heard>,
+}
+
+impl Radio {
+    /// The radio of `n` robots on `map` with range `range` (m).
+    pub fn new(map: &GridMap, n: usize, range: f64) -> Self {
+        Radio {
+            range,
+            flying: SpatialGrid::new(map.width(), map.height()),
+            beacons: StaticIndex::new(map.width(), map.height()),
+            links: vec![Vec::new(); n],
+            near: Vec::new(),
+            added: Vec::new(),
+            heard: Vec::new(),
+        }
+    }
+
+    /// Places this tick's moving robots: `(position, on the radio and not attached)`.
+    pub fn place_flying(&mut self, robots: impl ExactSizeIterator<Item = (Vec2, bool)>) {
+        self.flying.rebuild(robots);
+    }
+
+    /// Brings the beacon index and links up to date with who is `attached`.
+    pub fn sync_beacons(
+        &mut self,
+        scene: &Scene,
+        bodies: &[Body],
+        attached: impl Fn(usize) -> bool,
+    ) {
+        let mut added = std::mem::take(&mut self.added);
+        added.clear();
+        for i in 0..bodies.len() {
+            let now = attached(i);
+            if self.beacons.set(i, now) {
+                if now {
+                    added.push(i);
+                } else {
+                    self.unlink(i);
+                }
+            }
+        }
+        self.beacons.refresh(|i| bodies[i].pos.xy());
+        for &i in &added {
+            self.link(scene, bodies, i, &added);
+        }
+        self.added = added;
+    }
+
+    /// Links new beacon `i` with the beacons it hears; `added` (sorted) link themselves.
+    fn link(&mut self, scene: &Scene, bodies: &[Body], i: usize, added: &[usize]) {
+        let at = bodies[i].pos;
+        let mut near = std::mem::take(&mut self.near);
+        near.clear();
+        self.beacons
+            .for_each_within(at.xy(), self.range, |j| near.push(j));
+        for &j in &near {
+            if j != i && scene.in_radio_reach(at, bodies[j].pos, self.range) {
+                self.links[i].push(j as u32);
+                if added.binary_search(&j).is_err() {
+                    self.links[j].push(i as u32);
+                }
+            }
+        }
+        self.near = near;
+    }
+
+    fn unlink(&mut self, i: usize) {
+        let mut links = std::mem::take(&mut self.links[i]);
+        for &j in &links {
+            self.links[j as usize].retain(|&k| k as usize != i);
+        }
+        links.clear();
+        self.links[i] = links;
+    }
+
+    /// What robot `i` hears: robots in radio range with line of sight, each with noisy
+    /// relative position and last message. An attached beacon hears the attached ones
+    /// from its cached links.
+    #[allow(clippy::too_many_arguments)]
+    pub fn hear(
+        &mut self,
+        i: usize,
+        attached: bool,
+        scene: &Scene,
+        bodies: &[Body],
+        msgs: &[Message],
+        p: &SensorParams,
+        rng: &mut ChaCha8Rng,
+    ) -> &[Heard] {
+        self.heard.clear();
+        self.near.clear();
+        let at = bodies[i].pos;
+        let near = &mut self.near;
+        let block = self.flying.block(at.xy(), self.range);
+        let cached = if attached {
+            near.extend(self.links[i].iter().map(|&j| j as usize));
+            near.len()
+        } else {
+            self.beacons.for_each_in(block, |j| near.push(j));
+            0
+        };
+        self.flying.for_each_in(block, |j| near.push(j));
+        for (k, &j) in self.near.iter().enumerate() {
+            if k >= cached && (j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range)) {
+                continue;
+            }
+            let other = bodies[j].pos;
+            self.heard.push(Heard {
+                source: j as u32,
+                rel: noisy_relative(other.xy() - at.xy(), p, rng),
+                dz: other.z - at.z,
+                msg: msgs[j],
+            });
+        }
+        &self.heard
+    }
+}

@@ -1,0 +1,54 @@
+//! Launch policies: when each robot waiting below the base takes off.
+
+use crate::geom::Vec2;
+use crate::params::{Derived, LaunchPolicy};
+use crate::world::GridMap;
+use rand::{Rng, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+
+/// Salt of the benchmark launch's RNG seed.
+const BENCH_SEED_SALT: u64 = 0x6265_6e63_685f_6c61;
+
+impl LaunchPolicy {
+    /// Whether waiting robot `i` (1..N) is due to take off at time `t`.
+    pub fn due(self, i: usize, t: f64, ilp_s: f64) -> bool {
+        match self {
+            LaunchPolicy::Staggered => t + 1e-9 >= i as f64 * ilp_s,
+            LaunchPolicy::AllAtOnce => true,
+            LaunchPolicy::BenchScatter => false, // all launched at the start
+        }
+    }
+
+    /// Whether the trial is a search (it may end at complete coverage).
+    pub fn is_search(self) -> bool {
+        self != LaunchPolicy::BenchScatter
+    }
+
+    /// Adjusts the controllers' views for the policy: the benchmark's explorers
+    /// never attach, never land and never tire.
+    pub fn shape(self, d: &mut Derived) {
+        if self == LaunchPolicy::BenchScatter {
+            d.explorer.epsilon_m = -1.0;
+            d.explorer.lost_land_s = f64::INFINITY;
+            d.explorer.endurance_s = f64::INFINITY;
+        }
+    }
+
+    /// Where each robot 1..=n starts in the air under the benchmark policy: over a
+    /// random free cell. Its own RNG, so the trial's stream of draws starts as in
+    /// any other trial. Empty for the other policies.
+    pub fn scatter(self, map: &GridMap, n: usize, seed: u64) -> Vec<Vec2> {
+        if self != LaunchPolicy::BenchScatter {
+            return Vec::new();
+        }
+        let free = map.free_cells();
+        let mut rng = ChaCha8Rng::seed_from_u64(seed ^ BENCH_SEED_SALT);
+        (0..n)
+            .map(|_| {
+                let (c, r) = free[rng.gen_range(0..free.len())];
+                let (x, y) = GridMap::cell_centre(c, r);
+                Vec2::new(x + rng.gen_range(-1.0..1.0), y + rng.gen_range(-1.0..1.0))
+            })
+            .collect()
+    }
+}

@@ -1,0 +1,271 @@
+//! One trial: the loop that ties world, physics, sensing, controllers, energy
+//! and metrics together. A trial is a pure function of its config and seed.
+//!
+//! The robots' life is `robot.rs`, the launch policies `launch.rs`, results and
+//! replay frames `record.rs`; the radio is `sensing/radio.rs`, the controllers
+//! a plug-in (`control/algorithm.rs`).
+
+mod config;
+mod control;
+mod launch;
+mod motion;
+mod record;
+mod robot;
+
+pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
+pub use robot::Life;
+
+use crate::control::{registry, Algorithm, Message};
+use crate::energy::BeaconMode;
+use crate::geom::{Vec2, Vec3};
+use crate::metrics::CoverageObserver;
+use crate::params::{Derived, LaunchPolicy, ModelParams};
+use crate::physics::point_mass::PointMass;
+use crate::physics::Engine;
+use crate::replay::Recorder;
+use crate::sensing::radio::{Radio, Scene};
+use crate::sensing::{gauss, ray_dirs};
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use robot::{Mind, Swarm};
+
+/// What a trial counts as it runs.
+#[derive(Clone, Copy, Debug, Default)]
+struct Counters {
+    collisions: u64,
+    wall_violations: u64,
+    redeployments: u64,
+    spent_landings: u64,
+    frontiers_given_up: u64,
+    /// Control ticks simulated.
+    ticks: u64,
+    /// Robots airborne or attached as beacons, summed over ticks.
+    robot_steps: u64,
+}
+
+/// A running trial of algorithm `A`.
+pub struct Trial<A: Algorithm> {
+    m: ModelParams,
+    d: Derived,
+    alg: A,
+    algorithm: String,
+    robots: usize,
+    ilp_s: f64,
+    seed: u64,
+    mode: BeaconMode,
+    time_cap_s: f64,
+    stop_at_complete: bool,
+    rng: ChaCha8Rng,
+    scene: Scene,
+    engine: Box<dyn Engine>,
+    swarm: Swarm<A>,
+    msgs: Vec<Message>,
+    next_msgs: Vec<Message>,
+    forces: Vec<Vec3>,
+    radio: Radio,
+    coverage: CoverageObserver,
+    recorder: Option<Recorder>,
+    counts: Counters,
+    /// A beacon may still change the network: the search is not finished.
+    wants_detach: bool,
+    /// Consecutive ticks in which no robot's message changed.
+    quiet_ticks: u64,
+    t: f64,
+    ray_dirs: [Vec2; 8],
+}
+
+impl<A: Algorithm> Trial<A> {
+    /// Sets up a trial: the base beacon pre-deployed, every robot waiting beneath it.
+    pub fn new(cfg: TrialConfig) -> Self {
+        let n = cfg.robots + 1;
+        let m = cfg.model;
+        let policy = m.launch.policy;
+        let mut d = Derived::new(&m, cfg.ilp_s);
+        policy.shape(&mut d);
+        let alg = A::new(&d);
+        let base = crate::world::GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
+        let ground = Vec3::new(base.0, base.1, m.body.height_m / 2.0);
+        let perch = beacon_altitude(&m, cfg.beacon_mode);
+        let swarm = Swarm::new(&alg, n, ground, perch, m.energy.clone(), cfg.beacon_mode);
+        let coverage = CoverageObserver::new(&cfg.map, &m.coverage, Vec2::new(base.0, base.1));
+        let recorder = (cfg.replay_hz > 0.0)
+            .then(|| Recorder::new(&cfg.map, &coverage.coverage, n, cfg.replay_hz));
+        let mut msgs = vec![Message::default(); n];
+        msgs[0] = alg.message(match &swarm.minds[0] {
+            Mind::Beacon(b) => b,
+            _ => unreachable!("the base is a beacon"),
+        });
+        let mut trial = Trial {
+            engine: Box::new(PointMass::new(
+                d.body.clone(),
+                cfg.map.width(),
+                cfg.map.height(),
+            )),
+            radio: Radio::new(&cfg.map, n, d.sensors.radio_range_m),
+            rng: ChaCha8Rng::seed_from_u64(cfg.seed),
+            scene: Scene::new(cfg.map, &d.sensors),
+            algorithm: cfg.algorithm,
+            robots: cfg.robots,
+            ilp_s: cfg.ilp_s,
+            seed: cfg.seed,
+            mode: cfg.beacon_mode,
+            time_cap_s: cfg.time_cap_s,
+            stop_at_complete: cfg.stop_at_complete && policy.is_search(),
+            next_msgs: msgs.clone(),
+            msgs,
+            forces: vec![Vec3::default(); n],
+            swarm,
+            coverage,
+            recorder,
+            counts: Counters::default(),
+            wants_detach: false,
+            quiet_ticks: 0,
+            t: 0.0,
+            ray_dirs: ray_dirs(),
+            alg,
+            d,
+            m,
+        };
+        trial.swarm.rays[0] = trial.read_walls(0, 1);
+        trial.scatter(policy);
+        trial
+    }
+
+    /// The benchmark policy's start: every robot airborne at once over a random free cell.
+    fn scatter(&mut self, policy: LaunchPolicy) {
+        let spots = policy.scatter(&self.scene.map, self.swarm.len() - 1, self.seed);
+        for (k, at) in spots.into_iter().enumerate() {
+            let i = k + 1;
+            self.swarm.bodies[i].pos.x = at.x;
+            self.swarm.bodies[i].pos.y = at.y;
+            self.swarm.take_off(i, self.alg.explorer(), self.t);
+        }
+    }
+
+    /// Runs the trial to its end and returns its metrics.
+    pub fn run(mut self) -> TrialResult {
+        self.record_frame();
+        let reason = loop {
+            self.tick();
+            if let Some(reason) = self.end_reason() {
+                break reason;
+            }
+        };
+        if let Some(rec) = self.recorder.as_mut() {
+            rec.force_next();
+        }
+        self.record_frame();
+        self.finish(reason)
+    }
+
+    /// One control tick: every robot senses, talks and decides, then the physics
+    /// substeps move them (public for the benchmarks).
+    pub fn tick(&mut self) {
+        self.control_step();
+        for _ in 0..self.m.sim.physics_substeps {
+            self.physics_step();
+        }
+        self.counts.ticks += 1;
+        self.t = self.counts.ticks as f64 * self.m.sim.control_dt_s;
+        let (scene, swarm) = (&self.scene, &self.swarm);
+        let airborne = (0..swarm.len())
+            .filter(|&i| swarm.life[i].airborne())
+            .map(|i| swarm.bodies[i].pos.xy());
+        self.coverage.tick(&scene.map, airborne);
+        self.record_frame();
+    }
+
+    fn end_reason(&self) -> Option<EndReason> {
+        if self.coverage.coverage.complete() && self.stop_at_complete {
+            return Some(EndReason::Complete);
+        }
+        let base_says_over = self.msgs[0].says_land_here();
+        let busy = self
+            .swarm
+            .life
+            .iter()
+            .any(|l| l.airborne() || (*l == Life::Waiting && !base_says_over));
+        let quiet_s = self.quiet_ticks as f64 * self.m.sim.control_dt_s;
+        if !busy && !self.wants_detach && quiet_s + 1e-9 >= self.m.sim.finish_settle_s {
+            return Some(EndReason::Finished);
+        }
+        (self.t >= self.time_cap_s - 1e-9).then_some(EndReason::TimeCap)
+    }
+
+    /// Robot `i`'s eight infrared readings, each the mean of `samples` noisy ones.
+    pub(super) fn read_walls(&mut self, i: usize, samples: usize) -> [f64; 8] {
+        let at = self.swarm.bodies[i].pos.xy();
+        self.scene
+            .read_walls(at, &self.ray_dirs, samples, &self.d.sensors, &mut self.rng)
+    }
+
+    fn launch_due(&mut self) {
+        if self.msgs[0].says_land_here() {
+            return; // the search is over: robots still on the ground stay there
+        }
+        for i in 1..self.swarm.len() {
+            if self.swarm.life[i] == Life::Waiting
+                && self.m.launch.policy.due(i, self.t, self.ilp_s)
+            {
+                self.swarm.take_off(i, self.alg.explorer(), self.t);
+            }
+        }
+    }
+
+    fn control_step(&mut self) {
+        self.launch_due();
+        let life = &self.swarm.life;
+        self.radio
+            .sync_beacons(&self.scene, &self.swarm.bodies, |i| life[i] == Life::Beacon);
+        let moving = self.swarm.bodies.iter().zip(life);
+        self.radio
+            .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
+        self.wants_detach = false;
+        for i in 0..self.swarm.len() {
+            let life = self.swarm.life[i];
+            if life.airborne() || life == Life::Beacon {
+                self.counts.robot_steps += 1;
+            }
+            self.next_msgs[i] = match life {
+                Life::Beacon | Life::Attaching => self.beacon_step(i),
+                Life::Flying => self.explorer_step(i),
+                _ => Message::EXPLORER,
+            };
+            if self.swarm.life[i].airborne() {
+                self.swarm.altimeter_noise[i] =
+                    self.d.sensors.altitude_std_m * gauss(&mut self.rng);
+            }
+        }
+        self.quiet_ticks = if self.msgs == self.next_msgs {
+            self.quiet_ticks + 1
+        } else {
+            0
+        };
+        std::mem::swap(&mut self.msgs, &mut self.next_msgs);
+        self.apply_body_noise();
+    }
+}
+
+/// The altitude at which a beacon holds its place in `mode` (m).
+pub(crate) fn beacon_altitude(m: &ModelParams, mode: BeaconMode) -> f64 {
+    match mode {
+        BeaconMode::Ceiling => m.building.ceiling_m - m.body.height_m / 2.0,
+        BeaconMode::Hover => m.flight.hover_altitude_m,
+        BeaconMode::Land => m.body.height_m / 2.0,
+    }
+}
+
+/// Runs one trial of algorithm `A` to its end.
+pub fn run_with<A: Algorithm>(cfg: TrialConfig) -> TrialResult {
+    Trial::<A>::new(cfg).run()
+}
+
+/// Runs one trial to its end with the algorithm its config names.
+///
+/// # Panics
+/// If no algorithm of that name is registered (the JSON entry points refuse such a config).
+pub fn run_trial(cfg: TrialConfig) -> TrialResult {
+    let run = registry::runner(&cfg.algorithm)
+        .unwrap_or_else(|| panic!("no algorithm {:?} is registered", cfg.algorithm));
+    run(cfg)
+}

@@ -1,0 +1,75 @@
+//! The physics substeps: the flight computer's forces, the engine, body noise,
+//! and the altitude changes that end a take-off, a climb or a landing.
+
+use super::{beacon_altitude, Life, Trial};
+use crate::control::flight::control_force;
+use crate::control::Algorithm;
+use crate::geom::{Vec2, Vec3};
+use crate::physics::Motion;
+use crate::sensing::gauss;
+
+impl<A: Algorithm> Trial<A> {
+    pub(super) fn apply_body_noise(&mut self) {
+        let s = self.m.body.noise_m;
+        for b in self
+            .swarm
+            .bodies
+            .iter_mut()
+            .filter(|b| b.motion == Motion::Free)
+        {
+            b.pos.x += s * gauss(&mut self.rng);
+            b.pos.y += s * gauss(&mut self.rng);
+        }
+    }
+
+    pub(super) fn physics_step(&mut self) {
+        let dt = self.m.sim.control_dt_s / self.m.sim.physics_substeps as f64;
+        let weight = self.m.body.mass_kg * self.m.body.gravity;
+        let floor = self.m.body.height_m / 2.0;
+        let perch = beacon_altitude(&self.m, self.mode);
+        let s = &self.swarm;
+        for i in 0..s.len() {
+            let (t, z) = match s.life[i] {
+                Life::Flying => (s.targets[i], self.m.flight.altitude_m),
+                Life::TakingOff | Life::Detaching => (Vec2::default(), self.m.flight.altitude_m),
+                Life::Attaching => (s.targets[i], perch),
+                Life::Landing => (Vec2::default(), floor),
+                _ => {
+                    self.forces[i] = Vec3::default();
+                    continue;
+                }
+            };
+            let b = &s.bodies[i];
+            let reading = b.pos.z + s.altimeter_noise[i];
+            self.forces[i] = control_force(&self.m.flight, t, b.vel, reading, z, weight);
+        }
+        let report = self
+            .engine
+            .step(&self.scene.map, &mut self.swarm.bodies, &self.forces, dt);
+        self.counts.collisions += report.collisions;
+        self.counts.wall_violations += report.wall_violations;
+        self.altitude_transitions(perch, floor);
+    }
+
+    pub(super) fn altitude_transitions(&mut self, perch: f64, floor: f64) {
+        let alt = self.m.flight.altitude_m;
+        for i in 0..self.swarm.len() {
+            let z = self.swarm.bodies[i].pos.z;
+            match self.swarm.life[i] {
+                Life::TakingOff | Life::Detaching if (z - alt).abs() < 0.1 => {
+                    self.swarm.reach_flight_altitude(i)
+                }
+                Life::Attaching if (z - perch).abs() < 0.05 => {
+                    self.swarm.settle(i, self.t);
+                    // Walls read where the beacon now hangs, averaged over its first
+                    // readings (it watches them continuously; neither moves).
+                    self.swarm.rays[i] = self.read_walls(i, self.d.sensors.beacon_wall_samples);
+                    let at = self.swarm.bodies[i].pos.xy();
+                    self.coverage.attached(&self.scene.map, at);
+                }
+                Life::Landing if z <= floor + 0.02 => self.swarm.touch_down(i, self.t),
+                _ => {}
+            }
+        }
+    }
+}

@@ -1,0 +1,170 @@
+//! The robots' life as one state machine: every change of a robot's phase goes
+//! through a method here, which keeps its phase, its controller's memory, its
+//! body's motion and its energy state in step.
+//!
+//! waiting -> taking off -> flying -> attaching -> beacon -> detaching -> flying ...
+//! and flying -> landing -> landed. Per-robot state is kept as arrays (the physics
+//! substeps read only the compact phase and target arrays).
+
+use crate::control::Algorithm;
+use crate::energy::{BeaconMode, EnergyLedger, EnergyState, PowerParams};
+use crate::geom::{Vec2, Vec3};
+use crate::physics::{Body, Motion};
+
+/// Where a robot is in its life.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Life {
+    Waiting,
+    TakingOff,
+    Flying,
+    Attaching,
+    Beacon,
+    Detaching,
+    Landing,
+    Landed,
+}
+
+impl Life {
+    /// In the air (motors on).
+    pub fn airborne(self) -> bool {
+        matches!(
+            self,
+            Life::TakingOff | Life::Flying | Life::Attaching | Life::Detaching | Life::Landing
+        )
+    }
+
+    /// On the radio: every robot but those on the ground.
+    pub fn heard(self) -> bool {
+        !matches!(self, Life::Waiting | Life::Landed)
+    }
+
+    fn energy_state(self) -> EnergyState {
+        match self {
+            Life::Waiting | Life::Landed => EnergyState::Ground,
+            Life::Beacon => EnergyState::Beacon,
+            _ => EnergyState::Flight,
+        }
+    }
+}
+
+/// A robot's controller memory: none on the ground, an explorer's or a beacon's.
+// A beacon's memory (a few hundred bytes) inline costs less than an allocation
+// at every attach and detach.
+#[allow(clippy::large_enum_variant)]
+pub enum Mind<E, B> {
+    Idle,
+    Explorer(E),
+    Beacon(B),
+}
+
+/// Every robot's state but its messages, index 0 the base beacon.
+pub struct Swarm<A: Algorithm> {
+    pub bodies: Vec<Body>,
+    pub life: Vec<Life>,
+    pub minds: Vec<Mind<A::Explorer, A::Beacon>>,
+    /// The translation vector each robot's flight computer is asked to follow.
+    pub targets: Vec<Vec2>,
+    /// Each robot's infrared readings: this tick's for a flier, the averaged ones of a beacon.
+    pub rays: Vec<[f64; 8]>,
+    /// Seconds of flight each robot's battery has given (carried across sorties).
+    pub flown: Vec<f64>,
+    /// This control step's altimeter error of each airborne robot (m).
+    pub altimeter_noise: Vec<f64>,
+    pub energy: EnergyLedger,
+}
+
+impl<A: Algorithm> Swarm<A> {
+    /// `n` robots waiting at `ground` below the base, robot 0 the base beacon at `perch`.
+    pub fn new(
+        alg: &A,
+        n: usize,
+        ground: Vec3,
+        perch: f64,
+        power: PowerParams,
+        mode: BeaconMode,
+    ) -> Self {
+        let mut bodies = vec![
+            Body {
+                pos: ground,
+                vel: Vec3::default(),
+                motion: Motion::Off
+            };
+            n
+        ];
+        bodies[0].pos.z = perch;
+        bodies[0].motion = Motion::Fixed;
+        let mut life = vec![Life::Waiting; n];
+        life[0] = Life::Beacon;
+        let mut minds: Vec<_> = (0..n).map(|_| Mind::Idle).collect();
+        minds[0] = Mind::Beacon(alg.base());
+        let initial = life.iter().map(|l| l.energy_state()).collect();
+        Swarm {
+            bodies,
+            life,
+            minds,
+            targets: vec![Vec2::default(); n],
+            rays: vec![[0.0; 8]; n],
+            flown: vec![0.0; n],
+            altimeter_noise: vec![0.0; n],
+            energy: EnergyLedger::new(power, mode, initial),
+        }
+    }
+
+    /// How many robots there are, the base included.
+    pub fn len(&self) -> usize {
+        self.life.len()
+    }
+
+    fn set_life(&mut self, i: usize, life: Life, t: f64) {
+        self.life[i] = life;
+        self.energy.set(i, life.energy_state(), t);
+    }
+
+    /// A waiting robot takes off as a new explorer.
+    pub fn take_off(&mut self, i: usize, mind: A::Explorer, t: f64) {
+        self.bodies[i].motion = Motion::Free;
+        self.minds[i] = Mind::Explorer(mind);
+        self.set_life(i, Life::TakingOff, t);
+    }
+
+    /// A robot taking off or descending has reached flight altitude (no energy change).
+    pub fn reach_flight_altitude(&mut self, i: usize) {
+        self.life[i] = Life::Flying;
+    }
+
+    /// An explorer becomes beacon `mind` and climbs to its place.
+    pub fn attach(&mut self, i: usize, mind: A::Beacon, t: f64) {
+        self.minds[i] = Mind::Beacon(mind);
+        self.set_life(i, Life::Attaching, t);
+    }
+
+    /// A climbing beacon has reached its altitude: it hangs there, fixed.
+    pub fn settle(&mut self, i: usize, t: f64) {
+        self.bodies[i].motion = Motion::Fixed;
+        self.bodies[i].vel = Vec3::default();
+        self.set_life(i, Life::Beacon, t);
+    }
+
+    /// A beacon detaches and descends to fly again as explorer `mind`.
+    pub fn detach(&mut self, i: usize, mind: A::Explorer, t: f64) {
+        self.bodies[i].motion = Motion::Free;
+        self.minds[i] = Mind::Explorer(mind);
+        self.set_life(i, Life::Detaching, t);
+    }
+
+    /// An explorer lands where it is.
+    pub fn land(&mut self, i: usize, t: f64) {
+        self.set_life(i, Life::Landing, t);
+    }
+
+    /// A landing robot has touched the floor: it stays there, inert.
+    pub fn touch_down(&mut self, i: usize, t: f64) {
+        self.bodies[i].motion = Motion::Off;
+        self.set_life(i, Life::Landed, t);
+    }
+
+    /// How many robots are in phase `life`.
+    pub fn count(&self, life: Life) -> usize {
+        self.life.iter().filter(|l| **l == life).count()
+    }
+}
