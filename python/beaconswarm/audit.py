@@ -109,15 +109,19 @@ def _run_with_progress(plan: list[tuple[dict[str, Any], dict[str, Any]]]) -> lis
     return records
 
 
-def _trial_config(args: argparse.Namespace, text: str, robots: int, ilp: float, seed: int) -> dict:
-    """A trial config from the audit's flags."""
-    return {
+def _trial_config(args: argparse.Namespace, text: str, robots: int, ilp: float | None,
+                  seed: int) -> dict:
+    """A trial config from the audit's flags (`--set` values included)."""
+    from beaconswarm.cli import default_ilp, model_overrides, with_model
+
+    config = {
         "map": text,
         "robots": robots,
-        "ilp_s": ilp,
+        "ilp_s": ilp if ilp is not None else default_ilp(),
         "seed": seed,
         "beacon_mode": args.beacon_mode,
     }
+    return with_model(config, model_overrides(args))
 
 
 def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:

@@ -13,10 +13,11 @@ from dataclasses import dataclass
 from typing import Any
 
 from beaconswarm import core
+from beaconswarm.params import trial_defaults
 
 # The paper's defaults per building kind: (complexity or obstacle density, robots).
 PAPER_KINDS = {"corridor": 20, "open": 18, "mixed": 20}
-ILP_S = 6.0
+ILP_S = float(trial_defaults()["ilp_s"])  # the core's default
 # ARGoS 3, one thread, 20 and 200 eye-bots (DESIGN.md): simulated robot-seconds per second.
 ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}
 ALL_FLYING_ROOM_CELLS = 20  # 20 x 20 cells of 3 m: the 60 m x 60 m building

@@ -1,4 +1,4 @@
-"""The command line: `beaconswarm demo | env | run | study | bench`."""
+"""The command line: `beaconswarm demo | env | run | params | study | bench | audit`."""
 
 from __future__ import annotations
 
@@ -174,18 +174,50 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
 
 
 def default_robots(kind: str, obstacles: str) -> int:
-    """The paper's swarm size: 20 in corridor and mixed buildings; 15/18/20 in open spaces."""
-    return OPEN_ROBOTS[obstacles] if kind == "open" else 20
+    """The paper's swarm size: the core's default (20) in corridor and mixed buildings and
+    on map files; 15/18/20 in open spaces of low/medium/high obstacle density (paper 3.5)."""
+    from beaconswarm.params import trial_defaults
+
+    return OPEN_ROBOTS[obstacles] if kind == "open" else int(trial_defaults()["robots"])
+
+
+def default_ilp() -> float:
+    """The core's default inter-launch period (s)."""
+    from beaconswarm.params import trial_defaults
+
+    return float(trial_defaults()["ilp_s"])
+
+
+def add_set_arg(p: argparse.ArgumentParser) -> None:
+    """`--set model.SECTION.NAME=VALUE`, repeatable: a model parameter's value."""
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", dest="set",
+                   help="a model parameter, e.g. model.radio.range_m=5 (repeatable; "
+                        "`beaconswarm params` lists them)")
+
+
+def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
+    """The `--set` values as a trial config's `model`, checked by the core."""
+    from beaconswarm.params import check_model, parse_sets
+
+    model = parse_sets(getattr(args, "set", None))
+    check_model(model)
+    return model
+
+
+def with_model(config: dict[str, Any], model: dict[str, Any]) -> dict[str, Any]:
+    """`config` with the model overrides, if there are any (no key when none)."""
+    return {**config, "model": model} if model else config
 
 
 def add_trial_args(p: argparse.ArgumentParser) -> None:
     """The flags of one trial (`run`, `audit`): the building or a map, ILP, robots, beacons."""
     _add_building_args(p, kind_required=False, seed_help=SEED_HELP)
     p.add_argument("--map", help="a map file instead of a generated building")
-    p.add_argument("--ilp", type=positive_float, default=6.0, help="inter-launch period, s")
+    p.add_argument("--ilp", type=positive_float, help="inter-launch period, s (default 6)")
     p.add_argument("--robots", type=positive_int,
                    help="robots (default: the paper's for the building)")
     p.add_argument("--beacon-mode", choices=["ceiling", "hover", "land"], default="ceiling")
+    add_set_arg(p)
 
 
 def _run_map(args: argparse.Namespace) -> tuple[str, str]:
@@ -224,6 +256,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from beaconswarm import core
     from beaconswarm.report_text import print_metrics
 
+    model = model_overrides(args)
     text, kind = _run_map(args)
     obstacles = args.obstacles or "medium"
     robots = args.robots if args.robots is not None else default_robots(kind, obstacles)
@@ -231,14 +264,14 @@ def cmd_run(args: argparse.Namespace) -> int:
     config = {
         "map": text,
         "robots": robots,
-        "ilp_s": args.ilp,
+        "ilp_s": args.ilp if args.ilp is not None else default_ilp(),
         "seed": args.seed,
         "beacon_mode": args.beacon_mode,
         "replay_hz": (args.replay_hz or 4.0) if args.replay else 0,
     }
     if args.time_cap is not None:
         config["time_cap_s"] = args.time_cap
-    result = core.run_trial(config)
+    result = core.run_trial(with_model(config, model))
     if args.replay:
         _write_replay(result, args.replay, "--replay")
     result.pop("replay", None)
@@ -264,6 +297,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     from beaconswarm import core
     from beaconswarm.report_text import print_metrics
 
+    model = model_overrides(args)
     out = output_path(args.out, "--out", directory=True)
     with writing(out, "--out"):
         out.mkdir(parents=True, exist_ok=True)
@@ -272,15 +306,30 @@ def cmd_demo(args: argparse.Namespace) -> int:
         (out / "map.txt").write_text(text, encoding="utf-8")
     print("A mixed building (rooms and corridors), the base beacon at B:")
     print(text)
-    result = core.run_trial(
-        {"map": text, "robots": 20, "ilp_s": 6.0, "seed": args.seed, "replay_hz": 4.0}
-    )
+    config = {"map": text, "robots": default_robots("mixed", "medium"), "ilp_s": default_ilp(),
+              "seed": args.seed, "replay_hz": 4.0}
+    result = core.run_trial(with_model(config, model))
     _write_replay(result, str(out / "replay.html"), "--out")
     result.pop("replay", None)
     with writing(out / "metrics.json", "--out"):
         (out / "metrics.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
     print_metrics(result)
     print(f"\nreplay: {out / 'replay.html'} (open it in a browser)")
+    return 0
+
+
+def cmd_params(args: argparse.Namespace) -> int:
+    """Prints every model parameter with its default, unit and source."""
+    from dataclasses import asdict
+
+    from beaconswarm import params
+
+    if args.json:
+        print(json.dumps([asdict(p) for p in params.reference()], indent=2))
+    elif args.markdown:
+        print(params.markdown())
+    else:
+        print(params.text_table())
     return 0
 
 
@@ -299,7 +348,14 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="out/demo", help="folder for replay.html, map.txt, metrics")
     demo.add_argument("--seed", type=seed_arg, default=1, metavar="N",
                       help=SEED_HELP + "; an integer from 0 to 2^64 - 1 (default 1)")
+    add_set_arg(demo)
     demo.set_defaults(func=cmd_demo)
+
+    params = sub.add_parser("params", help="every model parameter: default, unit, source")
+    fmt = params.add_mutually_exclusive_group()
+    fmt.add_argument("--json", action="store_true", help="as a JSON list")
+    fmt.add_argument("--markdown", action="store_true", help="as docs/model.md's tables")
+    params.set_defaults(func=cmd_params)
 
     env = sub.add_parser("env", help="generate and measure buildings")
     env_sub = env.add_subparsers(dest="env_command", required=True)

@@ -218,6 +218,11 @@ def run_trial(config: dict[str, Any]) -> dict[str, Any]:
     return json.loads(_call(_core.run_trial, _trial_json(config)))
 
 
+def check_trial(config: dict[str, Any]) -> None:
+    """Raise UserError (naming the key path) if the core would refuse `config`."""
+    _call(_core.check_trial, _trial_json(config))
+
+
 def run_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
     """Runs many trials in parallel in the core; results in input order."""
     return _batch(_core.run_trials, configs, threads)

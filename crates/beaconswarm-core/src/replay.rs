@@ -74,6 +74,8 @@ pub struct Replay {
     pub version: u32,
     pub hz: f64,
     pub cell_m: f64,
+    /// Radius of a camera's disc on the floor (m), as the coverage metric counts it.
+    pub camera_radius_m: f64,
     pub map: Vec<String>,
     pub coverage_grid: CoverageGrid,
     pub robots: usize,
@@ -88,13 +90,20 @@ pub struct Recorder {
 
 impl Recorder {
     /// A recorder for `robots` robots (the base included) at `hz` frames per second.
-    pub fn new(map: &GridMap, coverage: &Coverage, robots: usize, hz: f64) -> Self {
+    pub fn new(
+        map: &GridMap,
+        coverage: &Coverage,
+        camera_radius_m: f64,
+        robots: usize,
+        hz: f64,
+    ) -> Self {
         let (res_m, cols, rows, free) = coverage.shape();
         Recorder {
             replay: Replay {
                 version: 1,
                 hz,
                 cell_m: CELL_M,
+                camera_radius_m,
                 map: print_map(map).lines().map(str::to_owned).collect(),
                 coverage_grid: CoverageGrid {
                     res_m,

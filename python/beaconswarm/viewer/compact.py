@@ -137,6 +137,8 @@ def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
         "v": FORMAT_VERSION,
         "hz": float(replay["hz"]) / step,
         "cell_m": float(replay["cell_m"]),
+        # Older replays have no camera radius: the model's default then.
+        "camera_m": float(replay.get("camera_radius_m", 3.5)),
         "map": list(replay["map"]),
         "grid": {key: grid[key] for key in _GRID_KEYS},
         "robots": robots,

@@ -5,7 +5,6 @@
 
   var STATE_NAMES = ["waiting", "explorer", "beacon", "redeploying"];
   var DIRS = [[0, -1], [1, 0], [0, 1], [-1, 0]]; /* N E S W; y grows southwards */
-  var CAMERA_R_M = 3.5;
   var COLORS = {
     background: "#e3e7ed",
     floor: "#f8f6f1",
@@ -79,7 +78,7 @@
     var width = 0;
     for (var r = 0; r < c.map.length; r++) width = Math.max(width, c.map[r].length);
     return {
-      n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, map: c.map, grid: c.grid,
+      n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, cameraM: c.camera_m || 3.5, map: c.map, grid: c.grid,
       widthCells: width, heightCells: c.map.length,
       times: undelta(c.t, 1000),
       coverage: undelta(c.coverage, 1e5),
@@ -299,7 +298,7 @@
     ctx.fillStyle = COLORS.camera; ctx.strokeStyle = COLORS.cameraEdge; ctx.lineWidth = 1;
     robots.forEach(function (r) {
       if (!isCeiling(r)) return;
-      ctx.beginPath(); ctx.arc(r.px, r.py, CAMERA_R_M * g.scale, 0, 2 * Math.PI);
+      ctx.beginPath(); ctx.arc(r.px, r.py, R.cameraM * g.scale, 0, 2 * Math.PI);
       ctx.fill(); ctx.stroke();
     });
   }
@@ -608,7 +607,7 @@
       ["base beacon", legendDisc(6, COLORS.beacon, COLORS.baseRing, 2.5)]
     ];
     var rows2 = [
-      ["camera 3.5 m", legendDisc(7, COLORS.camera, COLORS.cameraEdge, 1)],
+      ["camera " + R.cameraM + " m", legendDisc(7, COLORS.camera, COLORS.cameraEdge, 1)],
       ["desired dir.", legendArrow],
       ["coverage", legendSquare("rgba(" + cov[0] + "," + cov[1] + "," + cov[2] + "," + cov[3] / 255 + ")")],
       ["wall", legendSquare(COLORS.wall)]

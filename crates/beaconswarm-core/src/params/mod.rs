@@ -110,7 +110,7 @@ section! {
             "readings averaged before a beacon becomes a new link...";
         link_sure_deg: f64 = 15.0, "deg", "assumed", Angle,
             "...unless it is heard this close to the direction";
-        strict_dfs: bool = true, "", "assumed", Any,
+        strict_dfs: bool = true, "", "assumed", Choice("true, false"),
             "corridors searched strictly depth-first (false: fill every empty direction first)";
         frontier_patience_ilps: f64 = 10.0, "ILPs", "assumed", NonNegative,
             "a frontier that hears no explorer this many inter-launch periods gives its places up";
@@ -122,7 +122,8 @@ section! {
 section! {
     /// The explorer controller's rules (Fig. 4; docs/model.md, "Explorer rules").
     Explorer "explorer" {
-        epsilon_m: f64 = 0.3, "m", "assumed", Any, "attach threshold epsilon on |T|";
+        epsilon_m: f64 = 0.3, "m", "assumed", Any,
+            "attach threshold epsilon on |T| (negative: never attach)";
         avoid_gain: f64 = 0.4, "m^2", "assumed", NonNegative,
             "collision-avoidance gain: |C| = gain (1/s - 1/range) at surface distance s";
         avoid_range_m: f64 = 1.0, "m", "assumed", Positive,
@@ -158,7 +159,7 @@ section! {
 section! {
     /// The coverage metric: whose cameras see, how far, on what raster.
     Coverage "coverage" {
-        cameras: Cameras = Cameras::Beacons, "", "paper 3.5", Any,
+        cameras: Cameras = Cameras::Beacons, "", "paper 3.5", Choice("beacons, all"),
             "whose downward cameras count: beacons (the paper) or every robot in the air too";
         camera_radius_m: f64 = 3.5, "m", "assumed (S_r)", Positive,
             "radius of a camera's disc on the floor, blocked by walls";
@@ -169,7 +170,8 @@ section! {
 section! {
     /// When the robots take off.
     Launch "launch" {
-        policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1", Any,
+        policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1",
+            Choice("staggered, all_at_once, bench_scatter"),
             "staggered: robot i at i x ILP; all_at_once: every robot at 0 s; \
              bench_scatter: the benchmark workload (docs/performance.md)";
     }

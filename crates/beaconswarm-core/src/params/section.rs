@@ -17,6 +17,8 @@ pub enum Domain {
     Angle,
     /// A count of at least 1.
     AtLeastOne,
+    /// One of these names (serde checks the name; this says which there are).
+    Choice(&'static str),
 }
 
 impl Domain {
@@ -29,12 +31,13 @@ impl Domain {
             Domain::Unit => "0 to 1",
             Domain::Angle => "0 to 180",
             Domain::AtLeastOne => ">= 1",
+            Domain::Choice(names) => names,
         }
     }
 
     fn allows(self, v: f64) -> bool {
         match self {
-            Domain::Any => !v.is_nan(),
+            Domain::Any | Domain::Choice(_) => !v.is_nan(),
             Domain::Positive => v.is_finite() && v > 0.0,
             Domain::NonNegative => v.is_finite() && v >= 0.0,
             Domain::Unit => (0.0..=1.0).contains(&v),
@@ -103,7 +106,7 @@ impl Check for super::LaunchPolicy {
 /// Defines one section of the tree: `Name "key" { field: type = default, unit, source, domain, doc; ... }`.
 macro_rules! section {
     ($(#[$meta:meta])* $name:ident $key:literal {
-        $( $field:ident : $ty:ty = $default:expr, $unit:literal, $source:literal, $domain:ident, $doc:literal; )*
+        $( $field:ident : $ty:ty = $default:expr, $unit:literal, $source:literal, $domain:ident $(($choices:literal))?, $doc:literal; )*
     }) => {
         $(#[$meta])*
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -127,7 +130,7 @@ macro_rules! section {
                     key: stringify!($field),
                     unit: $unit,
                     source: $source,
-                    domain: $crate::params::Domain::$domain,
+                    domain: $crate::params::Domain::$domain $(($choices))?,
                     doc: $doc,
                 },
             )*];
@@ -135,13 +138,13 @@ macro_rules! section {
             /// Refuses a value outside its domain, naming its key path.
             fn check(&self) -> Result<(), String> {
                 $(
-                    if !Check::allowed(&self.$field, $crate::params::Domain::$domain) {
+                    if !Check::allowed(&self.$field, $crate::params::Domain::$domain $(($choices))?) {
                         return Err(format!(
                             "model.{}.{} = {:?}: must be {}",
                             $key,
                             stringify!($field),
                             self.$field,
-                            $crate::params::Domain::$domain.describe()
+                            $crate::params::Domain::$domain $(($choices))?.describe()
                         ));
                     }
                 )*

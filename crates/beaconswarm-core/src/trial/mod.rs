@@ -88,8 +88,15 @@ impl<A: Algorithm> Trial<A> {
         let perch = beacon_altitude(&m, cfg.beacon_mode);
         let swarm = Swarm::new(&alg, n, ground, perch, m.energy.clone(), cfg.beacon_mode);
         let coverage = CoverageObserver::new(&cfg.map, &m.coverage, Vec2::new(base.0, base.1));
-        let recorder = (cfg.replay_hz > 0.0)
-            .then(|| Recorder::new(&cfg.map, &coverage.coverage, n, cfg.replay_hz));
+        let recorder = (cfg.replay_hz > 0.0).then(|| {
+            Recorder::new(
+                &cfg.map,
+                &coverage.coverage,
+                m.coverage.camera_radius_m,
+                n,
+                cfg.replay_hz,
+            )
+        });
         let mut msgs = vec![Message::default(); n];
         msgs[0] = alg.message(match &swarm.minds[0] {
             Mind::Beacon(b) => b,

@@ -1,0 +1,213 @@
+"""The typed Python API: a trial's config and result as dataclasses, checked at
+the boundary (errors name the key path), results as a pandas DataFrame and
+replays as NumPy arrays. docs/core-api.md describes it; docs/python-api.md is a
+worked example."""
+
+from __future__ import annotations
+
+import dataclasses
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any, Literal
+
+import numpy as np
+
+from beaconswarm import core
+from beaconswarm.params import parse_sets, trial_defaults
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+BeaconMode = Literal["ceiling", "hover", "land"]
+_DEFAULTS = trial_defaults()
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """What one trial is asked to do; `run()` runs it. Defaults are the core's."""
+
+    map: str
+    robots: int = int(_DEFAULTS["robots"])
+    ilp_s: float = float(_DEFAULTS["ilp_s"])
+    seed: int = 0
+    beacon_mode: BeaconMode = "ceiling"
+    time_cap_s: float = float(_DEFAULTS["time_cap_s"])
+    replay_hz: float = 0.0
+    stop_at_complete: bool = True
+    algorithm: str = str(_DEFAULTS["algorithm"])
+    # The model's parameters that differ from their defaults, by section:
+    # {"radio": {"range_m": 5.0}} (`beaconswarm params` lists them).
+    model: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+
+    @classmethod
+    def generated(cls, kind: str, seed: int, complexity: str = "medium",
+                  obstacles: str = "medium", **fields: Any) -> TrialConfig:
+        """A trial on a generated building of `kind`, the building's seed also the trial's."""
+        size = {k: fields.pop(k) for k in list(fields) if k in _SIZE_KEYS}
+        text = core.generate_map(kind, seed, complexity, obstacles, **size)
+        return cls(map=text, seed=seed, **fields)
+
+    def set(self, **values: Any) -> TrialConfig:
+        """A copy with model parameters changed: `cfg.set(radio__range_m=5.0)`."""
+        items = [f"model.{key.replace('__', '.')}={_literal(v)}" for key, v in values.items()]
+        model = {s: dict(v) for s, v in self.model.items()}
+        for section, entries in parse_sets(items, "set").items():
+            model.setdefault(section, {}).update(entries)
+        return dataclasses.replace(self, model=model)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The config as the core's JSON object (empty `model` left out)."""
+        out = dataclasses.asdict(self)
+        out["model"] = {s: dict(v) for s, v in self.model.items()}
+        if not out["model"]:
+            del out["model"]
+        return out
+
+    def check(self) -> None:
+        """Raise UserError (naming the key path) if the core would refuse this config."""
+        core.check_trial(self.to_dict())
+
+    def run(self) -> TrialResult:
+        """Run the trial (a pure function of the config and seed)."""
+        return TrialResult.from_dict(core.run_trial(self.to_dict()))
+
+
+_SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
+              "obstacle_count", "grid", "generator")
+
+
+def _literal(value: Any) -> str:
+    """A Python value as `--set` text."""
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    return str(value)
+
+
+@dataclass(frozen=True)
+class Energy:
+    """A trial's energy (J), by where it went."""
+
+    flight: float
+    beacon: float
+    ground: float
+    total: float
+
+
+@dataclass(frozen=True)
+class BeaconState:
+    """One beacon at the end of a trial."""
+
+    id: int
+    x: float
+    y: float
+    fwd: int
+    rev: int
+    dir: int
+    redeploying: bool
+    open_space: bool
+    links: tuple[int, int, int, int]
+    frontier_dirs: tuple[bool, bool, bool, bool]
+
+
+@dataclass(frozen=True)
+class ReplayArrays:
+    """A replay's frames as arrays: F frames of R robots (the base is robot 0)."""
+
+    t: np.ndarray  # (F,) s
+    pos: np.ndarray  # (F, R, 3) m, float32
+    state: np.ndarray  # (F, R) uint8: 0 ground, 1 explorer, 2 beacon, 3 redeploying
+    dir: np.ndarray  # (F, R) int8: a beacon's desired direction 0-3 N E S W, -1 none
+    fwd: np.ndarray  # (F, R) uint8 forwards hop-count (0 unknown or not a beacon)
+    rev: np.ndarray  # (F, R) uint8 reverse hop-count
+    coverage: np.ndarray  # (F,) share of the floor seen
+    collisions: np.ndarray  # (F,) so far
+    energy_j: np.ndarray  # (F,) so far
+    flying: np.ndarray  # (F,) robots in the air
+
+
+def replay_arrays(replay: Mapping[str, Any]) -> ReplayArrays:
+    """The frames of a core replay (the `replay` of a result) as NumPy arrays."""
+    frames = replay["frames"]
+    per = lambda key, dtype: np.array([f[key] for f in frames], dtype=dtype)  # noqa: E731
+    pos = np.stack([per("x", np.float32), per("y", np.float32), per("z", np.float32)], axis=-1)
+    return ReplayArrays(
+        t=per("t", np.float64), pos=pos, state=per("state", np.uint8), dir=per("dir", np.int8),
+        fwd=per("fwd", np.uint8), rev=per("rev", np.uint8),
+        coverage=per("coverage", np.float64), collisions=per("collisions", np.int64),
+        energy_j=per("energy_j", np.float64), flying=per("flying", np.int64),
+    )
+
+
+@dataclass(frozen=True)
+class TrialResult:
+    """A trial's metrics (docs/core-api.md lists every field)."""
+
+    coverage: float
+    complete: bool
+    coverage_cells: float
+    complete_cells: bool
+    coverage_time_s: float
+    end_reason: Literal["complete", "finished", "time_cap"]
+    flight_time_s: float
+    collisions: int
+    energy_j: Energy
+    robots: int
+    ilp_s: float
+    seed: int
+    beacon_mode: BeaconMode
+    sim_time_s: float
+    redeployments: int
+    beacons_final: int
+    landed: int
+    spent_landings: int
+    frontiers_given_up: int
+    wall_violations: int
+    ticks: int
+    robot_steps: int
+    core_version: str
+    algorithm: str
+    beacons: tuple[BeaconState, ...]
+    # The core's replay (None unless the config asked for one); `frames()` gives arrays.
+    replay: Mapping[str, Any] | None = None
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> TrialResult:
+        """A result from the core's JSON object."""
+        fields_ = {f.name for f in dataclasses.fields(cls)}
+        values = {k: v for k, v in d.items() if k in fields_}
+        values["energy_j"] = Energy(**d["energy_j"])
+        values["beacons"] = tuple(
+            BeaconState(**{**b, "links": tuple(b["links"]),
+                           "frontier_dirs": tuple(b["frontier_dirs"])})
+            for b in d["beacons"])
+        values.setdefault("algorithm", str(_DEFAULTS["algorithm"]))
+        return cls(**values)
+
+    def frames(self) -> ReplayArrays:
+        """The replay's frames as arrays (the config must have set `replay_hz`)."""
+        if self.replay is None:
+            raise ValueError("this trial has no replay: run it with replay_hz > 0")
+        return replay_arrays(self.replay)
+
+    def row(self) -> dict[str, Any]:
+        """The scalar metrics as one flat row (energy as energy_*_j)."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+               if f.name not in ("energy_j", "beacons", "replay")}
+        for key, value in dataclasses.asdict(self.energy_j).items():
+            out[f"energy_{key}_j"] = value
+        return out
+
+
+def results_frame(results: Iterable[TrialResult | Mapping[str, Any]]) -> pd.DataFrame:
+    """One row per trial: the scalar metrics, energy as energy_*_j columns."""
+    import pandas as pd
+
+    rows = [(r if isinstance(r, TrialResult) else TrialResult.from_dict(r)).row()
+            for r in results]
+    return pd.DataFrame(rows)
+
+
+def run_trials(configs: Sequence[TrialConfig], threads: int = 0) -> list[TrialResult]:
+    """Run many trials in parallel in the core; results in input order."""
+    out = core.run_trials([c.to_dict() for c in configs], threads)
+    return [TrialResult.from_dict(d) for d in out]
