@@ -148,8 +148,8 @@ impl Radio {
         self.links[i] = links;
     }
 
-    /// What robot `i` hears: robots in radio range with line of sight, each with noisy
-    /// relative position and last message. An attached beacon hears the attached ones
+    /// Listens for robot `i`: robots in radio range with line of sight, each with noisy
+    /// relative position and last message ([`Radio::heard`] then holds them). An attached beacon hears the attached ones
     /// from its cached links.
     #[allow(clippy::too_many_arguments)]
     pub fn hear(
@@ -161,7 +161,7 @@ impl Radio {
         msgs: &[Message],
         p: &SensorParams,
         rng: &mut ChaCha8Rng,
-    ) -> &[Heard] {
+    ) {
         self.heard.clear();
         self.near.clear();
         let at = bodies[i].pos;
@@ -187,6 +187,10 @@ impl Radio {
                 msg: msgs[j],
             });
         }
+    }
+
+    /// What the robot that listened last heard.
+    pub fn heard(&self) -> &[Heard] {
         &self.heard
     }
 }

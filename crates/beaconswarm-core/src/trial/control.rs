@@ -6,43 +6,47 @@ use super::{Life, Trial};
 use crate::control::{Algorithm, BeaconObs, Explore, ExplorerObs, Message};
 
 impl<A: Algorithm> Trial<A> {
-    /// A beacon relays; while it climbs, it also holds its place.
-    pub(super) fn beacon_step(&mut self, i: usize) -> Message {
-        let attached = self.swarm.life[i] == Life::Beacon;
-        let heard = self.radio.hear(
+    /// Robot `i` listens: the radio holds what it heard until the next robot listens.
+    fn listen(&mut self, i: usize, attached: bool) {
+        let (s, p) = (&self.swarm, &self.d.sensors);
+        self.radio.hear(
             i,
             attached,
             &self.scene,
-            &self.swarm.bodies,
+            &s.bodies,
             &self.msgs,
-            &self.d.sensors,
+            p,
             &mut self.rng,
         );
+    }
+
+    /// A beacon relays; while it climbs, it also holds its place.
+    pub(super) fn beacon_step(&mut self, i: usize) -> Message {
+        let attached = self.swarm.life[i] == Life::Beacon;
+        self.listen(i, attached);
         let dt = self.m.sim.control_dt_s;
         let Mind::Beacon(mem) = &mut self.swarm.minds[i] else {
             return Message::EXPLORER;
         };
-        let out = self.alg.relay(
-            mem,
-            &BeaconObs {
-                dist: &self.swarm.rays[i],
-                heard,
-                dt,
-            },
-        );
+        let heard = self.radio.heard();
+        let dist = &self.swarm.rays[i];
+        let out = self.alg.relay(mem, &BeaconObs { dist, heard, dt });
         self.wants_detach |= out.pending;
         self.counts.frontiers_given_up += u64::from(out.gave_up);
         if !attached {
             let at = self.swarm.bodies[i].pos.xy();
+            let p = &self.d.sensors;
             let dist = self
                 .scene
-                .read_walls(at, &self.ray_dirs, 1, &self.d.sensors, &mut self.rng);
+                .read_walls(at, &self.ray_dirs, 1, p, &mut self.rng);
+            let flown_s = self.swarm.flown[i];
+            let (ray_dirs, heard) = (&self.ray_dirs, self.radio.heard());
             let obs = ExplorerObs {
                 dist: &dist,
-                ray_dirs: &self.ray_dirs,
+                ray_dirs,
                 heard,
                 dt,
-                flown_s: self.swarm.flown[i],
+                flown_s,
             };
             self.swarm.targets[i] = self.alg.climb(mem, &obs);
         } else if out.detach {
@@ -53,31 +57,23 @@ impl<A: Algorithm> Trial<A> {
         out.msg
     }
 
+    /// An explorer flies, attaches or lands.
     pub(super) fn explorer_step(&mut self, i: usize) -> Message {
-        let heard = self.radio.hear(
-            i,
-            false,
-            &self.scene,
-            &self.swarm.bodies,
-            &self.msgs,
-            &self.d.sensors,
-            &mut self.rng,
-        );
-        let at = self.swarm.bodies[i].pos.xy();
-        let dist = self
-            .scene
-            .read_walls(at, &self.ray_dirs, 1, &self.d.sensors, &mut self.rng);
+        self.listen(i, false);
+        let dist = self.read_walls(i, 1);
         let dt = self.m.sim.control_dt_s;
         self.swarm.flown[i] += dt; // the battery gauge counts this step's flight
         let Mind::Explorer(mem) = &mut self.swarm.minds[i] else {
             return Message::EXPLORER;
         };
+        let flown_s = self.swarm.flown[i];
+        let (ray_dirs, heard) = (&self.ray_dirs, self.radio.heard());
         let obs = ExplorerObs {
             dist: &dist,
-            ray_dirs: &self.ray_dirs,
+            ray_dirs,
             heard,
             dt,
-            flown_s: self.swarm.flown[i],
+            flown_s,
         };
         match self.alg.explore(mem, &obs) {
             Explore::Fly { t, msg } => {
