@@ -2,11 +2,10 @@
 //! the trial, the JSON entry point and the coverage observer run it unchanged.
 
 use beaconswarm_core::api;
-use beaconswarm_core::control::{
-    registry, Algorithm, BeaconObs, Explore, ExplorerObs, Message, Relay,
-};
+use beaconswarm_core::control::{Algorithm, BeaconObs, Explore, ExplorerObs, Message, Relay};
 use beaconswarm_core::geom::Vec2;
-use beaconswarm_core::params::Derived;
+use beaconswarm_core::params::ModelParams;
+use beaconswarm_core::trial::registry;
 
 /// Explorers fly east, away from walls a little, for `FLY_S` seconds of flight,
 /// then land; beacons only say they are there. Nobody ever attaches.
@@ -18,7 +17,7 @@ impl Algorithm for FlyEast {
     type Explorer = ();
     type Beacon = ();
 
-    fn new(_: &Derived) -> Self {
+    fn new(_: &ModelParams, _: f64) -> Self {
         FlyEast
     }
     fn explorer(&self) {}

@@ -3,8 +3,8 @@
 //! input against [`Limits`] first, so that no config it accepts can make the
 //! core panic or run out of memory (docs/core-api.md).
 
-use crate::control::registry;
 use crate::params::ModelParams;
+use crate::trial::registry;
 use crate::world::{self, Kind, Level, SizeParams};
 
 mod limits;

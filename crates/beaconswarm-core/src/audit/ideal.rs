@@ -12,10 +12,13 @@
 use crate::control::stirling2010::{
     beacon, explorer, BeaconMemory, ExplorerAction, ExplorerMemory,
 };
+use crate::control::stirling2010::{BeaconParams, ExplorerParams};
 use crate::control::{BeaconObs, ExplorerObs, Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::metrics::Coverage;
-use crate::params::{Derived, ModelParams};
+use crate::params::ModelParams;
+use crate::physics::BodyParams;
+use crate::sensing::SensorParams;
 use crate::sensing::{line_of_sight, ray_dirs, ray_to_wall};
 use crate::trial::{beacon_altitude, EndReason, TrialConfig};
 use crate::world::{cell_of, GridMap};
@@ -62,7 +65,9 @@ struct Robot {
 struct IdealWorld<'a> {
     map: &'a GridMap,
     m: &'a ModelParams,
-    d: Derived,
+    sensors: SensorParams,
+    beacon: BeaconParams,
+    explorer: ExplorerParams,
     robots: Vec<Robot>,
     msgs: Vec<Message>,
     coverage: Coverage,
@@ -104,8 +109,8 @@ pub fn run_ideal(cfg: &TrialConfig) -> IdealResult {
 }
 
 /// The top speed: the flight computer's largest force against drag, k v^2 = F_max (m/s).
-fn top_speed(m: &ModelParams, d: &Derived) -> f64 {
-    (m.flight.max_xy_n / d.body.drag_k()).sqrt()
+fn top_speed(m: &ModelParams) -> f64 {
+    (m.flight.max_xy_n / BodyParams::from_model(m).drag_k()).sqrt()
 }
 
 /// The centre of the cell holding `p`.
@@ -137,12 +142,13 @@ impl<'a> IdealWorld<'a> {
         };
         let mut coverage = Coverage::new(&cfg.map, m.coverage.raster_m);
         coverage.see_disc(&cfg.map, Vec2::new(bx, by), m.coverage.camera_radius_m);
-        let d = Derived::new(m, cfg.ilp_s);
         let mut w = IdealWorld {
             map: &cfg.map,
             m,
-            top_speed: top_speed(m, &d),
-            d,
+            top_speed: top_speed(m),
+            sensors: SensorParams::from_model(m),
+            beacon: BeaconParams::from_model(m, cfg.ilp_s),
+            explorer: ExplorerParams::from_model(m),
             robots,
             msgs,
             coverage,
@@ -157,7 +163,7 @@ impl<'a> IdealWorld<'a> {
     }
 
     fn exact_rays(&self, at: Vec2) -> [f64; 8] {
-        let range = self.d.sensors.ir_range_m;
+        let range = self.sensors.ir_range_m;
         self.ray_dirs.map(|d| ray_to_wall(self.map, at, d, range))
     }
 
@@ -195,7 +201,7 @@ impl<'a> IdealWorld<'a> {
                 continue;
             }
             let d = self.robots[j].pos - self.robots[i].pos;
-            if d.norm() <= self.d.sensors.radio_range_m && self.sees(i, j) {
+            if d.norm() <= self.sensors.radio_range_m && self.sees(i, j) {
                 heard.push(Heard {
                     source: j as u32,
                     rel: d.xy(),
@@ -251,7 +257,7 @@ impl<'a> IdealWorld<'a> {
             heard: &heard,
             dt: self.m.sim.control_dt_s,
         };
-        let out = beacon::step(mem, &obs, &self.d.beacon);
+        let out = beacon::step(mem, &obs, &self.beacon);
         if out.detach && i != 0 {
             robot.role = Role::Detaching(DESCENT_S);
             robot.pos.z = self.m.flight.altitude_m;
@@ -278,7 +284,7 @@ impl<'a> IdealWorld<'a> {
             dt,
             flown_s: robot.flown_s,
         };
-        match explorer::step(mem, &obs, &self.d.explorer) {
+        match explorer::step(mem, &obs, &self.explorer) {
             ExplorerAction::Fly { t, goal_m } => {
                 self.fly(i, t);
                 Message::explorer(goal_m)

@@ -1,10 +1,10 @@
 //! The plug-in boundary: what a controller pair (explorer and beacon) receives
 //! and what it may answer. A trial runs any [`Algorithm`]; the registry
-//! (`registry.rs`) picks one by name. Everything here is local to one robot.
+//! (`trial/registry.rs`) picks one by name. Everything here is local to one robot.
 
 use super::{Heard, Message};
 use crate::geom::Vec2;
-use crate::params::Derived;
+use crate::params::ModelParams;
 
 /// What an explorer senses in one control step.
 pub struct ExplorerObs<'a> {
@@ -78,8 +78,8 @@ pub trait Algorithm: Sized + Send + Sync + 'static {
     /// A beacon's memory.
     type Beacon: Send;
 
-    /// The algorithm configured from the trial's parameter views.
-    fn new(params: &Derived) -> Self;
+    /// The algorithm configured from the trial's parameter tree and inter-launch period.
+    fn new(m: &ModelParams, ilp_s: f64) -> Self;
     /// A robot that has just taken off, or detached to fly again.
     fn explorer(&self) -> Self::Explorer;
     /// The pre-deployed base beacon.

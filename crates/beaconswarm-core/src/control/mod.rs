@@ -3,12 +3,11 @@
 //! controller ever receives (no map, no positions, no other robot's state).
 //!
 //! A controller pair is a plug-in ([`Algorithm`]); `stirling2010` is the paper's,
-//! and `registry` picks one by name.
+//! and the trial's registry (`trial/registry.rs`) picks one by name.
 
 pub mod algorithm;
 pub mod flight;
 pub mod message;
-pub mod registry;
 pub mod stirling2010;
 
 pub use algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};

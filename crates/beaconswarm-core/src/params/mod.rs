@@ -2,17 +2,21 @@
 //! concern, with its unit, source, allowed values and meaning beside its
 //! default (the `section!` tables below). Trial configs take it under `model`;
 //! `beaconswarm params` prints it and docs/model.md's reference is generated
-//! from it. What the controllers, sensors and physics read is derived from it
-//! (`views.rs`), so no figure is stated twice.
+//! from it. Each part of the simulation derives what it reads from it (the
+//! sensors' `SensorParams::from_model`, the paper's controllers'
+//! `BeaconParams::from_model`, ...), so no figure is stated twice. The tree
+//! depends on nothing else of the core.
 
 mod section;
-mod views;
 
 pub use section::{Domain, ParamDoc};
-pub use views::{Derived, DEFAULT_ILP_S};
 
 use section::{section, Check};
 use serde::{Deserialize, Serialize};
+
+/// The default inter-launch period (s): the paper's shortest corridor ILP and the
+/// one default of every entry point.
+pub const DEFAULT_ILP_S: f64 = 6.0;
 
 section! {
     /// The simulation's clocks and its end rule.

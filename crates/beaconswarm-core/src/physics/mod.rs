@@ -8,7 +8,7 @@ use crate::geom::Vec3;
 use crate::world::GridMap;
 
 /// The body and air figures the engine reads (derived from the parameter tree's
-/// `body` and `building` sections, `params/views.rs`).
+/// `body` and `building` sections by `from_model`).
 #[derive(Clone, Debug)]
 pub struct BodyParams {
     /// Mass (kg).
@@ -32,9 +32,31 @@ pub struct BodyParams {
 }
 
 impl BodyParams {
+    /// The engine's view of the parameter tree.
+    pub fn from_model(m: &crate::params::ModelParams) -> Self {
+        let b = &m.body;
+        BodyParams {
+            mass_kg: b.mass_kg,
+            radius_m: b.radius_m,
+            height_m: b.height_m,
+            air_density: b.air_density,
+            drag_area_m2: b.drag_area_m2,
+            drag_coefficient: b.drag_coefficient,
+            gravity: b.gravity,
+            ceiling_m: m.building.ceiling_m,
+            restitution: b.restitution,
+        }
+    }
+
     /// The drag constant k of F_d = -k |v| v (k = rho A C_d / 2).
     pub fn drag_k(&self) -> f64 {
         0.5 * self.air_density * self.drag_area_m2 * self.drag_coefficient
+    }
+}
+
+impl Default for BodyParams {
+    fn default() -> Self {
+        BodyParams::from_model(&crate::params::ModelParams::default())
     }
 }
 

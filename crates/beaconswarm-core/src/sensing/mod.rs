@@ -10,7 +10,7 @@ use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
 /// Sensor figures and their noise, as the sensors read them (derived from the
-/// parameter tree's `sensing` and `radio` sections, `params/views.rs`).
+/// parameter tree's `sensing` and `radio` sections by `from_model`).
 #[derive(Clone, Debug)]
 pub struct SensorParams {
     /// Infrared distance sensor range S_r (m).
@@ -29,6 +29,28 @@ pub struct SensorParams {
     pub altitude_std_m: f64,
     /// Readings of each ray a new beacon averages (its first second at 10 Hz).
     pub beacon_wall_samples: usize,
+}
+
+impl SensorParams {
+    /// The sensors' view of the parameter tree.
+    pub fn from_model(m: &crate::params::ModelParams) -> Self {
+        SensorParams {
+            ir_range_m: m.sensing.ir_range_m,
+            ir_std_m: m.sensing.ir_std_m,
+            radio_range_m: m.radio.range_m,
+            range_std_m: m.radio.range_std_m,
+            bearing_std_rad: m.radio.bearing_std_deg.to_radians(),
+            rb_ref_m: m.radio.range_ref_m,
+            altitude_std_m: m.sensing.altitude_std_m,
+            beacon_wall_samples: m.sensing.beacon_wall_samples,
+        }
+    }
+}
+
+impl Default for SensorParams {
+    fn default() -> Self {
+        SensorParams::from_model(&crate::params::ModelParams::default())
+    }
 }
 
 /// The eight ray directions: N, NE, E, SE, S, SW, W, NW (clockwise from North).

@@ -1,6 +1,6 @@
 //! What a trial is asked to do, and what it reports.
 
-use crate::control::registry;
+use super::registry;
 use crate::energy::{BeaconMode, EnergyTotals};
 use crate::params::{ModelParams, DEFAULT_ILP_S};
 use crate::replay::Replay;
@@ -20,7 +20,7 @@ pub struct TrialConfig {
     /// End the trial as soon as coverage is complete (the paper's coverage time);
     /// false runs on until the algorithm has finished.
     pub stop_at_complete: bool,
-    /// The controller pair, by its registry name (`control/registry.rs`).
+    /// The controller pair, by its registry name (`trial/registry.rs`).
     pub algorithm: String,
     pub model: ModelParams,
 }

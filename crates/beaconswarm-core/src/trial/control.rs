@@ -8,7 +8,7 @@ use crate::control::{Algorithm, BeaconObs, Explore, ExplorerObs, Message};
 impl<A: Algorithm> Trial<A> {
     /// Robot `i` listens: the radio holds what it heard until the next robot listens.
     fn listen(&mut self, i: usize, attached: bool) {
-        let (s, p) = (&self.swarm, &self.d.sensors);
+        let (s, p) = (&self.swarm, &self.sensors);
         self.radio.hear(
             i,
             attached,
@@ -35,7 +35,7 @@ impl<A: Algorithm> Trial<A> {
         self.counts.frontiers_given_up += u64::from(out.gave_up);
         if !attached {
             let at = self.swarm.bodies[i].pos.xy();
-            let p = &self.d.sensors;
+            let p = &self.sensors;
             let dist = self
                 .scene
                 .read_walls(at, &self.ray_dirs, 1, p, &mut self.rng);

@@ -1,7 +1,7 @@
 //! Launch policies: when each robot waiting below the base takes off.
 
 use crate::geom::Vec2;
-use crate::params::{Derived, LaunchPolicy};
+use crate::params::{LaunchPolicy, ModelParams};
 use crate::world::GridMap;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -24,13 +24,13 @@ impl LaunchPolicy {
         self != LaunchPolicy::BenchScatter
     }
 
-    /// Adjusts the controllers' views for the policy: the benchmark's explorers
-    /// never attach, never land and never tire.
-    pub fn shape(self, d: &mut Derived) {
+    /// Adjusts the model for the policy: the benchmark's explorers never attach,
+    /// never land and never tire (values no config may set: the workload is not a model).
+    pub fn shape(self, m: &mut ModelParams) {
         if self == LaunchPolicy::BenchScatter {
-            d.explorer.epsilon_m = -1.0;
-            d.explorer.lost_land_s = f64::INFINITY;
-            d.explorer.endurance_s = f64::INFINITY;
+            m.explorer.epsilon_m = -1.0;
+            m.explorer.lost_land_s = f64::INFINITY;
+            m.energy.endurance_s = f64::INFINITY;
         }
     }
 

@@ -10,24 +10,25 @@ mod control;
 mod launch;
 mod motion;
 mod record;
+pub mod registry;
 mod robot;
 
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use robot::Life;
 
-use crate::control::{registry, Algorithm, Message};
+use crate::control::{Algorithm, Message};
 use crate::energy::BeaconMode;
 use crate::geom::{Vec2, Vec3};
 use crate::metrics::CoverageObserver;
-use crate::params::{Derived, LaunchPolicy, ModelParams};
+use crate::params::{LaunchPolicy, ModelParams};
 use crate::physics::point_mass::PointMass;
-use crate::physics::Engine;
+use crate::physics::{BodyParams, Engine};
 use crate::replay::Recorder;
 use crate::sensing::radio::{Radio, Scene};
-use crate::sensing::{gauss, ray_dirs};
+use crate::sensing::{gauss, ray_dirs, SensorParams};
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
-use robot::{Mind, Swarm};
+use robot::Swarm;
 
 /// What a trial counts as it runs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -46,7 +47,7 @@ struct Counters {
 /// A running trial of algorithm `A`.
 pub struct Trial<A: Algorithm> {
     m: ModelParams,
-    d: Derived,
+    sensors: SensorParams,
     alg: A,
     algorithm: String,
     robots: usize,
@@ -78,15 +79,25 @@ impl<A: Algorithm> Trial<A> {
     /// Sets up a trial: the base beacon pre-deployed, every robot waiting beneath it.
     pub fn new(cfg: TrialConfig) -> Self {
         let n = cfg.robots + 1;
-        let m = cfg.model;
+        let mut m = cfg.model;
         let policy = m.launch.policy;
-        let mut d = Derived::new(&m, cfg.ilp_s);
-        policy.shape(&mut d);
-        let alg = A::new(&d);
+        policy.shape(&mut m);
+        let alg = A::new(&m, cfg.ilp_s);
+        let sensors = SensorParams::from_model(&m);
         let base = crate::world::GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
         let ground = Vec3::new(base.0, base.1, m.body.height_m / 2.0);
         let perch = beacon_altitude(&m, cfg.beacon_mode);
-        let swarm = Swarm::new(&alg, n, ground, perch, m.energy.clone(), cfg.beacon_mode);
+        let base_beacon = alg.base();
+        let mut msgs = vec![Message::default(); n];
+        msgs[0] = alg.message(&base_beacon);
+        let swarm = Swarm::new(
+            base_beacon,
+            n,
+            ground,
+            perch,
+            m.energy.clone(),
+            cfg.beacon_mode,
+        );
         let coverage = CoverageObserver::new(&cfg.map, &m.coverage, Vec2::new(base.0, base.1));
         let recorder = (cfg.replay_hz > 0.0).then(|| {
             Recorder::new(
@@ -97,20 +108,15 @@ impl<A: Algorithm> Trial<A> {
                 cfg.replay_hz,
             )
         });
-        let mut msgs = vec![Message::default(); n];
-        msgs[0] = alg.message(match &swarm.minds[0] {
-            Mind::Beacon(b) => b,
-            _ => unreachable!("the base is a beacon"),
-        });
         let mut trial = Trial {
             engine: Box::new(PointMass::new(
-                d.body.clone(),
+                BodyParams::from_model(&m),
                 cfg.map.width(),
                 cfg.map.height(),
             )),
-            radio: Radio::new(&cfg.map, n, d.sensors.radio_range_m),
+            radio: Radio::new(&cfg.map, n, sensors.radio_range_m),
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
-            scene: Scene::new(cfg.map, &d.sensors),
+            scene: Scene::new(cfg.map, &sensors),
             algorithm: cfg.algorithm,
             robots: cfg.robots,
             ilp_s: cfg.ilp_s,
@@ -130,7 +136,7 @@ impl<A: Algorithm> Trial<A> {
             t: 0.0,
             ray_dirs: ray_dirs(),
             alg,
-            d,
+            sensors,
             m,
         };
         trial.swarm.rays[0] = trial.read_walls(0, 1);
@@ -203,7 +209,7 @@ impl<A: Algorithm> Trial<A> {
     pub(super) fn read_walls(&mut self, i: usize, samples: usize) -> [f64; 8] {
         let at = self.swarm.bodies[i].pos.xy();
         self.scene
-            .read_walls(at, &self.ray_dirs, samples, &self.d.sensors, &mut self.rng)
+            .read_walls(at, &self.ray_dirs, samples, &self.sensors, &mut self.rng)
     }
 
     fn launch_due(&mut self) {
@@ -239,8 +245,7 @@ impl<A: Algorithm> Trial<A> {
                 _ => Message::EXPLORER,
             };
             if self.swarm.life[i].airborne() {
-                self.swarm.altimeter_noise[i] =
-                    self.d.sensors.altitude_std_m * gauss(&mut self.rng);
+                self.swarm.altimeter_noise[i] = self.sensors.altitude_std_m * gauss(&mut self.rng);
             }
         }
         self.quiet_ticks = if self.msgs == self.next_msgs {

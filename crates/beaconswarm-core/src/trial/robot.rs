@@ -76,7 +76,7 @@ pub struct Swarm<A: Algorithm> {
 impl<A: Algorithm> Swarm<A> {
     /// `n` robots waiting at `ground` below the base, robot 0 the base beacon at `perch`.
     pub fn new(
-        alg: &A,
+        base: A::Beacon,
         n: usize,
         ground: Vec3,
         perch: f64,
@@ -96,7 +96,7 @@ impl<A: Algorithm> Swarm<A> {
         let mut life = vec![Life::Waiting; n];
         life[0] = Life::Beacon;
         let mut minds: Vec<_> = (0..n).map(|_| Mind::Idle).collect();
-        minds[0] = Mind::Beacon(alg.base());
+        minds[0] = Mind::Beacon(base);
         let initial = life.iter().map(|l| l.energy_state()).collect();
         Swarm {
             bodies,

@@ -4,6 +4,7 @@
 
 pub mod beacon;
 pub mod explorer;
+mod params;
 
 pub use beacon::{BeaconDecision, BeaconMemory, BeaconParams};
 pub use explorer::{ExplorerAction, ExplorerMemory, ExplorerParams, Station};
@@ -11,7 +12,7 @@ pub use explorer::{ExplorerAction, ExplorerMemory, ExplorerParams, Station};
 use super::algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
 use super::Message;
 use crate::geom::Vec2;
-use crate::params::Derived;
+use crate::params::ModelParams;
 
 /// The paper's algorithm, configured.
 pub struct Stirling2010 {
@@ -30,10 +31,10 @@ impl Algorithm for Stirling2010 {
     type Explorer = ExplorerMemory;
     type Beacon = Beacon;
 
-    fn new(params: &Derived) -> Self {
+    fn new(m: &ModelParams, ilp_s: f64) -> Self {
         Stirling2010 {
-            explorer: params.explorer.clone(),
-            beacon: params.beacon.clone(),
+            explorer: ExplorerParams::from_model(m),
+            beacon: BeaconParams::from_model(m, ilp_s),
         }
     }
 

@@ -2,8 +2,8 @@
 //! controller pair is one new module implementing [`Algorithm`] plus one line in
 //! [`BUILT_IN`]; code outside the core (a test, an example) can [`register`] its own.
 
-use super::algorithm::Algorithm;
-use crate::trial::{run_with, TrialConfig, TrialResult};
+use super::{run_with, TrialConfig, TrialResult};
+use crate::control::Algorithm;
 use std::sync::{LazyLock, RwLock};
 
 /// Runs one trial to its end with one algorithm.
@@ -13,7 +13,10 @@ pub type Runner = fn(TrialConfig) -> TrialResult;
 pub const DEFAULT: &str = "stirling2010";
 
 /// The algorithms every build has.
-const BUILT_IN: &[(&str, Runner)] = &[(DEFAULT, run_with::<super::stirling2010::Stirling2010>)];
+const BUILT_IN: &[(&str, Runner)] = &[(
+    DEFAULT,
+    run_with::<crate::control::stirling2010::Stirling2010>,
+)];
 
 static REGISTRY: LazyLock<RwLock<Vec<(String, Runner)>>> =
     LazyLock::new(|| RwLock::new(BUILT_IN.iter().map(|(n, r)| (n.to_string(), *r)).collect()));

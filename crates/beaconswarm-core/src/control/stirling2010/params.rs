@@ -1,0 +1,62 @@
+//! The paper's controllers' view of the parameter tree: I_r, S_r, the body
+//! radius and the endurance copied from their one place, the obstacle threshold
+//! derived.
+
+use super::{BeaconParams, ExplorerParams};
+use crate::params::{ModelParams, DEFAULT_ILP_S};
+
+impl BeaconParams {
+    /// The beacon rules' settings for a trial with inter-launch period `ilp_s`.
+    pub fn from_model(m: &ModelParams, ilp_s: f64) -> Self {
+        let b = &m.beacon;
+        BeaconParams {
+            // A direction is empty only if a robot fits at I_r along it (docs/model.md, rule 1).
+            obstacle_m: b.interspace_m + m.body.radius_m,
+            diagonal_free_m: b.diagonal_free_m,
+            detach_clearance_m: b.detach_clearance_m,
+            ilp_s,
+            sector_half_width_deg: b.sector_half_width_deg,
+            sector_keep_deg: b.sector_keep_deg,
+            interspace_m: b.interspace_m,
+            occupied_radius_m: b.occupied_radius_m,
+            link_min_readings: b.link_min_readings,
+            link_sure_deg: b.link_sure_deg,
+            strict_dfs: b.strict_dfs,
+            frontier_patience_ilps: b.frontier_patience_ilps,
+            frontier_patience_min_s: b.frontier_patience_min_s,
+        }
+    }
+}
+
+impl ExplorerParams {
+    /// The explorer rules' settings.
+    pub fn from_model(m: &ModelParams) -> Self {
+        let e = &m.explorer;
+        ExplorerParams {
+            interspace_m: m.beacon.interspace_m,
+            epsilon_m: e.epsilon_m,
+            avoid_gain: e.avoid_gain,
+            avoid_range_m: e.avoid_range_m,
+            body_radius_m: m.body.radius_m,
+            avoid_dz_m: e.avoid_dz_m,
+            filter_alpha: e.filter_alpha,
+            lost_land_s: e.lost_land_s,
+            ir_range_m: m.sensing.ir_range_m,
+            endurance_s: m.energy.endurance_s,
+            guide_switch_margin_m: e.guide_switch_margin_m,
+            place_taken_m: e.place_taken_m,
+        }
+    }
+}
+
+impl Default for BeaconParams {
+    fn default() -> Self {
+        BeaconParams::from_model(&ModelParams::default(), DEFAULT_ILP_S)
+    }
+}
+
+impl Default for ExplorerParams {
+    fn default() -> Self {
+        ExplorerParams::from_model(&ModelParams::default())
+    }
+}
