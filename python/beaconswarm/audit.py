@@ -112,7 +112,7 @@ def _run_with_progress(plan: list[tuple[dict[str, Any], dict[str, Any]]]) -> lis
 def _trial_config(args: argparse.Namespace, text: str, robots: int, ilp: float | None,
                   seed: int) -> dict:
     """A trial config from the audit's flags (`--set` values included)."""
-    from beaconswarm.cli import default_ilp, model_overrides, with_model
+    from beaconswarm.flags import default_ilp, model_overrides, with_model
 
     config = {
         "map": text,
@@ -144,9 +144,10 @@ def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str
 def _robots(args: argparse.Namespace, kind: str) -> int:
     """`--robots`, or the paper's swarm size for the building."""
     from beaconswarm import core
-    from beaconswarm.cli import _level_args, default_robots
+    from beaconswarm.flags import level_args
+    from beaconswarm.params import default_robots
 
-    robots = args.robots or default_robots(kind, _level_args(args)[1])
+    robots = args.robots or default_robots(kind, level_args(args)[1])
     core.check_limit(robots, "robots", "--robots")
     return robots
 
@@ -154,17 +155,17 @@ def _robots(args: argparse.Namespace, kind: str) -> int:
 def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """`--samples` seeds of the building the flags describe."""
     from beaconswarm import core
-    from beaconswarm.cli import _check_building_flags, _level_args, _size_params
+    from beaconswarm.flags import check_building_flags, level_args, size_params
 
     args.kind = args.kind or "mixed"
-    _check_building_flags(args)
-    complexity, obstacles = _level_args(args)
+    check_building_flags(args)
+    complexity, obstacles = level_args(args)
     level = obstacles if args.kind == "open" else complexity
     robots = _robots(args, args.kind)
     plan = []
     for k in range(args.samples):
         seed = args.seed + k
-        text = core.generate_map(args.kind, seed, complexity, obstacles, **_size_params(args))
+        text = core.generate_map(args.kind, seed, complexity, obstacles, **size_params(args))
         cfg = _trial_config(args, text, robots, args.ilp, seed)
         plan.append(({"kind": args.kind, "level": level}, cfg))
     return plan
@@ -172,10 +173,10 @@ def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[s
 
 def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """The one trial of `--map` or of the building the flags describe."""
-    from beaconswarm.cli import _level_args, _run_map
+    from beaconswarm.flags import level_args, run_map
 
-    text, kind = _run_map(args)
-    complexity, obstacles = _level_args(args)
+    text, kind = run_map(args)
+    complexity, obstacles = level_args(args)
     level = "" if kind == "map" else (obstacles if kind == "open" else complexity)
     cfg = _trial_config(args, text, _robots(args, kind), args.ilp, args.seed)
     return [({"kind": kind, "level": level}, cfg)]
@@ -252,7 +253,7 @@ def cmd_audit(args: argparse.Namespace) -> int:
 
 def add_audit_parser(sub: Any) -> None:
     """The `audit` command's flags: those of `run`, plus --samples and --paper."""
-    from beaconswarm.cli import add_trial_args, positive_int
+    from beaconswarm.flags import add_trial_args, positive_int
 
     p = sub.add_parser("audit", help="why a trial did not complete: the rules' ideal and classes")
     add_trial_args(p)

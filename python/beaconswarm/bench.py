@@ -13,10 +13,10 @@ from dataclasses import dataclass
 from typing import Any
 
 from beaconswarm import core
-from beaconswarm.params import trial_defaults
+from beaconswarm.params import default_robots, trial_defaults
 
-# The paper's defaults per building kind: (complexity or obstacle density, robots).
-PAPER_KINDS = {"corridor": 20, "open": 18, "mixed": 20}
+# The paper's swarm per building kind (open spaces: medium obstacle density).
+PAPER_KINDS = {kind: default_robots(kind) for kind in ("corridor", "open", "mixed")}
 ILP_S = float(trial_defaults()["ilp_s"])  # the core's default
 # ARGoS 3, one thread, 20 and 200 eye-bots (DESIGN.md): simulated robot-seconds per second.
 ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}

@@ -5,7 +5,6 @@ from __future__ import annotations
 import argparse
 import errno
 import json
-import math
 import os
 import sys
 from collections.abc import Callable, Sequence
@@ -14,28 +13,24 @@ from typing import Any, NoReturn
 
 from beaconswarm import __version__
 from beaconswarm.errors import UserError, output_path, writing
-
-OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
-SEED_HELP = "seed of the building and of the trial (sensor noise, launches)"
-
-# The size flags: (flag and its older spelling, key in Python and study files, help).
-SIZE_FLAGS = (
-    (("--corridor-cells", "--cells"), "corridor_cells", "corridor cells (corridor: 40, mixed: 22)"),
-    (("--rooms",), "rooms", "rooms of a mixed building (2)"),
-    (("--room-side",), "room_side", "side of a room in cells (3)"),
-    (("--open-width", "--width"), "open_width", "open space width in cells (5)"),
-    (("--open-height", "--height"), "open_height", "open space height in cells (5)"),
-    (("--obstacle-count",), "obstacle_count", "obstacles in an open space (5, 7, 10)"),
-    (("--grid",), "grid", "side of the grid corridors grow in (default: sized to the cells)"),
+from beaconswarm.flags import (
+    SEED_HELP,
+    add_building_args,
+    add_set_arg,
+    add_trial_args,
+    check_building_flags,
+    default_ilp,
+    generate,
+    level_args,
+    model_overrides,
+    positive_float,
+    positive_int,
+    run_map,
+    seed_arg,
+    size_params,
+    with_model,
 )
-# Which building flags apply to which kind.
-APPLIES = {
-    "corridor": {"complexity", "corridor_cells", "grid", "generator"},
-    "mixed": {"complexity", "corridor_cells", "rooms", "room_side", "grid", "generator"},
-    "open": {"obstacles", "open_width", "open_height", "obstacle_count"},
-}
-FLAG_OF = {key: flags[0] for flags, key, _ in SIZE_FLAGS} | {
-    "complexity": "--complexity", "obstacles": "--obstacles", "generator": "--generator"}
+from beaconswarm.params import default_robots
 
 
 class Parser(argparse.ArgumentParser):
@@ -46,95 +41,6 @@ class Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _typed(text: str, convert: Callable[[str], Any], ok: Callable[[Any], bool],
-           expected: str) -> Any:
-    """`text` converted, or an argparse error saying what was expected."""
-    try:
-        value = convert(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
-    if not ok(value):
-        raise argparse.ArgumentTypeError(f"expected {expected}, got {text}")
-    return value
-
-
-def seed_arg(text: str) -> int:
-    """An argparse type: a seed, an integer from 0 to 2^64 - 1."""
-    return _typed(text, int, lambda v: 0 <= v < 2**64, "an integer from 0 to 2^64 - 1")
-
-
-def positive_int(text: str) -> int:
-    """An argparse type: an integer of at least 1."""
-    return _typed(text, int, lambda v: v >= 1, "a positive integer")
-
-
-def positive_float(text: str) -> float:
-    """An argparse type: a finite number above 0 (nan and inf refused)."""
-    return _typed(text, float, lambda v: math.isfinite(v) and v > 0, "a finite number above 0")
-
-
-def _add_building_args(p: argparse.ArgumentParser, kind_required: bool = True,
-                       seed_help: str = "the building's seed") -> None:
-    """Flags that choose a generated building: kind, level, seed and sizes."""
-    p.add_argument(
-        "kind", choices=["corridor", "open", "mixed"], nargs=None if kind_required else "?"
-    )
-    p.add_argument(
-        "--complexity",
-        choices=["low", "medium", "high"],
-        help="corridor branching (corridor and mixed buildings; default medium)",
-    )
-    p.add_argument(
-        "--obstacles",
-        choices=["low", "medium", "high"],
-        help="obstacle density (open spaces; default medium)",
-    )
-    p.add_argument("--seed", type=seed_arg, default=1, metavar="N",
-                   help=seed_help + "; an integer from 0 to 2^64 - 1 (default 1)")
-    p.add_argument(
-        "--generator",
-        choices=["compact", "tree"],
-        help="corridor generator (default compact; tree: the first one; docs/model.md)",
-    )
-    size = p.add_argument_group("size (defaults: the paper's)")
-    for flags, key, text in SIZE_FLAGS:
-        size.add_argument(*flags, dest=key, type=positive_int, metavar="N", help=text)
-
-
-def _building_given(args: argparse.Namespace) -> list[str]:
-    """The building flags given on the command line (as keys)."""
-    keys = ["complexity", "obstacles", "generator", *(key for _, key, _ in SIZE_FLAGS)]
-    return [k for k in keys if getattr(args, k, None) is not None]
-
-
-def _check_building_flags(args: argparse.Namespace) -> None:
-    """Refuse building flags that do not apply to the kind, and sizes above the limits."""
-    from beaconswarm import core
-
-    for key in _building_given(args):
-        if key not in APPLIES[args.kind]:
-            raise UserError(f"{FLAG_OF[key]} does not apply to {args.kind} buildings")
-    core.check_sizes(_size_params(args), FLAG_OF.__getitem__)
-
-
-def _size_params(args: argparse.Namespace) -> dict[str, Any]:
-    """The size flags as the Python size parameters."""
-    return {key: getattr(args, key) for _, key, _ in SIZE_FLAGS} | {"generator": args.generator}
-
-
-def _level_args(args: argparse.Namespace) -> tuple[str, str]:
-    """Complexity and obstacle density, the defaults filled in."""
-    return args.complexity or "medium", args.obstacles or "medium"
-
-
-def _generate(args: argparse.Namespace) -> str:
-    """The building the flags describe, as map text."""
-    from beaconswarm import core
-
-    _check_building_flags(args)
-    return core.generate_map(args.kind, args.seed, *_level_args(args), **_size_params(args))
-
-
 def cmd_env_generate(args: argparse.Namespace) -> int:
     """Writes or prints a generated building, and optionally its picture."""
     from beaconswarm.maps import render_png
@@ -143,7 +49,7 @@ def cmd_env_generate(args: argparse.Namespace) -> int:
         output_path(args.output, "-o")
     if args.png:
         output_path(args.png, "--png")
-    text = _generate(args)
+    text = generate(args)
     if args.output:
         with writing(args.output, "-o"):
             Path(args.output).write_text(text, encoding="utf-8")
@@ -159,11 +65,11 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
     """Prints statistics over many generated buildings."""
     from beaconswarm import core
 
-    _check_building_flags(args)
+    check_building_flags(args)
     core.check_limit(args.samples, "samples", "--samples")
-    size = {**_size_params(args), "robots": args.robots}
+    size = {**size_params(args), "robots": args.robots}
     stats = core.map_stats(
-        args.kind, args.samples, args.seed, *_level_args(args), **size
+        args.kind, args.samples, args.seed, *level_args(args), **size
     )
     if args.json:
         print(json.dumps(stats, indent=2))
@@ -171,69 +77,6 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
         for key, value in stats.items():
             print(f"{key:>20}: {value:.3f}" if isinstance(value, float) else f"{key:>20}: {value}")
     return 0
-
-
-def default_robots(kind: str, obstacles: str) -> int:
-    """The paper's swarm size: the core's default (20) in corridor and mixed buildings and
-    on map files; 15/18/20 in open spaces of low/medium/high obstacle density (paper 3.5)."""
-    from beaconswarm.params import trial_defaults
-
-    return OPEN_ROBOTS[obstacles] if kind == "open" else int(trial_defaults()["robots"])
-
-
-def default_ilp() -> float:
-    """The core's default inter-launch period (s)."""
-    from beaconswarm.params import trial_defaults
-
-    return float(trial_defaults()["ilp_s"])
-
-
-def add_set_arg(p: argparse.ArgumentParser) -> None:
-    """`--set model.SECTION.NAME=VALUE`, repeatable: a model parameter's value."""
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", dest="set",
-                   help="a model parameter, e.g. model.radio.range_m=5 (repeatable; "
-                        "`beaconswarm params` lists them)")
-
-
-def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
-    """The `--set` values as a trial config's `model`, checked by the core."""
-    from beaconswarm.params import check_model, parse_sets
-
-    model = parse_sets(getattr(args, "set", None))
-    check_model(model)
-    return model
-
-
-def with_model(config: dict[str, Any], model: dict[str, Any]) -> dict[str, Any]:
-    """`config` with the model overrides, if there are any (no key when none)."""
-    return {**config, "model": model} if model else config
-
-
-def add_trial_args(p: argparse.ArgumentParser) -> None:
-    """The flags of one trial (`run`, `audit`): the building or a map, ILP, robots, beacons."""
-    _add_building_args(p, kind_required=False, seed_help=SEED_HELP)
-    p.add_argument("--map", help="a map file instead of a generated building")
-    p.add_argument("--ilp", type=positive_float, help="inter-launch period, s (default 6)")
-    p.add_argument("--robots", type=positive_int,
-                   help="robots (default: the paper's for the building)")
-    p.add_argument("--beacon-mode", choices=["ceiling", "hover", "land"], default="ceiling")
-    add_set_arg(p)
-
-
-def _run_map(args: argparse.Namespace) -> tuple[str, str]:
-    """The map of `run` (a file or a generated building) and its kind."""
-    from beaconswarm import core
-
-    if args.map is None:
-        args.kind = args.kind or "mixed"
-        return _generate(args), args.kind
-    if not args.map:
-        raise UserError("--map: empty path")
-    given = _building_given(args)
-    if args.kind or given:
-        flag = args.kind or FLAG_OF[given[0]]
-        raise UserError(f"{flag} does not apply with --map (the map file is the building)")
-    return core.load_map(args.map), "map"
 
 
 def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
@@ -257,7 +100,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     from beaconswarm.report_text import print_metrics
 
     model = model_overrides(args)
-    text, kind = _run_map(args)
+    text, kind = run_map(args)
     obstacles = args.obstacles or "medium"
     robots = args.robots if args.robots is not None else default_robots(kind, obstacles)
     _check_run_flags(args, robots)
@@ -360,12 +203,12 @@ def build_parser() -> argparse.ArgumentParser:
     env = sub.add_parser("env", help="generate and measure buildings")
     env_sub = env.add_subparsers(dest="env_command", required=True)
     gen = env_sub.add_parser("generate", help="a random building as map text")
-    _add_building_args(gen)
+    add_building_args(gen)
     gen.add_argument("-o", "--output", help="write the map here (default: print it)")
     gen.add_argument("--png", help="also draw the map into this PNG file")
     gen.set_defaults(func=cmd_env_generate)
     stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
-    _add_building_args(stats, seed_help="seed of the first building (the next ones: +1, +2...)")
+    add_building_args(stats, seed_help="seed of the first building (the next ones: +1, +2...)")
     stats.add_argument("--samples", type=positive_int, default=1000)
     stats.add_argument(
         "--robots", type=positive_int, help="swarm size N of reach_share (default: the paper's)"

@@ -46,6 +46,16 @@ def trial_defaults() -> dict[str, Any]:
     return json.loads(_core.trial_defaults())
 
 
+# The paper's swarm in open spaces of low, medium and high obstacle density (3.5).
+OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
+
+
+def default_robots(kind: str, obstacles: str = "medium") -> int:
+    """The paper's swarm size: the core's default (20) in corridor and mixed buildings and
+    on map files; 15/18/20 in open spaces of low/medium/high obstacle density (paper 3.5)."""
+    return OPEN_ROBOTS[obstacles] if kind == "open" else int(trial_defaults()["robots"])
+
+
 def by_key() -> dict[str, Param]:
     """The parameters by key path."""
     return {p.key: p for p in reference()}
