@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import hashlib
+import itertools
 import math
 import re
 import sys
@@ -12,6 +13,7 @@ from typing import Any
 
 from beaconswarm.core import check_limit, check_sizes
 from beaconswarm.errors import UserError
+from beaconswarm.study import model as study_model
 
 if sys.version_info >= (3, 11):
     import tomllib
@@ -24,7 +26,7 @@ BEACON_MODES = ("ceiling", "hover", "land")
 TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "groups"}
 GROUP_KEYS = {
     "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
-    "trials", "time_cap_s", "description", "size",
+    "trials", "time_cap_s", "description", "size", "model", "algorithm",
 }
 SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
              "obstacle_count", "grid")
@@ -42,7 +44,11 @@ STUDY_NAME_MAX = 200
 
 @dataclass(frozen=True)
 class Condition:
-    """One cell of a study: an environment, a swarm, an inter-launch period, a beacon mode."""
+    """One cell of a study: environment, swarm, inter-launch period, beacon mode, model values.
+
+    `model` holds the group's model values by key path (e.g. (("radio.range_m", 5.0),));
+    `algorithm` None means the core's default.
+    """
 
     group: str
     kind: str
@@ -56,6 +62,8 @@ class Condition:
     time_cap_s: float | None
     trials: int
     size: tuple[tuple[str, int], ...] = ()
+    model: study_model.Assignment = ()
+    algorithm: str | None = None
 
     @property
     def level(self) -> str:
@@ -69,8 +77,13 @@ class Condition:
         """The environment family that figures and ANOVAs pool: the kind, or map-FILESTEM."""
         return self.kind if self.map_path is None else f"map-{Path(self.map_path).stem}"
 
-    def spec(self, beacon_mode: bool = True) -> str:
-        """A canonical string of what is simulated (not the labels); seeds hash it."""
+    def spec(self, paired: bool = False) -> str:
+        """A canonical string of what is simulated (not the labels); seeds hash it.
+
+        `paired` leaves out what conditions compared paired differ in: the beacon mode, the
+        model values and the algorithm. Model values and algorithm come last and only when
+        given, so the keys of conditions without them are those of earlier versions.
+        """
         if self.map_text is not None:
             digest = hashlib.blake2b(self.map_text.encode(), digest_size=8).hexdigest()
             parts = [f"map={digest}"]
@@ -80,15 +93,23 @@ class Condition:
             if self.size:
                 parts.append("size=" + ",".join(f"{k}:{v}" for k, v in self.size))
         parts += [f"robots={self.robots}", f"ilp_s={self.ilp_s!r}"]
-        if beacon_mode:
+        if not paired:
             parts.append(f"beacon_mode={self.beacon_mode}")
         if self.time_cap_s is not None:
             parts.append(f"time_cap_s={self.time_cap_s!r}")
+        if not paired:
+            parts += study_model.spec_parts(self.model)
+            if self.algorithm is not None:
+                parts.append(f"algorithm={self.algorithm}")
         return ";".join(parts)
 
     def seed_spec(self) -> str:
-        """The spec that trial seeds hash: all but the beacon mode, so modes compare paired."""
-        return self.spec(beacon_mode=False)
+        """The spec that trial seeds hash: without beacon mode, model values and algorithm.
+
+        Conditions that differ only in those fly the same buildings from the same seeds, so
+        they compare paired.
+        """
+        return self.spec(paired=True)
 
     @property
     def key(self) -> str:
@@ -267,7 +288,12 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
         "size": _size(check, table.get("size", {}), f"{where}size", kind),
     }
     _levels_apply(check, table, kind, where)
-    return [Condition(ilp_s=ilp, **common) for ilp in check.ilps(table["ilp_s"], f"{where}ilp_s")]
+    ilps = check.ilps(table["ilp_s"], f"{where}ilp_s")
+    algorithm = (study_model.algorithm(table["algorithm"], check.fail, f"{where}algorithm")
+                 if "algorithm" in table else None)
+    models = study_model.assignments(table.get("model", {}), check.fail, f"{where}model")
+    return [Condition(ilp_s=ilp, model=values, algorithm=algorithm, **common)
+            for values, ilp in itertools.product(models, ilps)]
 
 
 def _levels_apply(check: _Checker, table: dict[str, Any], kind: str, where: str) -> None:

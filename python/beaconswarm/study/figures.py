@@ -19,6 +19,8 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
+from beaconswarm.study.report import EXTRAS, line_name  # noqa: E402
+
 ENERGY_STACK = (("flight", "tab:red"), ("beacon", "tab:blue"), ("ground", "tab:gray"))
 BAR_NOTES = {"mean": "error bars: \u00b11 standard error of the mean",
              "median": "error bars: interquartile range (25th to 75th percentile)"}
@@ -90,15 +92,17 @@ def _has(part: pd.DataFrame, column: str) -> bool:
 
 
 def lines(part: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
-    """One line per group, in the summary's natural order (low, medium, high), by ILP."""
-    order = list(dict.fromkeys(part["group_name"]))
-    return [(g, part[part["group_name"] == g].sort_values("ilp_s")) for g in order]
+    """One line per group (and model setting), in the summary's natural order, by ILP."""
+    keys = ["group_name"] + [c for c in EXTRAS if c in part]
+    order = list(dict.fromkeys(part[keys].itertuples(index=False, name=None)))
+    match = part[keys].apply(tuple, axis=1)
+    return [(str(k[0]), part[match == k].sort_values("ilp_s")) for k in order]
 
 
 def group_label(part: pd.DataFrame, rows: pd.DataFrame) -> str:
-    """A group's legend entry: its name, its swarm size where sizes differ, its beacon mode."""
+    """A line's legend entry: group (and model setting), swarm size where sizes differ, mode."""
     first = rows.iloc[0]
-    label = str(first["group_name"])
+    label = line_name(first)
     if part["robots"].nunique() > 1:
         label += f" ({int(first['robots'])} robots)"
     if first["beacon_mode"] != "ceiling":
@@ -248,9 +252,9 @@ def completion_figure(part: pd.DataFrame, trials: pd.DataFrame) -> plt.Figure:
     grid = np.linspace(0.0, _completion_end(trials), 400)
     ilps = sorted(part["ilp_s"].unique())
     colours = plt.get_cmap("viridis")(np.linspace(0, 0.9, len(ilps)))
-    for ax, (name, rows) in zip(axes[0], groups, strict=True):
-        for ilp in rows["ilp_s"]:
-            these = trials[(trials["group_name"] == name) & (trials["ilp_s"] == ilp)]
+    for ax, (_, rows) in zip(axes[0], groups, strict=True):
+        for cond, ilp in zip(rows["condition"], rows["ilp_s"], strict=True):
+            these = trials[trials["condition"] == cond]
             ax.step(grid, completion_curve(these, grid), where="post",
                     color=colours[ilps.index(ilp)], label=f"ILP {ilp:g} s")
         ax.set_title(group_label(part, rows), fontsize="medium")

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import importlib
 import math
+import re
 import warnings
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -12,6 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from beaconswarm.study import model as study_model
 from beaconswarm.study.store import Store
 
 METRICS = {
@@ -42,6 +44,9 @@ LEVEL_ORDER = {"low": 0, "medium": 1, "high": 2}
 CONDITION = ["condition", "group_name", "family", "kind", "level", "map_path", "robots",
              "ilp_s", "beacon_mode"]
 LINE = ["group_name", "family", "kind", "level", "robots", "beacon_mode"]
+# A condition's model values (a label) and algorithm: columns only where a study has them, so
+# the reports of studies without them keep their columns.
+EXTRAS = ("model", "algorithm")
 TRIAL_COLUMNS = CONDITION + ["trial_index", "seed", "status", "error", "end_reason",
                              *METRICS, "complete", "complete_cells", "sim_time_s", "wall_s",
                              "code_version"]
@@ -58,6 +63,7 @@ class Report:
     relative_changes: list[dict[str, Any]] = field(default_factory=list)
     correlations: list[dict[str, Any]] = field(default_factory=list)
     beacon_mode_energy: list[dict[str, Any]] = field(default_factory=list)
+    factors: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
 
@@ -90,7 +96,37 @@ def trials_frame(store: Store) -> pd.DataFrame:
     for flag in ("complete", "complete_cells"):
         frame[flag] = frame[flag].astype("boolean")
     frame["level"] = frame["level"].fillna("")
+    return with_extras(frame)
+
+
+def with_extras(frame: pd.DataFrame) -> pd.DataFrame:
+    """The frame with each trial's model label and algorithm, read from its condition key."""
+    default = study_model.trial_defaults()["algorithm"]
+    parsed = {key: study_model.parse_spec(key) for key in frame["condition"].unique()}
+    frame["model"] = frame["condition"].map(lambda k: study_model.label(parsed[k][0]))
+    frame["algorithm"] = frame["condition"].map(lambda k: parsed[k][1] or default)
     return frame
+
+
+def extras(frame: pd.DataFrame) -> list[str]:
+    """The extra condition columns this study needs: model and algorithm, where they vary."""
+    if frame.empty:
+        return []
+    default = study_model.trial_defaults()["algorithm"]
+    unset = {"model": "", "algorithm": default}
+    return [c for c in EXTRAS if c in frame and bool((frame[c] != unset[c]).any())]
+
+
+def line_columns(frame: pd.DataFrame) -> list[str]:
+    """What tells lines of conditions apart: the group and its settings but the ILP."""
+    return LINE + extras(frame)
+
+
+def line_name(row: Any) -> str:
+    """A line's name: its group, with its model values and algorithm where it has them."""
+    notes = [str(row[c]) for c in EXTRAS if c in row and row[c] and not (
+        c == "algorithm" and row[c] == study_model.trial_defaults()["algorithm"])]
+    return str(row["group_name"]) + (f" [{'; '.join(notes)}]" if notes else "")
 
 
 def recorded(frame: pd.DataFrame, metric: str) -> bool:
@@ -153,23 +189,46 @@ def summarise(frame: pd.DataFrame, by: list[str]) -> pd.DataFrame:
 
 def natural_order(summary: pd.DataFrame) -> pd.DataFrame:
     """Rows by family, beacon mode, level (low, medium, high), group and ILP."""
-    keys = [k for k in ("family", "beacon_mode", "level", "group_name", "ilp_s")
+    keys = [k for k in ("family", "beacon_mode", "level", "group_name", *EXTRAS, "ilp_s")
             if k in summary]
-    rank = {"level": lambda s: s.map(lambda v: LEVEL_ORDER.get(v, len(LEVEL_ORDER)))}
+    rank = {"level": lambda s: s.map(lambda v: LEVEL_ORDER.get(v, len(LEVEL_ORDER))),
+            "model": _label_rank}
     return summary.sort_values(keys, key=lambda s: rank.get(s.name, lambda x: x)(s),
                                ignore_index=True)
 
 
+NUMBER = re.compile(r"(-?\d+(?:\.\d*)?(?:e[-+]?\d+)?)")
+
+
+def _label_rank(labels: pd.Series) -> pd.Series:
+    """Model labels ranked with their numbers compared as numbers (4 before 10)."""
+    def key(text: str) -> list[tuple[int, Any]]:
+        return [(1, float(p)) if NUMBER.fullmatch(p) else (0, p) for p in NUMBER.split(text)]
+
+    order = {label: i for i, label in enumerate(sorted(set(labels), key=key))}
+    return labels.map(order)
+
+
 def condition_summary(frame: pd.DataFrame) -> pd.DataFrame:
     """Per condition: trials ok and failed, shares complete, statistics of every metric."""
-    return summarise(frame, CONDITION)
+    return summarise(frame, CONDITION + extras(frame))
 
 
 def designs(frame: pd.DataFrame) -> list[tuple[str, str, pd.DataFrame]]:
-    """The ILP designs to test: ok trials per environment family and beacon mode."""
+    """The ILP designs to test: ok trials per environment family and beacon mode.
+
+    Where conditions differ in model values or algorithm, each setting is its own design
+    (named after it), so that no ILP effect pools different models.
+    """
     ok = frame[frame["status"] == "ok"]
-    return [(fam, mode, part) for (fam, mode), part in
-            ok.groupby(["family", "beacon_mode"], sort=True)]
+    more = extras(frame)
+    out = []
+    for keys, part in ok.groupby(["family", "beacon_mode", *more], sort=True):
+        family, mode = str(keys[0]), str(keys[1])
+        setting = {c: part[c].iloc[0] for c in more}
+        name = line_name({"group_name": family, **setting})
+        out.append((name, mode, part))
+    return out
 
 
 def design_label(family: str, mode: str) -> str:
@@ -243,9 +302,9 @@ def _change_pairs(kind: str, ilps: list[float]) -> list[tuple[float, float]]:
 
 def relative_changes(summary: pd.DataFrame, report: Report) -> None:
     """Relative change of the means from one ILP to another, per line of conditions."""
-    for line, rows in summary.groupby(LINE, sort=False):
+    for line, rows in summary.groupby(line_columns(summary), sort=False):
         means = rows.set_index("ilp_s")
-        group = line[0]
+        group = line_name(rows.iloc[0])
         if len(means) < 2:
             report.skipped.append(f"relative changes for {group}: only one inter-launch period")
             continue
@@ -286,9 +345,9 @@ def correlations(summary: pd.DataFrame, report: Report) -> None:
 
 
 def _match_key(row: pd.Series) -> tuple[Any, ...]:
-    """What a beacon-mode comparison holds equal: environment, swarm, ILP (None-safe)."""
-    keys = ("family", "kind", "level", "map_path", "robots", "ilp_s")
-    return tuple("" if pd.isna(row[k]) else row[k] for k in keys)
+    """What a beacon-mode comparison holds equal: environment, swarm, ILP, model (None-safe)."""
+    keys = ("family", "kind", "level", "map_path", "robots", "ilp_s", *EXTRAS)
+    return tuple("" if k not in row or pd.isna(row[k]) else row[k] for k in keys)
 
 
 def beacon_mode_energy(summary: pd.DataFrame, report: Report) -> None:
@@ -301,12 +360,12 @@ def beacon_mode_energy(summary: pd.DataFrame, report: Report) -> None:
     for _, row in others.iterrows():
         base = ceiling.get(_match_key(row))
         if base is None:
-            report.skipped.append(f"beacon-mode energy ratio for {row['group_name']} "
+            report.skipped.append(f"beacon-mode energy ratio for {line_name(row)} "
                                   f"{row['ilp_s']:g} s: no matching ceiling condition")
             continue
         energy, base_energy = row["energy_total_j_mean"], base["energy_total_j_mean"]
         report.beacon_mode_energy.append({
-            "group": row["group_name"], "ceiling_group": base["group_name"],
+            "group": line_name(row), "ceiling_group": line_name(base),
             "ilp_s": row["ilp_s"], "beacon_mode": row["beacon_mode"],
             "energy_total_j": energy, "ceiling_energy_total_j": base_energy,
             "ratio": _num(energy / base_energy) if base_energy else None})
@@ -347,21 +406,25 @@ def records(summary: pd.DataFrame) -> list[dict[str, Any]]:
 
 def build_report(store: Store, out: Path) -> Report:
     """Compute the report and write its files (CSV, Parquet, figures, summary.md) to `out`."""
-    from beaconswarm.study import figures, summary_md
+    from beaconswarm.study import factors, figures, summary_md
 
     frame = trials_frame(store)
     summary = condition_summary(frame)
     report = Report(study=study_info(store, frame), conditions=records(summary),
-                    groups=records(summarise(frame, LINE)))
+                    groups=records(summarise(frame, line_columns(frame))))
     if frame.empty:
         report.skipped.append("everything: the database holds no trials")
     anovas(frame, report)
     relative_changes(summary, report)
     correlations(summary, report)
     beacon_mode_energy(summary, report)
+    swept = factors.swept_factors(frame)
+    report.factors = [factors.describe(f) for f in swept]
     out.mkdir(parents=True, exist_ok=True)
     report.files += write_tables(frame, summary, out, report.skipped)
+    report.files += factors.write_csv(swept, out)
     report.files += figures.study_figures(frame, summary, out, report.skipped)
+    report.files += [factors.figure(f, out) for f in swept]
     report.files.append(summary_md.write(report, out / "summary.md"))
     return report
 
@@ -383,6 +446,7 @@ def write_tables(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
                  skipped: list[str]) -> list[str]:
     """All trials as CSV (and Parquet when pyarrow is installed), the conditions as CSV."""
     paths = [out / "trials.csv", out / "conditions.csv"]
+    frame = frame.drop(columns=[c for c in EXTRAS if c not in extras(frame)])
     frame.to_csv(paths[0], index=False)
     summary.to_csv(paths[1], index=False)
     if not installed("pyarrow"):

@@ -20,6 +20,7 @@ from typing import Any
 from tqdm import tqdm
 
 from beaconswarm.errors import UserError
+from beaconswarm.study import model as study_model
 from beaconswarm.study.config import Condition, Study
 from beaconswarm.study.seeds import trial_seed
 from beaconswarm.study.store import Store, TrialRecord
@@ -82,7 +83,11 @@ def stored_count(study: Study, store: Store) -> int:
 
 
 def trial_config(spec: TrialSpec) -> dict[str, Any]:
-    """The core's config for a trial: its map (generated from the trial seed, or the file)."""
+    """The core's config for a trial: its map (generated from the trial seed, or the file).
+
+    The condition's model values go in as the nested `model` table, its algorithm (unless the
+    core's default) as `algorithm`.
+    """
     from beaconswarm import core
 
     cond = spec.condition
@@ -95,6 +100,10 @@ def trial_config(spec: TrialSpec) -> dict[str, Any]:
                               "seed": spec.seed, "beacon_mode": cond.beacon_mode}
     if cond.time_cap_s is not None:
         config["time_cap_s"] = cond.time_cap_s
+    if cond.model:
+        config["model"] = study_model.nested(cond.model)
+    if cond.algorithm is not None:
+        config["algorithm"] = cond.algorithm
     return config
 
 

@@ -95,8 +95,12 @@ def has_cells(report: Report) -> bool:
 
 
 def columns_of(report: Report, columns: Sequence[tuple[str, str, str]]) -> list[tuple]:
-    """The columns to show: the per-cell ones only where the trials recorded them."""
-    return [c for c in columns if has_cells(report) or c[0] not in CELL_KEYS]
+    """The columns to show: per-cell ones if recorded; model and algorithm if set (after group)."""
+    shown = [c for c in columns if has_cells(report) or c[0] not in CELL_KEYS]
+    rows = report.conditions
+    extra = [(k, k, "plain") for k in ("model", "algorithm") if rows and k in rows[0]]
+    at = 1 if shown and shown[0][0] == "group_name" else 0
+    return shown[:at] + extra + shown[at:]
 
 
 def condition_table(report: Report, columns: Sequence[tuple[str, str, str]]) -> list[str]:
@@ -169,6 +173,7 @@ def write(report: Report, path: Path) -> str:
                    [[md(b["group"]), b["beacon_mode"], b["ilp_s"], _kj(b["energy_total_j"]),
                      _kj(b["ceiling_energy_total_j"]), b["ratio"]]
                     for b in report.beacon_mode_energy])
+    lines += factor_sections(report)
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
@@ -179,3 +184,60 @@ def write(report: Report, path: Path) -> str:
 def _kj(joules: float | None) -> float | None:
     """Joules as kilojoules (None stays None)."""
     return None if joules is None else joules / 1000
+
+
+# A factor table's columns: (summary key, header, how to show it).
+FACTOR_COLUMNS = (
+    ("ilp_s", "ILP (s)", "plain"), ("n_ok", "n", "plain"),
+    ("coverage", "coverage, mean", "mean"), ("coverage", "median", "median_only"),
+    ("complete_share", "complete", "plain"),
+    ("coverage_time_s", "coverage time, all trials (s), mean", "mean"),
+    ("coverage_time_s", "median", "median_only"),
+    ("coverage_time_complete_s", "time to complete, complete trials (s)", "mean"),
+    ("flight_time_s", "flight time (s), mean", "mean"), ("flight_time_s", "median", "median_only"),
+    ("energy_total_j", "E total (kJ), mean", "kj"), ("energy_total_j", "median", "kj_median"),
+    ("collisions", "collisions, mean", "mean"),
+    ("collisions", "median [quartiles]", "median"),
+)
+
+
+def factor_cell(row: dict[str, Any], key: str, how: str) -> Any:
+    """One cell of a factor table (medians alone, and in kJ, besides the condition cells)."""
+    if how == "median_only":
+        return row.get(f"{key}_median")
+    if how == "kj_median":
+        return _kj(row.get(f"{key}_median"))
+    return cell(row, key, how)
+
+
+def factor_sections(report: Report) -> list[str]:
+    """A table per swept model parameter and group (value x ILP), and its ANOVAs."""
+    if not report.factors:
+        return []
+    lines = ["## Swept model parameters", "",
+             "Per group and swept parameter, every value x ILP: means ± their standard error "
+             "and medians, n trials each. A group's values fly the same buildings (the seeds "
+             "leave model values out), so they compare paired. Figures: "
+             "`fig_factor_GROUP_PARAMETER.png`; all rows in `factors.csv`.", ""]
+    for f in report.factors:
+        unit = f" ({f['unit']})" if f["unit"] else ""
+        lines += [f"### {md(f['group'])}: `{f['parameter']}`{unit}", ""]
+        if f["pooled_over"]:
+            lines += ["Pooled over the group's other swept parameter(s): "
+                      + ", ".join(f"`{p}`" for p in f["pooled_over"]) + ".", ""]
+        header = [f"{f['parameter']}{unit}"] + [h for _, h, _ in FACTOR_COLUMNS]
+        lines += table(header, [[row["value"]] + [factor_cell(row, k, how)
+                                                  for k, _, how in FACTOR_COLUMNS]
+                                for row in f["rows"]])
+        lines += factor_anova_table(f)
+    return lines
+
+
+def factor_anova_table(f: dict[str, Any]) -> list[str]:
+    """The factor's ANOVA terms, and the metrics whose ANOVA could not be computed."""
+    rows = [[a["metric"], a["design"], t["term"], t["F"], f"{t['df']:g}, {t['df_resid']:g}",
+             t["p"]] for a in f["anova"] if "terms" in a for t in a["terms"]]
+    lines = [f"ANOVA (type II) of {md(f['group'])} over ILP and `{f['parameter']}`:", ""]
+    lines += table(["metric", "design", "term", "F", "df", "p"], rows)
+    skipped = [f"{a['metric']} ({a['skipped']})" for a in f["anova"] if "skipped" in a]
+    return lines + ([f"Not computed: {', '.join(skipped)}.", ""] if skipped else [])
