@@ -151,6 +151,18 @@ def test_the_report_has_a_table_and_a_figure_per_swept_parameter(tiny):
         ("a", "flight.max_xy_n", 2)]
 
 
+def test_values_are_compared_paired_against_the_default(tiny):
+    md = (tiny["out"] / "summary.md").read_text()
+    assert "Paired against `flight.max_xy_n` = 2 N" in md
+    (paired,) = tiny["json"]["factors"][0]["paired"]
+    frame = tiny["frame"]
+    slow = frame[frame["model"] == "flight.max_xy_n=0.5"].set_index("seed")["flight_time_s"]
+    base = frame[frame["model"] == "flight.max_xy_n=2"].set_index("seed")["flight_time_s"]
+    assert (paired["value"], paired["n_pairs"]) == (0.5, 2)
+    assert paired["flight_time_s_diff_median"] == pytest.approx((slow - base).median())
+    assert paired["flight_time_s_diff_median"] > 0
+
+
 def test_a_study_without_model_values_reports_as_before(tmp_path):
     out = tmp_path / "out"
     with Store(tmp_path / "s.sqlite", writer=True) as store:

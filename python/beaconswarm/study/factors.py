@@ -26,6 +26,7 @@ from beaconswarm.study import report as rep  # noqa: E402
 from beaconswarm.study.figures import Measure  # noqa: E402
 
 ANOVA_METRICS = ("coverage", "coverage_time_s", "flight_time_s", "energy_total_j", "collisions")
+PAIRED_METRICS = ("coverage", "coverage_time_s", "flight_time_s", "energy_total_j")
 ENERGY = Measure("energy_total_j", "Mean total energy (kJ)")
 PANELS = (  # (measure, scale): what each panel of a factor figure shows
     (figures.COVERAGE, 1.0), (None, 1.0), (figures.COMPLETE_TIME, 1.0),
@@ -43,6 +44,8 @@ class Factor:
     pooled_over: list[str]  # the group's other swept parameters (pooled in this summary)
     summary: pd.DataFrame
     anova: list[dict[str, Any]] = field(default_factory=list)
+    reference: Any = None  # the value the paired differences are taken against
+    paired: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     @property
     def axis_label(self) -> str:
@@ -74,14 +77,53 @@ def factor(part: pd.DataFrame, values: dict[str, dict[str, Any]], key: str,
            pooled: list[str]) -> Factor:
     """One parameter's summary per value x ILP over a group's trials, and its ANOVAs."""
     default = study_model.reference().get(key, {}).get("default")
-    trials = part.assign(value=part["condition"].map(lambda c: values[c].get(key, default)))
+    trials = part.assign(
+        value=part["condition"].map(lambda c: values[c].get(key, default)),
+        rest=part["condition"].map(lambda c: study_model.label(
+            {k: v for k, v in values[c].items() if k != key})))
     summary = rep.summarise(trials, ["family", "group_name", "value", "ilp_s"])
     summary = summary.sort_values(["value", "ilp_s"], kind="stable", ignore_index=True)
     first = summary.iloc[0]
     out = Factor(group=str(first["group_name"]), family=str(first["family"]), parameter=key,
                  unit=study_model.unit(key), pooled_over=pooled, summary=summary)
-    out.anova = factor_anovas(trials[trials["status"] == "ok"], key)
+    ok = trials[trials["status"] == "ok"]
+    out.anova = factor_anovas(ok, key)
+    given = list(dict.fromkeys(summary["value"]))
+    out.reference = default if default in given else given[0]
+    out.paired = paired_differences(ok, out.reference)
     return out
+
+
+def paired_differences(ok: pd.DataFrame, reference: Any) -> pd.DataFrame:
+    """Per value and ILP: value minus reference on the same buildings (matched by seed).
+
+    Median and mean (with its standard error) of the per-building differences, and the
+    Wilcoxon signed-rank test's p (None where every difference is zero).
+    """
+    keys = ["ilp_s", "rest", "seed"]
+    base = ok[ok["value"] == reference].set_index(keys)
+    rows = []
+    for (value, ilp), part in ok[ok["value"] != reference].groupby(["value", "ilp_s"],
+                                                                    sort=True):
+        pairs = part.set_index(keys).join(base, rsuffix="_ref", how="inner")
+        row: dict[str, Any] = {"value": value, "ilp_s": ilp, "n_pairs": len(pairs)}
+        for metric in PAIRED_METRICS:
+            row.update(_difference(pairs[metric] - pairs[f"{metric}_ref"], metric))
+        rows.append(row)
+    return pd.DataFrame(rows)
+
+
+def _difference(diff: pd.Series, metric: str) -> dict[str, Any]:
+    """Median, mean, standard error and Wilcoxon p of paired differences."""
+    from scipy.stats import wilcoxon
+
+    diff = diff.dropna()
+    n = len(diff)
+    p = float(wilcoxon(diff).pvalue) if n and (diff != 0).any() else None
+    return {f"{metric}_diff_median": float(diff.median()) if n else None,
+            f"{metric}_diff_mean": float(diff.mean()) if n else None,
+            f"{metric}_diff_se": float(diff.std(ddof=1) / np.sqrt(n)) if n > 1 else None,
+            f"{metric}_diff_p": p}
 
 
 def factor_anovas(ok: pd.DataFrame, key: str) -> list[dict[str, Any]]:
@@ -108,7 +150,8 @@ def describe(f: Factor) -> dict[str, Any]:
     """A factor as plain data (the report's JSON)."""
     return {"group": f.group, "family": f.family, "parameter": f.parameter, "unit": f.unit,
             "pooled_over": f.pooled_over, "rows": rep.records(f.summary),
-            "anova": rep.jsonable(f.anova)}
+            "anova": rep.jsonable(f.anova), "reference": f.reference,
+            "paired": rep.records(f.paired) if len(f.paired) else []}
 
 
 def write_csv(factors: list[Factor], out: Path) -> list[str]:

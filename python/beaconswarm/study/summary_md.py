@@ -229,8 +229,46 @@ def factor_sections(report: Report) -> list[str]:
         lines += table(header, [[row["value"]] + [factor_cell(row, k, how)
                                                   for k, _, how in FACTOR_COLUMNS]
                                 for row in f["rows"]])
+        lines += paired_table(f)
         lines += factor_anova_table(f)
     return lines
+
+
+PAIRED_COLUMNS = (("coverage", "coverage", 1.0), ("coverage_time_s", "coverage time (s)", 1.0),
+                  ("flight_time_s", "flight time (s)", 1.0),
+                  ("energy_total_j", "E total (kJ)", 1000.0))
+
+
+def paired_table(f: dict[str, Any]) -> list[str]:
+    """Per value and ILP, the paired differences against the reference value."""
+    if not f["paired"]:
+        return []
+    unit = f" {f['unit']}" if f["unit"] else ""
+    lines = [f"Paired against `{f['parameter']}` = {fmt(f['reference'])}{unit}, building by "
+             "building (value minus reference, same seeds): median, mean ± standard error, "
+             "and the Wilcoxon signed-rank p.", ""]
+    header = [f"{f['parameter']} ({f['unit']})" if unit else f["parameter"], "ILP (s)", "pairs"]
+    for _, name, _ in PAIRED_COLUMNS:
+        header += [f"Δ {name}, median", "mean", "p"]
+    rows = []
+    for row in f["paired"]:
+        cells = [row["value"], row["ilp_s"], row["n_pairs"]]
+        for metric, _, scale in PAIRED_COLUMNS:
+            cells += [_scaled(row[f"{metric}_diff_median"], scale),
+                      _mean_se(row[f"{metric}_diff_mean"], row[f"{metric}_diff_se"], scale),
+                      row[f"{metric}_diff_p"]]
+        rows.append(cells)
+    return lines + table(header, rows)
+
+
+def _scaled(value: float | None, scale: float) -> float | None:
+    """A value divided by `scale` (None stays None)."""
+    return None if value is None else value / scale
+
+
+def _mean_se(mean: float | None, se: float | None, scale: float) -> str:
+    """'mean ± se', both divided by `scale`."""
+    return mean_se({"x_mean": mean, "x_se": se}, "x", scale)
 
 
 def factor_anova_table(f: dict[str, Any]) -> list[str]:
