@@ -117,7 +117,7 @@ def _difference(diff: pd.Series, metric: str) -> dict[str, Any]:
     """Median, mean, standard error and Wilcoxon p of paired differences."""
     from scipy.stats import wilcoxon
 
-    diff = diff.dropna()
+    diff = diff.dropna().round(9)  # equal metrics differ by 0, not by float noise
     n = len(diff)
     p = float(wilcoxon(diff).pvalue) if n and (diff != 0).any() else None
     return {f"{metric}_diff_median": float(diff.median()) if n else None,
