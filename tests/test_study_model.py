@@ -107,10 +107,13 @@ def test_bad_model_keys_and_values_name_the_file_and_key_path(tmp_path, model, w
 
 @pytest.fixture(scope="module")
 def tiny(tmp_path_factory) -> dict:
-    """A tiny study (2 values x 1 ILP x 2 trials, and the default unset), run and reported."""
+    """A tiny study, run and reported: 2 values x 1 ILP x 2 trials; the default unset; two
+    parameters crossed (one of them not a number)."""
     d = tmp_path_factory.mktemp("tiny")
     text = (study("model.flight.max_xy_n = [0.5, 2.0]\n", ilps="[4]")
-            + GROUP.replace("groups.a", "groups.plain").format(ilps="[4]"))
+            + GROUP.replace("groups.a", "groups.plain").format(ilps="[4]")
+            + GROUP.replace("groups.a", "groups.both").format(ilps="[4]")
+            + 'model = {flight.max_xy_n = [0.5, 2.0], coverage.cameras = ["beacons", "all"]}\n')
     (d / "tiny.toml").write_text(text)
     db, out = d / "tiny.sqlite", d / "report"
     run_cli("study", "run", str(d / "tiny.toml"), "--db", str(db), "--quiet", check=True)
@@ -142,13 +145,25 @@ def test_the_report_has_a_table_and_a_figure_per_swept_parameter(tiny):
     assert (out / "fig_factor_a_flight.max_xy_n.png").stat().st_size > 10_000
     assert not list(out.glob("fig_factor_plain_*"))  # nothing swept there
     with open(out / "factors.csv", newline="") as f:
-        rows = list(csv.DictReader(f))
-    assert [(r["group_name"], r["parameter"], r["unit"], float(r["value"]), r["n_ok"])
-            for r in rows] == [("a", "flight.max_xy_n", "N", 0.5, "2"),
-                               ("a", "flight.max_xy_n", "N", 2.0, "2")]
+        rows = [r for r in csv.DictReader(f) if r["group_name"] == "a"]
+    assert [(r["parameter"], r["unit"], float(r["value"]), r["n_ok"]) for r in rows] == [
+        ("flight.max_xy_n", "N", 0.5, "2"), ("flight.max_xy_n", "N", 2.0, "2")]
     factors = tiny["json"]["factors"]
     assert [(f["group"], f["parameter"], len(f["rows"])) for f in factors] == [
-        ("a", "flight.max_xy_n", 2)]
+        ("a", "flight.max_xy_n", 2), ("both", "coverage.cameras", 2),
+        ("both", "flight.max_xy_n", 2)]
+
+
+def test_crossed_parameters_each_get_a_table_pooled_over_the_other(tiny):
+    out, factors = tiny["out"], tiny["json"]["factors"]
+    cameras = next(f for f in factors if f["parameter"] == "coverage.cameras")
+    assert cameras["pooled_over"] == ["flight.max_xy_n"]
+    assert [(r["value"], r["n_ok"]) for r in cameras["rows"]] == [("all", 4), ("beacons", 4)]
+    md = (out / "summary.md").read_text()
+    assert "### both: `coverage.cameras`" in md and "| all | 4 | 4 |" in md
+    assert "Pooled over the group's other swept parameter(s): `flight.max_xy_n`." in md
+    for name in ("both_coverage.cameras", "both_flight.max_xy_n"):
+        assert (out / f"fig_factor_{name}.png").stat().st_size > 10_000
 
 
 def test_values_are_compared_paired_against_the_default(tiny):

@@ -183,12 +183,12 @@ def figure(f: Factor, out: Path) -> str:
                 ax.errorbar(x, y / scale, yerr=err / scale, marker="o", capsize=3,
                             color=colour, label=f"ILP {ilp:g} s")
         _axes(ax, f, ticks, "Share of trials complete" if measure is None else measure.label)
-    handles, labels = figures._unique_legend(axes.flat)
+    handles, labels = figures.unique_legend(axes.flat)
     fig.legend(handles, labels, fontsize="small", loc="center right")
     fig.suptitle(f"{f.group} ({f.family}): {f.parameter} swept")
-    caption = _caption(f)
+    caption = caption_below(f)
     path = out / f"{f.stem}.png"
-    figures._save(figures._caption(fig, caption, right=1 - figures.LEGEND_IN / 13), path)
+    figures.save_png(figures.caption_below(fig, caption, right=1 - figures.LEGEND_IN / 13), path)
     return str(path)
 
 
@@ -199,8 +199,7 @@ def _positions(values: pd.Series) -> tuple[Any, list[tuple[float, str]]]:
     if numeric:
         return float, [(float(v), f"{v:g}") for v in distinct]
     index = {json.dumps(v): i for i, v in enumerate(distinct)}
-    ticks = [(float(i), study_model.label({"": v}).removeprefix("=")) for i, v in
-             enumerate(distinct)]
+    ticks = [(float(i), study_model.show(v)) for i, v in enumerate(distinct)]
     return (lambda v: float(index[json.dumps(v)])), ticks
 
 
@@ -229,7 +228,7 @@ def _axes(ax: Axes, f: Factor, ticks: list[tuple[float, str]], ylabel: str) -> N
     ax.grid(alpha=0.3)
 
 
-def _caption(f: Factor) -> str:
+def caption_below(f: Factor) -> str:
     """What the figure shows: n per point, the error bars, what is pooled."""
     s = f.summary
     some = s.loc[s["n_complete"] > 0, "n_complete"]

@@ -69,7 +69,7 @@ def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,
                    out: Path) -> list[Path]:
     """One family's figures: coverage time, completion, flight, collisions, coverage, energy."""
     figures = draw_family(part, trials)
-    return [_save(fig, out / f"fig_{family}_{name}.png") for name, fig in figures.items()]
+    return [save_png(fig, out / f"fig_{family}_{name}.png") for name, fig in figures.items()]
 
 
 def draw_family(part: pd.DataFrame, trials: pd.DataFrame) -> dict[str, plt.Figure]:
@@ -173,7 +173,7 @@ def line_figure(part: pd.DataFrame, measures: list[Measure]) -> plt.Figure:
     if len(measures) > 1:
         caption += ("\nSolid: share of the floor area seen; dashed: share of the free 3 m cells "
                     "of which some part was seen.")
-    return _caption(fig, caption)
+    return caption_below(fig, caption)
 
 
 def _title(part: pd.DataFrame, measures: list[Measure]) -> str:
@@ -227,7 +227,7 @@ def coverage_time_figure(part: pd.DataFrame) -> plt.Figure:
                "whole floor; bars: 95 % Wilson interval.")
     if _has(part, "complete_cells_share"):
         caption += "\nDashed: share of trials that saw some part of every free 3 m cell."
-    return _caption(fig, caption)
+    return caption_below(fig, caption)
 
 
 def completion_curve(trials: pd.DataFrame, grid: np.ndarray) -> np.ndarray:
@@ -262,15 +262,15 @@ def completion_figure(part: pd.DataFrame, trials: pd.DataFrame) -> plt.Figure:
         ax.grid(alpha=0.3)
         ax.set_ylim(-0.02, 1.02)
     axes[0][0].set_ylabel("Share of trials complete")
-    handles, labels = _unique_legend(axes[0])
+    handles, labels = unique_legend(axes[0])
     fig.legend(handles, labels, fontsize="small", loc="center right")
     fig.suptitle(f"{part['family'].iloc[0]}: how soon trials reach complete coverage")
     caption = (f"{n_text(part['n_ok'])} trials per line; a line rises at each trial's time to "
                "complete coverage; it stays below 1 by the share of trials never complete.")
-    return _caption(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+    return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
-def _unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
+def unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
     """The legend entries of several axes, each label once, in order of first appearance."""
     entries: dict[str, object] = {}
     for ax in axes:
@@ -295,7 +295,7 @@ def energy_figure(part: pd.DataFrame) -> plt.Figure:
     fig.suptitle(f"{part['family'].iloc[0]}: swarm energy")
     caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 standard error "
                "of the mean total.")
-    return _caption(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+    return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
 def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
@@ -313,7 +313,7 @@ def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
     ax.grid(alpha=0.3, axis="y")
 
 
-def _caption(fig: plt.Figure, caption: str, right: float = 1.0) -> plt.Figure:
+def caption_below(fig: plt.Figure, caption: str, right: float = 1.0) -> plt.Figure:
     """Put `caption` (explicit line breaks) under the axes and lay the figure out."""
     lines = caption.count("\n") + 1
     bottom = (CAPTION_LINE_IN * lines + CAPTION_PAD_IN) / fig.get_figheight()
@@ -322,7 +322,7 @@ def _caption(fig: plt.Figure, caption: str, right: float = 1.0) -> plt.Figure:
     return fig
 
 
-def _save(fig: plt.Figure, path: Path) -> Path:
+def save_png(fig: plt.Figure, path: Path) -> Path:
     """Write a figure as PNG and free it."""
     fig.savefig(path, dpi=120)
     plt.close(fig)

@@ -68,10 +68,10 @@ def parse_spec(key: str) -> tuple[dict[str, Any], str | None]:
 def label(values: dict[str, Any] | Assignment) -> str:
     """A short human label: `flight.max_xy_n=0.5, radio.range_m=5`."""
     items = values.items() if isinstance(values, dict) else values
-    return ", ".join(f"{k}={_show(v)}" for k, v in sorted(items))
+    return ", ".join(f"{k}={show(v)}" for k, v in sorted(items))
 
 
-def _show(value: Any) -> str:
+def show(value: Any) -> str:
     """A value as people write it (5 not 5.0; true, not True)."""
     if isinstance(value, bool):
         return "true" if value else "false"
