@@ -114,6 +114,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     }
     if args.time_cap is not None:
         config["time_cap_s"] = args.time_cap
+    if args.algorithm is not None:
+        config["algorithm"] = args.algorithm
     result = core.run_trial(with_model(config, model))
     if args.replay:
         _write_replay(result, args.replay, "--replay")
@@ -218,6 +220,9 @@ def build_parser() -> argparse.ArgumentParser:
 
     run = sub.add_parser("run", help="one search trial")
     add_trial_args(run)
+    run.add_argument("--algorithm", metavar="NAME",
+                     help="the controller pair (default stirling2010, the paper's; "
+                          "also random_walk, potential_field: docs/model.md)")
     run.add_argument("--time-cap", type=positive_float,
                      help="simulated seconds before giving up")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")

@@ -6,6 +6,7 @@
 //! and the trial's registry (`trial/registry.rs`) picks one by name.
 
 pub mod algorithm;
+pub mod baselines;
 pub mod flight;
 pub mod message;
 pub mod stirling2010;

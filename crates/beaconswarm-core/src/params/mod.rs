@@ -146,6 +146,32 @@ section! {
 }
 
 section! {
+    /// The random-walk baseline (`control/random_walk.rs`): explorers fly straight,
+    /// turn at random on walls and robots, attach where no beacon is heard within I_r.
+    RandomWalk "random_walk" {
+        speed_m: f64 = 1.0, "m", "assumed", Positive,
+            "|T| of straight flight: the flight computer's top speed (1.0 m/s) is reached at 1.33 m";
+        turn_clearance_m: f64 = 0.5, "m", "assumed", NonNegative,
+            "surface distance to a wall or robot ahead at which the explorer turns";
+        min_flight_s: f64 = 2.0, "s", "assumed", NonNegative,
+            "flight before a robot may attach (it must leave the base first)";
+    }
+}
+
+section! {
+    /// The potential-field baseline (`control/potential_field.rs`; Howard, Mataric &
+    /// Sukhatme 2002b): every robot is pushed away from walls and robots, 1/r^2.
+    PotentialField "potential_field" {
+        wall_gain_m3: f64 = 1.0, "m^3", "assumed", NonNegative,
+            "wall push k in T = k / d^2 per infrared ray reading d (1 m of T at 1 m)";
+        robot_gain_m3: f64 = 1.0, "m^3", "assumed", NonNegative,
+            "robot push k in T = k / r^2 per robot heard at range r";
+        max_t_m: f64 = 2.0, "m", "assumed", Positive,
+            "largest |T| (the flight computer saturates at 1.33 m anyway)";
+    }
+}
+
+section! {
     /// The power model (App. C) and the battery.
     Energy "energy" {
         motors_w: f64 = 110.0, "W", "issue (paper App. C)", NonNegative, "motors while airborne";
@@ -175,8 +201,9 @@ section! {
     /// When the robots take off.
     Launch "launch" {
         policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1",
-            Choice("staggered, all_at_once, bench_scatter"),
+            Choice("staggered, all_at_once, one_at_a_time, bench_scatter"),
             "staggered: robot i at i x ILP; all_at_once: every robot at 0 s; \
+             one_at_a_time: a robot once the one before has attached or landed; \
              bench_scatter: the benchmark workload (docs/performance.md)";
     }
 }
@@ -200,6 +227,9 @@ pub enum LaunchPolicy {
     /// Every robot launches at once (an inter-launch period of 0 for the take-offs;
     /// beacons still wait the ILP before they detach).
     AllAtOnce,
+    /// The next robot launches only once the one before has attached (or landed):
+    /// the incremental deployment of Howard, Mataric & Sukhatme (2002a).
+    OneAtATime,
     /// The benchmark workload, not a search: every robot airborne at once over a
     /// random free cell, explorers that never attach or land, run to the time cap.
     BenchScatter,
@@ -217,6 +247,8 @@ pub struct ModelParams {
     pub radio: Radio,
     pub beacon: Beacon,
     pub explorer: Explorer,
+    pub random_walk: RandomWalk,
+    pub potential_field: PotentialField,
     pub energy: Energy,
     pub coverage: Coverage,
     pub launch: Launch,
@@ -225,7 +257,7 @@ pub struct ModelParams {
 impl ModelParams {
     /// Every parameter's documentation, sections in order, as (section key, doc).
     pub fn docs() -> Vec<(&'static str, &'static ParamDoc)> {
-        let sections: [(&str, &[ParamDoc]); 11] = [
+        let sections: [(&str, &[ParamDoc]); 13] = [
             (Sim::KEY, Sim::DOCS),
             (Body::KEY, Body::DOCS),
             (Building::KEY, Building::DOCS),
@@ -234,6 +266,8 @@ impl ModelParams {
             (Radio::KEY, Radio::DOCS),
             (Beacon::KEY, Beacon::DOCS),
             (Explorer::KEY, Explorer::DOCS),
+            (RandomWalk::KEY, RandomWalk::DOCS),
+            (PotentialField::KEY, PotentialField::DOCS),
             (Energy::KEY, Energy::DOCS),
             (Coverage::KEY, Coverage::DOCS),
             (Launch::KEY, Launch::DOCS),
@@ -254,6 +288,8 @@ impl ModelParams {
         self.radio.check()?;
         self.beacon.check()?;
         self.explorer.check()?;
+        self.random_walk.check()?;
+        self.potential_field.check()?;
         self.energy.check()?;
         self.coverage.check()?;
         self.launch.check()?;

@@ -10,11 +10,13 @@ use rand_chacha::ChaCha8Rng;
 const BENCH_SEED_SALT: u64 = 0x6265_6e63_685f_6c61;
 
 impl LaunchPolicy {
-    /// Whether waiting robot `i` (1..N) is due to take off at time `t`.
-    pub fn due(self, i: usize, t: f64, ilp_s: f64) -> bool {
+    /// Whether waiting robot `i` (1..N) is due to take off at time `t`;
+    /// `before_settled`: robot i - 1 has attached or landed at some time (the base has).
+    pub fn due(self, i: usize, t: f64, ilp_s: f64, before_settled: bool) -> bool {
         match self {
             LaunchPolicy::Staggered => t + 1e-9 >= i as f64 * ilp_s,
             LaunchPolicy::AllAtOnce => true,
+            LaunchPolicy::OneAtATime => before_settled,
             LaunchPolicy::BenchScatter => false, // all launched at the start
         }
     }

@@ -217,8 +217,9 @@ impl<A: Algorithm> Trial<A> {
             return; // the search is over: robots still on the ground stay there
         }
         for i in 1..self.swarm.len() {
+            let before = self.swarm.settled_once[i - 1];
             if self.swarm.life[i] == Life::Waiting
-                && self.m.launch.policy.due(i, self.t, self.ilp_s)
+                && self.m.launch.policy.due(i, self.t, self.ilp_s, before)
             {
                 self.swarm.take_off(i, self.alg.explorer(), self.t);
             }

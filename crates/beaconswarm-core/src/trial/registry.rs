@@ -3,7 +3,7 @@
 //! [`BUILT_IN`]; code outside the core (a test, an example) can [`register`] its own.
 
 use super::{run_with, TrialConfig, TrialResult};
-use crate::control::Algorithm;
+use crate::control::{baselines, stirling2010, Algorithm};
 use std::sync::{LazyLock, RwLock};
 
 /// Runs one trial to its end with one algorithm.
@@ -13,10 +13,17 @@ pub type Runner = fn(TrialConfig) -> TrialResult;
 pub const DEFAULT: &str = "stirling2010";
 
 /// The algorithms every build has.
-const BUILT_IN: &[(&str, Runner)] = &[(
-    DEFAULT,
-    run_with::<crate::control::stirling2010::Stirling2010>,
-)];
+const BUILT_IN: &[(&str, Runner)] = &[
+    (DEFAULT, run_with::<stirling2010::Stirling2010>),
+    (
+        "random_walk",
+        run_with::<baselines::random_walk::RandomWalk>,
+    ),
+    (
+        "potential_field",
+        run_with::<baselines::potential_field::PotentialField>,
+    ),
+];
 
 static REGISTRY: LazyLock<RwLock<Vec<(String, Runner)>>> =
     LazyLock::new(|| RwLock::new(BUILT_IN.iter().map(|(n, r)| (n.to_string(), *r)).collect()));

@@ -70,6 +70,8 @@ pub struct Swarm<A: Algorithm> {
     pub flown: Vec<f64>,
     /// This control step's altimeter error of each airborne robot (m).
     pub altimeter_noise: Vec<f64>,
+    /// Whether each robot has attached or landed at some time (the base has).
+    pub settled_once: Vec<bool>,
     pub energy: EnergyLedger,
 }
 
@@ -106,6 +108,7 @@ impl<A: Algorithm> Swarm<A> {
             rays: vec![[0.0; 8]; n],
             flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
+            settled_once: (0..n).map(|i| i == 0).collect(),
             energy: EnergyLedger::new(power, mode, initial),
         }
     }
@@ -142,6 +145,7 @@ impl<A: Algorithm> Swarm<A> {
     pub fn settle(&mut self, i: usize, t: f64) {
         self.bodies[i].motion = Motion::Fixed;
         self.bodies[i].vel = Vec3::default();
+        self.settled_once[i] = true;
         self.set_life(i, Life::Beacon, t);
     }
 
@@ -160,6 +164,7 @@ impl<A: Algorithm> Swarm<A> {
     /// A landing robot has touched the floor: it stays there, inert.
     pub fn touch_down(&mut self, i: usize, t: f64) {
         self.bodies[i].motion = Motion::Off;
+        self.settled_once[i] = true;
         self.set_life(i, Life::Landed, t);
     }
 
