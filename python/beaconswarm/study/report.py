@@ -64,6 +64,7 @@ class Report:
     correlations: list[dict[str, Any]] = field(default_factory=list)
     beacon_mode_energy: list[dict[str, Any]] = field(default_factory=list)
     factors: list[dict[str, Any]] = field(default_factory=list)
+    comparisons: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
 
@@ -406,7 +407,7 @@ def records(summary: pd.DataFrame) -> list[dict[str, Any]]:
 
 def build_report(store: Store, out: Path) -> Report:
     """Compute the report and write its files (CSV, Parquet, figures, summary.md) to `out`."""
-    from beaconswarm.study import factors, figures, summary_md
+    from beaconswarm.study import compare, factors, figures, summary_md
 
     frame = trials_frame(store)
     summary = condition_summary(frame)
@@ -420,11 +421,15 @@ def build_report(store: Store, out: Path) -> Report:
     beacon_mode_energy(summary, report)
     swept = factors.swept_factors(frame)
     report.factors = [factors.describe(f) for f in swept]
+    compared = compare.comparisons(frame)
+    report.comparisons = [compare.describe(c) for c in compared]
     out.mkdir(parents=True, exist_ok=True)
     report.files += write_tables(frame, summary, out, report.skipped)
     report.files += factors.write_csv(swept, out)
     report.files += figures.study_figures(frame, summary, out, report.skipped)
     report.files += [factors.figure(f, out) for f in swept]
+    report.files += compare.write_csv(compared, out)
+    report.files += [compare.figure(c, out) for c in compared]
     report.files.append(summary_md.write(report, out / "summary.md"))
     return report
 

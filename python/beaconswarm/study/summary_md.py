@@ -174,6 +174,7 @@ def write(report: Report, path: Path) -> str:
                      _kj(b["ceiling_energy_total_j"]), b["ratio"]]
                     for b in report.beacon_mode_energy])
     lines += factor_sections(report)
+    lines += comparison_sections(report)
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
@@ -208,6 +209,32 @@ def factor_cell(row: dict[str, Any], key: str, how: str) -> Any:
     if how == "kj_median":
         return _kj(row.get(f"{key}_median"))
     return cell(row, key, how)
+
+
+COMPARE_COLUMNS = (("n", "n", "plain"), ("coverage", "coverage", "mean"),
+                   ("complete_share", "complete", "plain"),
+                   ("coverage_time_complete_s", "time to complete (s)", "median"),
+                   ("flight_time_s", "flight time (s)", "median"),
+                   ("collisions", "collisions", "median"), ("energy_total_j", "energy (kJ)", "kj"))
+
+
+def comparison_sections(report: Report) -> list[str]:
+    """Per building family whose groups run different settings: the groups side by side."""
+    if not report.comparisons:
+        return []
+    lines = ["## Algorithms and launch policies compared", "",
+             "Per building family, every group's setting (algorithm, with its model values) "
+             "on the same buildings: coverage as mean ± SE, times and collisions as "
+             "median [25th, 75th percentile] (time to complete over complete trials only), "
+             "energy as mean ± SE in kJ. Figures: `fig_compare_FAMILY.png`; rows in "
+             "`comparison.csv`.", ""]
+    for c in report.comparisons:
+        lines += [f"### {md(c['family'])}", ""]
+        header = ["group", "setting", "ILP (s)"] + [h for _, h, _ in COMPARE_COLUMNS]
+        lines += table(header, [[md(r["group_name"]), md(r["setting"]), r["ilp_s"]]
+                                + [cell(r, k, how) for k, _, how in COMPARE_COLUMNS]
+                                for r in c["rows"]])
+    return lines
 
 
 def factor_sections(report: Report) -> list[str]:
