@@ -13,6 +13,7 @@ from typing import Any
 
 from beaconswarm.core import check_limit, check_sizes
 from beaconswarm.errors import UserError
+from beaconswarm.params import default_robots
 from beaconswarm.study import model as study_model
 
 if sys.version_info >= (3, 11):
@@ -266,7 +267,9 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
     trials = defaults["trials"]
     if "trials" in table and not override:
         trials = check.positive_int(table["trials"], f"{where}trials")
-    robots = check.positive_int(table.get("robots", 20), f"{where}robots")
+    obstacles = table.get("obstacles", "medium")
+    paper_robots = default_robots(kind, obstacles if obstacles in LEVELS else "medium")
+    robots = check.positive_int(table.get("robots", paper_robots), f"{where}robots")
     check.within(robots, "robots", f"{where}robots")
     time_cap_s = _optional_number(check, table, "time_cap_s", defaults["time_cap_s"], where)
     if time_cap_s is not None:
