@@ -83,7 +83,8 @@ def draw_family(part: pd.DataFrame, trials: pd.DataFrame) -> dict[str, plt.Figur
         "collisions": line_figure(part, [COLLISIONS_PER_ROBOT if per_robot else COLLISIONS]),
         "coverage": line_figure(part, coverage),
         "energy": energy_figure(part),
-    }
+    } | ({"flight_parts": flight_parts_figure(part)}
+         if _has(part, "flight_travel_s_mean") else {})
 
 
 def _has(part: pd.DataFrame, column: str) -> bool:
@@ -295,6 +296,42 @@ def energy_figure(part: pd.DataFrame) -> plt.Figure:
     fig.suptitle(f"{part['family'].iloc[0]}: swarm energy")
     caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 standard error "
                "of the mean total.")
+    return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+
+
+# The parts of the flight time, bottom to top, and their colours.
+FLIGHT_STACK = (("take_off", "tab:gray"), ("travel", "tab:green"), ("hold", "tab:orange"),
+                ("lost", "tab:red"), ("attach", "tab:purple"), ("redeploy", "tab:blue"),
+                ("landing", "tab:brown"))
+
+
+def flight_parts_figure(part: pd.DataFrame) -> plt.Figure:
+    """Mean swarm flight time per ILP as stacked parts (where it goes), SE on the total."""
+    groups = lines(part)
+    widths = [len(rows) + 1 for _, rows in groups]
+    fig, axes = plt.subplots(1, len(groups), figsize=(0.55 * sum(widths) + 2.2, 4),
+                             squeeze=False, sharey=True, gridspec_kw={"width_ratios": widths})
+    for ax, (_, rows) in zip(axes[0], groups, strict=True):
+        x = np.arange(len(rows))
+        bottom = np.zeros(len(rows))
+        for name, color in FLIGHT_STACK:
+            values = rows[f"flight_{name}_s_mean"].fillna(0).to_numpy()
+            ax.bar(x, values, bottom=bottom, color=color, label=name.replace("_", " "),
+                   width=0.7)
+            bottom += values
+        ax.errorbar(x, rows["flight_time_s_mean"], yerr=rows["flight_time_s_se"], fmt="none",
+                    ecolor="black", capsize=3)
+        ax.set_xticks(x, [f"{v:g}" for v in rows["ilp_s"]])
+        ax.set_xlim(-0.8, len(rows) - 0.2)
+        ax.grid(alpha=0.3, axis="y")
+        ax.set_title(group_label(part, rows), fontsize="medium")
+        ax.set_xlabel("Inter-launch period (s)")
+    axes[0][0].set_ylabel("Mean swarm flight time (s)")
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles[::-1], labels[::-1], fontsize="small", loc="center right")
+    fig.suptitle(f"{part['family'].iloc[0]}: where the flight time goes")
+    caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 SE\n"
+               "of the mean total. Parts: docs/model.md,\n\"Where the flight time goes\".")
     return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 

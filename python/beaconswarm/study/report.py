@@ -30,6 +30,10 @@ METRICS = {
     "energy_ground_j": "ground energy (J)",
     "energy_total_j": "total energy (J)",
 }
+# Where the flight time goes (issue 16): the parts of `flight_parts_s`, summing to it.
+FLIGHT_PARTS = ("take_off", "travel", "hold", "lost", "attach", "redeploy", "landing")
+METRICS.update({f"flight_{p}_s": f"flight time: {p.replace('_', ' ')} (s)"
+                for p in FLIGHT_PARTS})
 STATS = ("mean", "se", "median", "q1", "q3")
 ENERGY_PARTS = ("flight", "beacon", "ground", "total")
 # Trial metrics read as they are stored; the cell measures exist in newer databases only.
@@ -78,6 +82,9 @@ def flatten(row: dict[str, Any]) -> dict[str, Any]:
         flat[key] = metrics.get(key)
     for part in ENERGY_PARTS:
         flat[f"energy_{part}_j"] = energy.get(part)
+    parts = metrics.get("flight_parts_s") or {}  # older trials have none
+    for part in FLIGHT_PARTS:
+        flat[f"flight_{part}_s"] = parts.get(part)
     flat["collisions_per_robot"] = _per_robot(flat["collisions"], row["robots"])
     flat["flight_time_per_robot_s"] = _per_robot(flat["flight_time_s"], row["robots"])
     flat["coverage_time_complete_s"] = flat["coverage_time_s"] if flat["complete"] else None

@@ -41,6 +41,19 @@ pub enum Explore<B> {
     Land { spent: bool },
 }
 
+/// What a flying explorer is doing, as its controller sees it (for the flight-time
+/// breakdown only; it changes nothing).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum Activity {
+    /// Flying towards a place.
+    #[default]
+    Travel,
+    /// Near its place but not attaching: held off by robots, or the place is taken.
+    Hold,
+    /// No beacon heard.
+    Lost,
+}
+
 /// What a beacon decided this step.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Relay {
@@ -91,6 +104,10 @@ pub trait Algorithm: Sized + Send + Sync + 'static {
     /// The translation that holds a climbing new beacon on its place (default: none).
     fn climb(&self, _mem: &mut Self::Beacon, _obs: &ExplorerObs<'_>) -> Vec2 {
         Vec2::default()
+    }
+    /// What an explorer did in its last step (default: travelling).
+    fn activity(&self, _mem: &Self::Explorer) -> Activity {
+        Activity::Travel
     }
     /// The message a beacon sends when it has just attached.
     fn message(&self, mem: &Self::Beacon) -> Message;

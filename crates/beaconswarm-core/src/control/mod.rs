@@ -11,7 +11,7 @@ pub mod flight;
 pub mod message;
 pub mod stirling2010;
 
-pub use algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
+pub use algorithm::{Activity, Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
 pub use message::{Dir, Message};
 
 use crate::geom::Vec2;

@@ -142,6 +142,9 @@ section! {
             "another beacon becomes the guide only when heard this much nearer";
         place_taken_m: f64 = 1.5, "m", "assumed", NonNegative,
             "a place is taken if a beacon other than the guide is heard this close to it";
+        hold_radius_m: f64 = 1.0, "m", "assumed (the avoidance range)", NonNegative,
+            "within this of its place and not attaching, an explorer counts as holding \
+             (the flight-time breakdown only; it changes nothing)";
     }
 }
 

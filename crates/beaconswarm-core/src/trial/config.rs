@@ -67,6 +67,10 @@ pub struct TrialResult {
     pub coverage_time_s: f64,
     pub end_reason: EndReason,
     pub flight_time_s: f64,
+    /// Where the flight time went, summed over the swarm (s; the parts sum to `flight_time_s`).
+    pub flight_parts_s: super::FlightParts,
+    /// The same per robot, the base first (always zero).
+    pub robot_flight_parts_s: Vec<super::FlightParts>,
     pub collisions: u64,
     pub energy_j: EnergyTotals,
     pub robots: usize,

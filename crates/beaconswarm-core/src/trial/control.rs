@@ -75,7 +75,9 @@ impl<A: Algorithm> Trial<A> {
             dt,
             flown_s,
         };
-        match self.alg.explore(mem, &obs) {
+        let action = self.alg.explore(mem, &obs);
+        self.swarm.activity[i] = self.alg.activity(mem);
+        match action {
             Explore::Fly { t, msg } => {
                 self.swarm.targets[i] = t;
                 msg

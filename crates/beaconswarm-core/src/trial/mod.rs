@@ -5,6 +5,7 @@
 //! replay frames `record.rs`; the radio is `sensing/radio.rs`, the controllers
 //! a plug-in (`control/algorithm.rs`).
 
+mod breakdown;
 mod config;
 mod control;
 mod launch;
@@ -13,6 +14,7 @@ mod record;
 pub mod registry;
 mod robot;
 
+pub use breakdown::FlightParts;
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use robot::Life;
 
@@ -26,6 +28,7 @@ use crate::physics::{BodyParams, Engine};
 use crate::replay::Recorder;
 use crate::sensing::radio::{Radio, Scene};
 use crate::sensing::{gauss, ray_dirs, SensorParams};
+use breakdown::Breakdown;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::Swarm;
@@ -67,6 +70,7 @@ pub struct Trial<A: Algorithm> {
     coverage: CoverageObserver,
     recorder: Option<Recorder>,
     counts: Counters,
+    breakdown: Breakdown,
     /// A beacon may still change the network: the search is not finished.
     wants_detach: bool,
     /// Consecutive ticks in which no robot's message changed.
@@ -131,6 +135,7 @@ impl<A: Algorithm> Trial<A> {
             coverage,
             recorder,
             counts: Counters::default(),
+            breakdown: Breakdown::new(n),
             wants_detach: false,
             quiet_ticks: 0,
             t: 0.0,
@@ -178,6 +183,8 @@ impl<A: Algorithm> Trial<A> {
         for _ in 0..self.m.sim.physics_substeps {
             self.physics_step();
         }
+        let dt = self.m.sim.control_dt_s;
+        self.breakdown.book(&self.swarm, dt);
         self.counts.ticks += 1;
         self.t = self.counts.ticks as f64 * self.m.sim.control_dt_s;
         let (scene, swarm) = (&self.scene, &self.swarm);

@@ -58,6 +58,8 @@ impl<A: Algorithm> Trial<A> {
             coverage_time_s: self.t,
             end_reason: reason,
             flight_time_s: flight_time,
+            flight_parts_s: self.breakdown.total(),
+            robot_flight_parts_s: std::mem::take(&mut self.breakdown.per_robot),
             collisions: c.collisions,
             energy_j: energy,
             robots: self.robots,

@@ -6,7 +6,7 @@
 //! and flying -> landing -> landed. Per-robot state is kept as arrays (the physics
 //! substeps read only the compact phase and target arrays).
 
-use crate::control::Algorithm;
+use crate::control::{Activity, Algorithm};
 use crate::energy::{BeaconMode, EnergyLedger, EnergyState, PowerParams};
 use crate::geom::{Vec2, Vec3};
 use crate::physics::{Body, Motion};
@@ -72,6 +72,10 @@ pub struct Swarm<A: Algorithm> {
     pub altimeter_noise: Vec<f64>,
     /// Whether each robot has attached or landed at some time (the base has).
     pub settled_once: Vec<bool>,
+    /// Whether each robot has detached at some time: its flights since are redeployments.
+    pub redeployed: Vec<bool>,
+    /// What each explorer's controller said it did in its last step.
+    pub activity: Vec<Activity>,
     pub energy: EnergyLedger,
 }
 
@@ -109,6 +113,8 @@ impl<A: Algorithm> Swarm<A> {
             flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
             settled_once: (0..n).map(|i| i == 0).collect(),
+            redeployed: vec![false; n],
+            activity: vec![Activity::Travel; n],
             energy: EnergyLedger::new(power, mode, initial),
         }
     }
@@ -127,6 +133,7 @@ impl<A: Algorithm> Swarm<A> {
     pub fn take_off(&mut self, i: usize, mind: A::Explorer, t: f64) {
         self.bodies[i].motion = Motion::Free;
         self.minds[i] = Mind::Explorer(mind);
+        self.activity[i] = Activity::Travel;
         self.set_life(i, Life::TakingOff, t);
     }
 
@@ -153,6 +160,8 @@ impl<A: Algorithm> Swarm<A> {
     pub fn detach(&mut self, i: usize, mind: A::Explorer, t: f64) {
         self.bodies[i].motion = Motion::Free;
         self.minds[i] = Mind::Explorer(mind);
+        self.redeployed[i] = true;
+        self.activity[i] = Activity::Travel;
         self.set_life(i, Life::Detaching, t);
     }
 

@@ -2,7 +2,7 @@
 //! attach and become a beacon when |T| <= epsilon.
 
 use crate::control::message::{Dir, HOP_MAX};
-use crate::control::{dir_vec, ExplorerObs, Heard, Message};
+use crate::control::{dir_vec, Activity, ExplorerObs, Heard, Message};
 use crate::geom::Vec2;
 
 /// Explorer settings (I_r from the paper; the rest assumed, docs/model.md).
@@ -34,6 +34,9 @@ pub struct ExplorerParams {
     pub guide_switch_margin_m: f64,
     /// A place is taken if a beacon other than the guide is heard this close to it (m).
     pub place_taken_m: f64,
+    /// Within this of its place and not attaching, an explorer counts as holding (m;
+    /// the flight-time breakdown only).
+    pub hold_radius_m: f64,
 }
 
 /// An explorer's own memory.
@@ -47,6 +50,8 @@ pub struct ExplorerMemory {
     committed: bool,
     /// The guide's direction when the commitment was made.
     dir: Dir,
+    /// What the last step did (the flight-time breakdown reads it).
+    pub activity: Activity,
 }
 
 impl Default for ExplorerMemory {
@@ -57,6 +62,7 @@ impl Default for ExplorerMemory {
             lost_s: 0.0,
             committed: false,
             dir: 0,
+            activity: Activity::Travel,
         }
     }
 }
@@ -116,6 +122,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     }
     let Some(beacon) = choose_guide(mem, obs.heard, p) else {
         mem.lost_s += obs.dt;
+        mem.activity = Activity::Lost;
         mem.source = u32::MAX;
         mem.committed = false;
         let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p);
@@ -147,6 +154,11 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     // |T| <= epsilon (Sect. 3.4.1), the walls allowed to centre the place; but a long L
     // held off by other robots is a crowd, not a place for a beacon: robots' C must vanish.
     let settled = (l + walls).norm() <= p.epsilon_m && robots.norm() <= p.epsilon_m;
+    mem.activity = if !settled && l.norm() < p.hold_radius_m {
+        Activity::Hold
+    } else {
+        Activity::Travel
+    };
     if settled && n.norm() > p.interspace_m / 2.0 {
         return ExplorerAction::Attach {
             fwd: next_hop(beacon.msg),

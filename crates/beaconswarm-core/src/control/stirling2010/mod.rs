@@ -9,7 +9,7 @@ mod params;
 pub use beacon::{BeaconDecision, BeaconMemory, BeaconParams};
 pub use explorer::{ExplorerAction, ExplorerMemory, ExplorerParams, Station};
 
-use super::algorithm::{Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
+use super::algorithm::{Activity, Algorithm, BeaconObs, BeaconReport, Explore, ExplorerObs, Relay};
 use super::Message;
 use crate::geom::Vec2;
 use crate::params::ModelParams;
@@ -78,6 +78,10 @@ impl Algorithm for Stirling2010 {
         b.station
             .as_mut()
             .map_or(Vec2::default(), |s| s.steer(obs, &self.explorer))
+    }
+
+    fn activity(&self, mem: &ExplorerMemory) -> Activity {
+        mem.activity
     }
 
     fn message(&self, b: &Beacon) -> Message {

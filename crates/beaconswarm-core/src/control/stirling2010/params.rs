@@ -45,6 +45,7 @@ impl ExplorerParams {
             endurance_s: m.energy.endurance_s,
             guide_switch_margin_m: e.guide_switch_margin_m,
             place_taken_m: e.place_taken_m,
+            hold_radius_m: e.hold_radius_m,
         }
     }
 }
