@@ -1,5 +1,8 @@
 //! Thin PyO3 bindings: JSON strings in, JSON strings out; the GIL is released
-//! while the core works, so Python threads run trials in parallel.
+//! while the core works, so Python threads run trials in parallel. `Sim` (sim.rs)
+//! is a trial stepped from Python.
+
+mod sim;
 
 use beaconswarm_core::api;
 use pyo3::exceptions::PyValueError;
@@ -112,6 +115,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_trial, m)?)?;
     m.add_function(wrap_pyfunction!(model_reference, m)?)?;
     m.add_function(wrap_pyfunction!(trial_defaults, m)?)?;
+    m.add_class::<sim::Sim>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A panic reaches Python as this BaseException; the Python layer catches it by name.
     m.add(

@@ -368,6 +368,13 @@ pub fn run_trial(config_json: &str) -> Result<String, String> {
     serde_json::to_string(&result).map_err(|e| e.to_string())
 }
 
+/// Sets up a trial from its JSON config to be stepped (`trial/step.rs`, the Python `Sim`).
+pub fn steppable(config_json: &str) -> Result<Box<dyn crate::trial::Steppable>, String> {
+    let cfg = trial_config(config_json)?;
+    let step = registry::stepper(&cfg.algorithm).ok_or("the algorithm has no stepper")?;
+    Ok(step(cfg))
+}
+
 /// Checks a trial config without running it (what `run_trial` would refuse).
 pub fn check_trial(config_json: &str) -> Result<(), String> {
     trial_config(config_json).map(|_| ())

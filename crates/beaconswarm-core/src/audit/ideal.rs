@@ -283,6 +283,7 @@ impl<'a> IdealWorld<'a> {
             heard: &heard,
             dt,
             flown_s: robot.flown_s,
+            source: i as u32,
         };
         match explorer::step(mem, &obs, &self.explorer) {
             ExplorerAction::Fly { t, goal_m } => {

@@ -18,6 +18,8 @@ pub struct ExplorerObs<'a> {
     pub dt: f64,
     /// Seconds of flight the robot's battery has given, all sorties (its charge gauge).
     pub flown_s: f64,
+    /// The robot's own radio source address (what its neighbours hear it as).
+    pub source: u32,
 }
 
 /// What a beacon senses in one control step.
@@ -97,5 +99,10 @@ pub trait Algorithm: Sized + Send + Sync + 'static {
     /// What the results and the viewer show of a beacon.
     fn report(&self, _mem: &Self::Beacon) -> BeaconReport {
         BeaconReport::default()
+    }
+    /// Hands explorer `source` its translation vector T (m) from outside the
+    /// simulation (trial/step.rs); false if this algorithm's explorers take none.
+    fn act(&mut self, _source: u32, _t: Vec2) -> bool {
+        false
     }
 }

@@ -89,7 +89,7 @@ pub struct StepReport {
 }
 
 /// A physics engine: advances the bodies by `dt` under control forces `forces`.
-pub trait Engine {
+pub trait Engine: Send {
     /// One step of `dt` seconds; `forces[i]` is body i's control force F_c (N).
     fn step(&mut self, map: &GridMap, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport;
 }

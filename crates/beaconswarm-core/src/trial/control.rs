@@ -30,7 +30,9 @@ impl<A: Algorithm> Trial<A> {
         };
         let heard = self.radio.heard();
         let dist = &self.swarm.rays[i];
-        let out = self.alg.relay(mem, &BeaconObs { dist, heard, dt });
+        let obs = BeaconObs { dist, heard, dt };
+        super::step::keep_beacon(&mut self.observed, i, self.counts.ticks, &obs);
+        let out = self.alg.relay(mem, &obs);
         self.wants_detach |= out.pending;
         self.counts.frontiers_given_up += u64::from(out.gave_up);
         if !attached {
@@ -47,6 +49,7 @@ impl<A: Algorithm> Trial<A> {
                 heard,
                 dt,
                 flown_s,
+                source: i as u32,
             };
             self.swarm.targets[i] = self.alg.climb(mem, &obs);
         } else if out.detach {
@@ -74,7 +77,9 @@ impl<A: Algorithm> Trial<A> {
             heard,
             dt,
             flown_s,
+            source: i as u32,
         };
+        super::step::keep_explorer(&mut self.observed, i, self.counts.ticks, &obs);
         match self.alg.explore(mem, &obs) {
             Explore::Fly { t, msg } => {
                 self.swarm.targets[i] = t;

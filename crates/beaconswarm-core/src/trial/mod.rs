@@ -12,9 +12,11 @@ mod motion;
 mod record;
 pub mod registry;
 mod robot;
+mod step;
 
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use robot::Life;
+pub use step::{step_with, Observation, Role, Snapshot, Steppable};
 
 use crate::control::{Algorithm, Message};
 use crate::energy::BeaconMode;
@@ -73,6 +75,8 @@ pub struct Trial<A: Algorithm> {
     quiet_ticks: u64,
     t: f64,
     ray_dirs: [Vec2; 8],
+    /// What each robot's controller received last (kept only for a stepped trial).
+    observed: Option<Vec<Observation>>,
 }
 
 impl<A: Algorithm> Trial<A> {
@@ -135,6 +139,7 @@ impl<A: Algorithm> Trial<A> {
             quiet_ticks: 0,
             t: 0.0,
             ray_dirs: ray_dirs(),
+            observed: None,
             alg,
             sensors,
             m,
@@ -164,11 +169,7 @@ impl<A: Algorithm> Trial<A> {
                 break reason;
             }
         };
-        if let Some(rec) = self.recorder.as_mut() {
-            rec.force_next();
-        }
-        self.record_frame();
-        self.finish(reason)
+        self.conclude(reason)
     }
 
     /// One control tick: every robot senses, talks and decides, then the physics

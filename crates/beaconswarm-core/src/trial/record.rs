@@ -112,7 +112,7 @@ impl<A: Algorithm> Trial<A> {
 
     /// The swarm's energy and flight time so far. The base beacon is pre-deployed
     /// infrastructure, not one of the swarm's robots: its beacon energy is left out.
-    fn swarm_energy(&self) -> (EnergyTotals, f64) {
+    pub(super) fn swarm_energy(&self) -> (EnergyTotals, f64) {
         let (mut energy, flight_time) = self.swarm.energy.totals_at(self.t);
         let base = self.m.energy.power(EnergyState::Beacon, self.mode) * self.t;
         energy.beacon -= base;

@@ -2,40 +2,65 @@
 //! controller pair is one new module implementing [`Algorithm`] plus one line in
 //! [`BUILT_IN`]; code outside the core (a test, an example) can [`register`] its own.
 
-use super::{run_with, TrialConfig, TrialResult};
+use super::{run_with, step_with, Steppable, TrialConfig, TrialResult};
 use crate::control::Algorithm;
 use std::sync::{LazyLock, RwLock};
 
 /// Runs one trial to its end with one algorithm.
 pub type Runner = fn(TrialConfig) -> TrialResult;
 
+/// Sets up one trial of one algorithm to be stepped from outside (trial/step.rs).
+pub type Stepper = fn(TrialConfig) -> Box<dyn Steppable>;
+
 /// The algorithm a config without an `algorithm` key runs: the paper's.
 pub const DEFAULT: &str = "stirling2010";
 
-/// The algorithms every build has.
-const BUILT_IN: &[(&str, Runner)] = &[(
-    DEFAULT,
-    run_with::<crate::control::stirling2010::Stirling2010>,
-)];
+/// The algorithms every build has: name, runner and stepper (both of one algorithm).
+const BUILT_IN: &[(&str, Runner, Stepper)] = &[
+    (
+        DEFAULT,
+        run_with::<crate::control::stirling2010::Stirling2010>,
+        step_with::<crate::control::stirling2010::Stirling2010>,
+    ),
+    (
+        "stirling2010_external",
+        run_with::<crate::control::stirling2010::external::External>,
+        step_with::<crate::control::stirling2010::external::External>,
+    ),
+];
 
-static REGISTRY: LazyLock<RwLock<Vec<(String, Runner)>>> =
-    LazyLock::new(|| RwLock::new(BUILT_IN.iter().map(|(n, r)| (n.to_string(), *r)).collect()));
+type Table = Vec<(String, Runner, Stepper)>;
+
+static REGISTRY: LazyLock<RwLock<Table>> = LazyLock::new(|| {
+    RwLock::new(
+        BUILT_IN
+            .iter()
+            .map(|(n, r, s)| (n.to_string(), *r, *s))
+            .collect(),
+    )
+});
 
 /// Adds (or replaces) algorithm `A` under `name`.
 pub fn register<A: Algorithm>(name: &str) {
     let mut table = REGISTRY.write().unwrap_or_else(|e| e.into_inner());
-    table.retain(|(n, _)| n != name);
-    table.push((name.to_string(), run_with::<A>));
+    table.retain(|(n, _, _)| n != name);
+    table.push((name.to_string(), run_with::<A>, step_with::<A>));
 }
 
 /// The runner of algorithm `name`, if there is one.
 pub fn runner(name: &str) -> Option<Runner> {
     let table = REGISTRY.read().unwrap_or_else(|e| e.into_inner());
-    table.iter().find(|(n, _)| n == name).map(|(_, r)| *r)
+    table.iter().find(|(n, _, _)| n == name).map(|(_, r, _)| *r)
+}
+
+/// The stepper of algorithm `name`, if there is one.
+pub fn stepper(name: &str) -> Option<Stepper> {
+    let table = REGISTRY.read().unwrap_or_else(|e| e.into_inner());
+    table.iter().find(|(n, _, _)| n == name).map(|(_, _, s)| *s)
 }
 
 /// Every registered algorithm's name, in registration order.
 pub fn names() -> Vec<String> {
     let table = REGISTRY.read().unwrap_or_else(|e| e.into_inner());
-    table.iter().map(|(n, _)| n.clone()).collect()
+    table.iter().map(|(n, _, _)| n.clone()).collect()
 }

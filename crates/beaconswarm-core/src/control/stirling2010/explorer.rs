@@ -223,7 +223,7 @@ fn goal_cm(m: f64) -> u8 {
 }
 
 /// The forwards hop-count a new beacon starts with: one more than the beacon it came from.
-fn next_hop(m: Message) -> u8 {
+pub fn next_hop(m: Message) -> u8 {
     if m.fwd == 0 || m.fwd >= HOP_MAX {
         0
     } else {

@@ -4,6 +4,7 @@
 
 pub mod beacon;
 pub mod explorer;
+pub mod external;
 mod params;
 
 pub use beacon::{BeaconDecision, BeaconMemory, BeaconParams};

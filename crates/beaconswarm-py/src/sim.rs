@@ -1,0 +1,215 @@
+//! `Sim`: a trial stepped from Python (docs/core-api.md, "Sim"). The trial is
+//! `Send` and sits behind a mutex, so a `Sim` is an ordinary (sendable) pyclass
+//! that may move between Python threads; `step` releases the GIL.
+
+use beaconswarm_core::api;
+use beaconswarm_core::geom::Vec2;
+use beaconswarm_core::trial::{Life, Role, Snapshot, Steppable};
+use pyo3::exceptions::PyValueError;
+use pyo3::prelude::*;
+use pyo3::types::PyDict;
+use std::sync::{Mutex, MutexGuard};
+
+/// A trial running, or its result once it was finished (with its last state).
+enum Stepped {
+    Running(Box<dyn Steppable>),
+    Done { result: String, last: Snapshot },
+}
+
+/// One trial, stepped one control tick at a time.
+#[pyclass(module = "beaconswarm._core")]
+pub struct Sim {
+    inner: Mutex<Stepped>,
+}
+
+fn err(message: impl Into<String>) -> PyErr {
+    PyValueError::new_err(message.into())
+}
+
+/// A life state's code in `state()["life"]` (the order of `Life`'s variants).
+fn life_code(l: Life) -> u8 {
+    [
+        Life::Waiting,
+        Life::TakingOff,
+        Life::Flying,
+        Life::Attaching,
+        Life::Beacon,
+        Life::Detaching,
+        Life::Landing,
+        Life::Landed,
+    ]
+    .iter()
+    .position(|x| *x == l)
+    .unwrap_or(0) as u8
+}
+
+impl Sim {
+    fn lock(&self) -> MutexGuard<'_, Stepped> {
+        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    fn running(guard: &mut Stepped) -> PyResult<&mut Box<dyn Steppable>> {
+        match guard {
+            Stepped::Running(t) => Ok(t),
+            Stepped::Done { .. } => Err(err("the trial is over and finished: make a new Sim")),
+        }
+    }
+}
+
+#[pymethods]
+impl Sim {
+    /// A trial from its JSON config (checked as `run_trial` checks it).
+    #[new]
+    fn new(py: Python<'_>, config_json: &str) -> PyResult<Self> {
+        let trial = py.detach(|| api::steppable(config_json)).map_err(err)?;
+        Ok(Sim {
+            inner: Mutex::new(Stepped::Running(trial)),
+        })
+    }
+
+    /// Runs up to `n` control ticks, fewer if the trial ends; returns how many ran.
+    #[pyo3(signature = (n=1))]
+    fn step(&self, py: Python<'_>, n: u64) -> u64 {
+        py.detach(|| {
+            let mut guard = self.lock();
+            let Stepped::Running(trial) = &mut *guard else {
+                return 0;
+            };
+            let mut ran = 0;
+            while ran < n && trial.end_reason().is_none() {
+                trial.tick();
+                ran += 1;
+            }
+            ran
+        })
+    }
+
+    /// Whether the trial has ended.
+    #[getter]
+    fn done(&self) -> bool {
+        match &*self.lock() {
+            Stepped::Running(t) => t.end_reason().is_some(),
+            Stepped::Done { .. } => true,
+        }
+    }
+
+    /// Robots in the trial, the base beacon (robot 0) included.
+    #[getter]
+    fn robots(&self) -> usize {
+        match &*self.lock() {
+            Stepped::Running(t) => t.len(),
+            Stepped::Done { last, .. } => last.life.len(),
+        }
+    }
+
+    /// The trial's result as JSON; the trial must be over.
+    fn result(&self, py: Python<'_>) -> PyResult<String> {
+        let mut guard = self.lock();
+        if let Stepped::Done { result, .. } = &*guard {
+            return Ok(result.clone());
+        }
+        let trial = Self::running(&mut guard)?;
+        let reason = trial
+            .end_reason()
+            .ok_or_else(|| err("the trial is not over yet: step it until done"))?;
+        let last = trial.snapshot();
+        let Stepped::Running(trial) = std::mem::replace(
+            &mut *guard,
+            Stepped::Done {
+                result: String::new(),
+                last: Snapshot::default(),
+            },
+        ) else {
+            unreachable!("checked above")
+        };
+        let result = py.detach(|| serde_json::to_string(&trial.finish(reason)));
+        let result = result.map_err(|e| err(e.to_string()))?;
+        *guard = Stepped::Done {
+            result: result.clone(),
+            last,
+        };
+        Ok(result)
+    }
+
+    /// The swarm now: flat lists the Python layer turns into arrays.
+    fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
+        let s = match &*self.lock() {
+            Stepped::Running(t) => t.snapshot(),
+            Stepped::Done { last, .. } => last.clone(),
+        };
+        let d = PyDict::new(py);
+        d.set_item("t", s.t)?;
+        d.set_item("ticks", s.ticks)?;
+        d.set_item("pos", s.pos.concat())?;
+        d.set_item("vel", s.vel.concat())?;
+        d.set_item(
+            "life",
+            s.life.iter().map(|l| life_code(*l)).collect::<Vec<_>>(),
+        )?;
+        d.set_item("fwd", s.fwd)?;
+        d.set_item("rev", s.rev)?;
+        d.set_item("dir", s.dir)?;
+        d.set_item("target", s.target.concat())?;
+        d.set_item("flown_s", s.flown_s)?;
+        let e = s.energy_j;
+        d.set_item("energy_j", (e.flight, e.beacon, e.ground, e.total))?;
+        d.set_item("flight_time_s", s.flight_time_s)?;
+        d.set_item("coverage", s.coverage)?;
+        d.set_item("floor_m2", s.floor_m2)?;
+        d.set_item("collisions", s.collisions)?;
+        Ok(d)
+    }
+
+    /// What robot `i`'s controller received at the last tick, or None if it ran none.
+    fn observation<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
+        let mut guard = self.lock();
+        let trial = Self::running(&mut guard)?;
+        if i >= trial.len() {
+            return Err(err(format!("robot {i}: robots are 0..{}", trial.len())));
+        }
+        let Some(o) = trial.observation(i) else {
+            return Ok(None);
+        };
+        let d = PyDict::new(py);
+        let role = match o.role {
+            Role::Explorer => "explorer",
+            Role::Beacon => "beacon",
+            Role::Idle => "idle",
+        };
+        d.set_item("role", role)?;
+        d.set_item("tick", o.tick)?;
+        d.set_item("source", o.source)?;
+        d.set_item("dist", o.dist.to_vec())?;
+        d.set_item("dt", o.dt)?;
+        d.set_item("flown_s", o.flown_s)?;
+        let heard: Vec<_> = o
+            .heard
+            .iter()
+            .map(|h| {
+                let m = h.msg;
+                let msg = (
+                    m.beacon,
+                    m.redeploying,
+                    m.dir,
+                    m.fwd,
+                    m.rev,
+                    m.room_rev,
+                    m.goal_cm,
+                );
+                (h.source, h.rel.x, h.rel.y, h.dz, msg)
+            })
+            .collect();
+        d.set_item("heard", heard)?;
+        Ok(Some(d))
+    }
+
+    /// Hands explorers their translation vectors: `(robot, tx, ty)` each (m).
+    fn set_actions(&self, actions: Vec<(usize, f64, f64)>) -> PyResult<()> {
+        let mut guard = self.lock();
+        let trial = Self::running(&mut guard)?;
+        for (i, x, y) in actions {
+            trial.set_action(i, Vec2::new(x, y)).map_err(err)?;
+        }
+        Ok(())
+    }
+}
