@@ -4,7 +4,7 @@
 
 use beaconswarm_core::api;
 use beaconswarm_core::geom::Vec2;
-use beaconswarm_core::trial::{Life, Role, Snapshot, Steppable};
+use beaconswarm_core::trial::{EndReason, Life, Role, Snapshot, Steppable};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
@@ -13,7 +13,11 @@ use std::sync::{Mutex, MutexGuard};
 /// A trial running, or its result once it was finished (with its last state).
 enum Stepped {
     Running(Box<dyn Steppable>),
-    Done { result: String, last: Snapshot },
+    Done {
+        result: String,
+        last: Box<Snapshot>,
+        reason: EndReason,
+    },
 }
 
 /// One trial, stepped one control tick at a time.
@@ -93,6 +97,27 @@ impl Sim {
         }
     }
 
+    /// Why the trial ended ("complete", "finished", "time_cap"), None while it runs.
+    #[getter]
+    fn end_reason(&self) -> Option<String> {
+        let reason = match &*self.lock() {
+            Stepped::Running(t) => t.end_reason()?,
+            Stepped::Done { reason, .. } => *reason,
+        };
+        serde_json::to_value(reason)
+            .ok()
+            .and_then(|v| v.as_str().map(str::to_string))
+    }
+
+    /// Simulated seconds so far.
+    #[getter]
+    fn time(&self) -> f64 {
+        match &*self.lock() {
+            Stepped::Running(t) => t.time(),
+            Stepped::Done { last, .. } => last.t,
+        }
+    }
+
     /// Robots in the trial, the base beacon (robot 0) included.
     #[getter]
     fn robots(&self) -> usize {
@@ -112,12 +137,13 @@ impl Sim {
         let reason = trial
             .end_reason()
             .ok_or_else(|| err("the trial is not over yet: step it until done"))?;
-        let last = trial.snapshot();
+        let last = Box::new(trial.snapshot());
         let Stepped::Running(trial) = std::mem::replace(
             &mut *guard,
             Stepped::Done {
                 result: String::new(),
-                last: Snapshot::default(),
+                last: Box::default(),
+                reason,
             },
         ) else {
             unreachable!("checked above")
@@ -127,6 +153,7 @@ impl Sim {
         *guard = Stepped::Done {
             result: result.clone(),
             last,
+            reason,
         };
         Ok(result)
     }
@@ -135,7 +162,7 @@ impl Sim {
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
         let s = match &*self.lock() {
             Stepped::Running(t) => t.snapshot(),
-            Stepped::Done { last, .. } => last.clone(),
+            Stepped::Done { last, .. } => (**last).clone(),
         };
         let d = PyDict::new(py);
         d.set_item("t", s.t)?;

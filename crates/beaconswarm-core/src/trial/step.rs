@@ -72,6 +72,8 @@ pub struct Snapshot {
 pub trait Steppable: Send {
     /// One control tick.
     fn tick(&mut self);
+    /// Simulated seconds so far.
+    fn time(&self) -> f64;
     /// Why the trial is over, if it is (never before the first tick, as in `run`).
     fn end_reason(&self) -> Option<EndReason>;
     /// The swarm's state now.
@@ -113,6 +115,10 @@ impl<A: Algorithm> Trial<A> {
 impl<A: Algorithm> Steppable for Trial<A> {
     fn tick(&mut self) {
         Trial::tick(self);
+    }
+
+    fn time(&self) -> f64 {
+        self.t
     }
 
     fn end_reason(&self) -> Option<EndReason> {

@@ -1,0 +1,19 @@
+"""Learning environments over the core (docs/envs.md); needs the `envs` extra.
+
+`SearchEnv` is a PettingZoo `ParallelEnv`: the explorers are the agents, the
+beacons stay the paper's (the algorithm `stirling2010_external`).
+"""
+
+from __future__ import annotations
+
+try:
+    import gymnasium  # noqa: F401
+    import pettingzoo  # noqa: F401
+except ImportError as e:  # pragma: no cover - depends on the installation
+    raise ImportError(
+        "beaconswarm.envs needs PettingZoo and Gymnasium: pip install 'beaconswarm[envs]'"
+    ) from e
+
+from beaconswarm.envs.search import OBS_FIELDS, SearchEnv, env_config
+
+__all__ = ["OBS_FIELDS", "SearchEnv", "env_config"]

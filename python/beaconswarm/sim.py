@@ -1,0 +1,188 @@
+"""A trial stepped from Python: `Sim(config)`, one control tick (0.1 s) at a time.
+
+Stepping a trial to its end gives the same `TrialResult`, bit for bit, as running
+it (`TrialConfig.run`). Between ticks, `state()` is the whole swarm (global: for
+the user), `observations(i)` exactly what robot i's controller received at the
+last tick (local: all a controller ever sees). With the algorithm
+`stirling2010_external`, `set_actions` hands explorers their translation vectors
+(docs/core-api.md, "Sim").
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from beaconswarm import _core, core
+from beaconswarm.api import Energy, TrialConfig, TrialResult
+
+# The codes of `SimState.life`, in order.
+LIFE_STATES = ("waiting", "taking_off", "flying", "attaching", "beacon", "detaching",
+               "landing", "landed")
+FLYING = LIFE_STATES.index("flying")
+EXTERNAL = "stirling2010_external"  # the algorithm whose explorers take actions
+
+
+@dataclass(frozen=True)
+class SimState:
+    """The swarm between two ticks, robot 0 the base beacon (R robots)."""
+
+    t: float  # s
+    ticks: int
+    pos: np.ndarray  # (R, 3) m
+    vel: np.ndarray  # (R, 3) m/s
+    life: np.ndarray  # (R,) uint8, an index into LIFE_STATES
+    fwd: np.ndarray  # (R,) uint8 a beacon's forwards hop-count (0 for others)
+    rev: np.ndarray  # (R,) uint8 a beacon's reverse hop-count
+    dir: np.ndarray  # (R,) int8 a beacon's desired direction 0-3 N E S W, -1 none
+    target: np.ndarray  # (R, 2) m: the translation vector each flight computer follows
+    flown_s: np.ndarray  # (R,) s: each battery's flight so far
+    energy_j: Energy  # the swarm's so far, as the result counts it (the base left out)
+    flight_time_s: float
+    coverage: float  # share of the free floor seen
+    floor_m2: float  # the free floor's area
+    collisions: int
+
+
+@dataclass(frozen=True)
+class Observation:
+    """Exactly what one robot's controller received at one tick (K robots heard)."""
+
+    role: str  # "explorer" or "beacon"
+    tick: int  # the tick it was received at (0 the first)
+    source: int  # the robot's own radio address
+    ir: np.ndarray  # (8,) m: infrared readings N, NE, E, SE, S, SW, W, NW
+    dt: float  # s: the control period
+    flown_s: float  # s: the battery gauge (explorers; 0 for a beacon)
+    heard_source: np.ndarray  # (K,) radio addresses
+    heard_rel: np.ndarray  # (K, 2) m: relative positions (range-and-bearing sensor)
+    heard_dz: np.ndarray  # (K,) m: height differences
+    heard_msg: np.ndarray  # (K,) structured: the messages (MESSAGE_DTYPE)
+
+
+MESSAGE_DTYPE = np.dtype([("beacon", bool), ("redeploying", bool), ("dir", np.uint8),
+                          ("fwd", np.uint8), ("rev", np.uint8), ("room_rev", np.uint8),
+                          ("goal_cm", np.uint8)])
+
+
+def _config_json(config: TrialConfig | Mapping[str, Any]) -> str:
+    """A config (typed or the core's dict) as the core's JSON, limits in force."""
+    d = config.to_dict() if isinstance(config, TrialConfig) else dict(config)
+    return core._trial_json(d)
+
+
+def _bytes(data: bytes) -> np.ndarray:
+    """A byte string from the core (its lists of u8) as a uint8 array."""
+    return np.frombuffer(data, dtype=np.uint8).copy()
+
+
+def _observation(d: Mapping[str, Any]) -> Observation:
+    """An observation from the core's dict."""
+    heard = d["heard"]
+    rel = np.array([(h[1], h[2]) for h in heard], dtype=np.float64).reshape(-1, 2)
+    return Observation(
+        role=d["role"], tick=d["tick"], source=d["source"],
+        ir=np.array(d["dist"], dtype=np.float64), dt=d["dt"], flown_s=d["flown_s"],
+        heard_source=np.array([h[0] for h in heard], dtype=np.uint32), heard_rel=rel,
+        heard_dz=np.array([h[3] for h in heard], dtype=np.float64),
+        heard_msg=np.array([h[4] for h in heard], dtype=MESSAGE_DTYPE),
+    )
+
+
+class Sim:
+    """One trial, stepped from Python; `config` a TrialConfig or the core's dict."""
+
+    def __init__(self, config: TrialConfig | Mapping[str, Any]) -> None:
+        """Sets the trial up (checked as `run` checks it: UserError naming the key)."""
+        self._sim = core._call(_core.Sim, _config_json(config))
+        self._result: TrialResult | None = None
+
+    def step(self, n: int = 1) -> int:
+        """Runs up to `n` control ticks, fewer if the trial ends; returns how many ran."""
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValueError(f"n: expected a whole number of ticks >= 0, got {n!r}")
+        return self._sim.step(n)
+
+    @property
+    def time(self) -> float:
+        """Simulated seconds so far."""
+        return float(self._sim.time)
+
+    @property
+    def done(self) -> bool:
+        """Whether the trial has ended."""
+        return bool(self._sim.done)
+
+    @property
+    def end_reason(self) -> str | None:
+        """Why the trial ended ("complete", "finished" or "time_cap"), None while it runs."""
+        return self._sim.end_reason
+
+    @property
+    def robots(self) -> int:
+        """Robots in the trial, the base beacon (robot 0) included."""
+        return int(self._sim.robots)
+
+    def result(self) -> TrialResult:
+        """The trial's result; the trial must be done (ValueError before)."""
+        if self._result is None:
+            if not self.done:
+                raise ValueError("the trial is not over yet: step it until `done`")
+            self._result = TrialResult.from_dict(json.loads(self._sim.result()))
+        return self._result
+
+    def result_dict(self) -> dict[str, Any]:
+        """The trial's result as the core's JSON object (what `core.run_trial` returns)."""
+        self.result()
+        return json.loads(self._sim.result())
+
+    def state(self) -> SimState:
+        """The whole swarm now (global state; no controller sees it)."""
+        d = self._sim.state()
+        return SimState(
+            t=d["t"], ticks=d["ticks"],
+            pos=np.array(d["pos"], dtype=np.float64).reshape(-1, 3),
+            vel=np.array(d["vel"], dtype=np.float64).reshape(-1, 3),
+            life=_bytes(d["life"]), fwd=_bytes(d["fwd"]), rev=_bytes(d["rev"]),
+            dir=np.array(d["dir"], dtype=np.int8),
+            target=np.array(d["target"], dtype=np.float64).reshape(-1, 2),
+            flown_s=np.array(d["flown_s"], dtype=np.float64),
+            energy_j=Energy(*d["energy_j"]), flight_time_s=d["flight_time_s"],
+            coverage=d["coverage"], floor_m2=d["floor_m2"], collisions=d["collisions"],
+        )
+
+    def observations(self, i: int) -> Observation | None:
+        """What robot `i`'s controller received at the last tick; None if it ran none."""
+        d = self._sim.observation(self._robot(i))
+        return None if d is None else _observation(d)
+
+    def observation_dict(self, i: int) -> dict[str, Any] | None:
+        """`observations(i)` as the core's dict (no arrays: quicker, for environments).
+
+        Keys: role, tick, source, dist (8 m), dt, flown_s, and heard: a list of
+        (source, rel_x, rel_y, dz, (beacon, redeploying, dir, fwd, rev, room_rev, goal_cm)).
+        """
+        return self._sim.observation(self._robot(i))
+
+    def set_actions(self, actions: Mapping[int, Any]) -> None:
+        """Hands explorers their translation vectors T (m), `{robot: (tx, ty)}`, from the
+        next tick on (until set again); only `stirling2010_external` takes them."""
+        items = []
+        for i, t in actions.items():
+            tx, ty = (float(v) for v in np.asarray(t, dtype=np.float64).reshape(2))
+            items.append((self._robot(i), tx, ty))
+        try:
+            self._sim.set_actions(items)
+        except ValueError as e:
+            raise ValueError(str(e)) from None
+
+    def _robot(self, i: int) -> int:
+        """`i` as a robot index (ValueError naming it if it is none)."""
+        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) \
+                or not 0 <= int(i) < self.robots:
+            raise ValueError(f"robot {i!r}: robots are 0..{self.robots - 1}")
+        return int(i)
