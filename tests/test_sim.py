@@ -127,3 +127,14 @@ def test_python_steers_an_external_explorer_and_it_attaches_when_it_stops():
     assert LIFE_STATES[sim.state().life[i]] in ("attaching", "beacon")
     with pytest.raises(ValueError, match="not finite"):
         sim.set_actions({i: (np.nan, 0.0)})
+
+
+def test_bench_reports_the_cost_of_a_python_controlled_step():
+    from beaconswarm import bench
+
+    c = bench.bench_python_control(bench.QUICK)
+    assert c["robots"] == 20 and c["ticks"] == bench.QUICK.control_ticks
+    assert c["rust_us_per_tick"] > 0 and c["python_us_per_tick"] > 0
+    assert c["python_vs_rust"] == pytest.approx(c["python_us_per_tick"] / c["rust_us_per_tick"])
+    assert c["env_us_per_step"] > 0  # the envs extra is part of the test extra
+    assert "Python-controlled" in bench._control_line(c)

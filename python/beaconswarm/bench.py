@@ -34,10 +34,11 @@ class Plan:
     big_swarm_s: float  # simulated seconds for swarms over 200 robots
     small_swarm_s: float
     all_flying_s: float
+    control_ticks: int  # ticks of the Python-controlled workload
 
 
-FULL = Plan(60, (20, 200, 2000, 10000), 1_000_000, 120.0, 600.0, 600.0)
-QUICK = Plan(2, (20, 200), 5_000, 10.0, 10.0, 10.0)
+FULL = Plan(60, (20, 200, 2000, 10000), 1_000_000, 120.0, 600.0, 600.0, 2000)
+QUICK = Plan(2, (20, 200), 5_000, 10.0, 10.0, 10.0, 30)
 
 
 @dataclass
@@ -140,6 +141,90 @@ def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
     return rows
 
 
+CONTROL_ROBOTS = 20
+# The ray directions N, NE, E, SE, S, SW, W, NW (y grows south).
+_D = math.sqrt(0.5)
+RAYS = ((0.0, -1.0), (_D, -_D), (1.0, 0.0), (_D, _D), (0.0, 1.0), (-_D, _D), (-1.0, 0.0),
+        (-_D, -_D))
+
+
+def wall_shy_policy(obs: dict[str, Any]) -> tuple[float, float]:
+    """A hand-written explorer policy: drift east, pushed off walls nearer than 1.5 m."""
+    tx, ty = 0.5, 0.0
+    for d, (ux, uy) in zip(obs["dist"], RAYS, strict=True):
+        push = max(0.0, 1.5 - d)
+        tx, ty = tx - ux * push, ty - uy * push
+    return tx, ty
+
+
+def control_config(algorithm: str, ticks: int) -> dict[str, Any]:
+    """The Python-control workload: 20 explorers in the air all the time (none attach)."""
+    config = flying_config(open_room_map(ALL_FLYING_ROOM_CELLS), CONTROL_ROBOTS,
+                           ticks / 10.0 + 1.0, 1)
+    return {**config, "algorithm": algorithm}
+
+
+def _per_tick_us(run: Callable[[], int]) -> float:
+    """Wall microseconds per tick of `run` (which returns the ticks it ran)."""
+    start = time.perf_counter()
+    ticks = run()
+    return 1e6 * (time.perf_counter() - start) / max(ticks, 1)
+
+
+def bench_python_control(plan: Plan) -> dict[str, Any]:
+    """One control tick of 20 explorers steered from Python against the all-Rust path.
+
+    Rust: the paper's explorers, stepped inside the core. Python: each tick reads
+    every explorer's observation, runs `wall_shy_policy` and hands the actions over
+    (`stirling2010_external`). Env: `SearchEnv.step` with random actions drawn
+    beforehand (None without the `envs` extra).
+    """
+    from beaconswarm.sim import Sim
+
+    n = plan.control_ticks
+    rust = Sim(control_config("stirling2010", n))
+    rust_us = _per_tick_us(lambda: rust.step(n))
+    sim = Sim(control_config("stirling2010_external", n))
+
+    def steered() -> int:
+        for _ in range(n):
+            actions = {}
+            for i in range(1, sim.robots):
+                obs = sim.observation_dict(i)
+                if obs is not None and obs["role"] == "explorer":
+                    actions[i] = wall_shy_policy(obs)
+            sim.set_actions(actions)
+            sim.step()
+        return n
+
+    python_us = _per_tick_us(steered)
+    return {"robots": CONTROL_ROBOTS, "ticks": n, "rust_us_per_tick": rust_us,
+            "python_us_per_tick": python_us, "python_vs_rust": python_us / rust_us,
+            "env_us_per_step": bench_env_step(n)}
+
+
+def bench_env_step(n: int) -> float | None:
+    """Wall microseconds per `SearchEnv.step` on the control workload, random actions."""
+    import numpy as np
+
+    try:
+        from beaconswarm.api import TrialConfig
+        from beaconswarm.envs import SearchEnv
+    except ImportError:
+        return None
+    env = SearchEnv(TrialConfig(**control_config("stirling2010_external", n)))
+    env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    actions = rng.uniform(-1.0, 1.0, (n, CONTROL_ROBOTS + 1, 2))  # drawn beforehand
+
+    def stepped() -> int:
+        for k in range(n):
+            env.step({a: actions[k, int(a[6:])] for a in env.agents})
+        return n
+
+    return _per_tick_us(stepped)
+
+
 def bench_parallel(plan: Plan) -> dict[str, Any]:
     """Trials per second on one thread and on all cores, through core.run_trials.
 
@@ -197,6 +282,7 @@ def run_bench(plan: Plan) -> dict[str, Any]:
         "scaling": bench_scaling(plan),
         "all_flying": bench_all_flying(plan),
         "parallel": bench_parallel(plan),
+        "python_control": bench_python_control(plan),
         "peak_rss_mb": peak_rss_mb(),
         "quick": plan is QUICK,
         "machine": {"nproc": os.cpu_count(), "cpu": cpu_model()},
@@ -215,10 +301,20 @@ def format_report(r: dict[str, Any]) -> str:
         *(f"  {a['robots']:>6} robots: {a['robot_seconds_per_s']:,.0f} ({a['vs_argos']:.0f}x)"
           for a in r["all_flying"]),
         f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
+        _control_line(r["python_control"]),
         "peak RSS: " + ("unknown on this platform" if r["peak_rss_mb"] is None
                         else f"{r['peak_rss_mb']:.0f} MB"),
     ]
     return "\n".join(lines)
+
+
+def _control_line(c: dict[str, Any]) -> str:
+    """The Python-control figures in one line."""
+    env = ("" if c["env_us_per_step"] is None
+           else f", SearchEnv.step {c['env_us_per_step']:,.0f} us")
+    return (f"one tick of {c['robots']} explorers: all-Rust {c['rust_us_per_tick']:,.0f} us, "
+            f"Python-controlled {c['python_us_per_tick']:,.0f} us "
+            f"({c['python_vs_rust']:.1f}x){env}")
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

@@ -99,6 +99,7 @@ class Sim:
     def __init__(self, config: TrialConfig | Mapping[str, Any]) -> None:
         """Sets the trial up (checked as `run` checks it: UserError naming the key)."""
         self._sim = core._call(_core.Sim, _config_json(config))
+        self._robots = int(self._sim.robots)
         self._result: TrialResult | None = None
 
     def step(self, n: int = 1) -> int:
@@ -125,7 +126,7 @@ class Sim:
     @property
     def robots(self) -> int:
         """Robots in the trial, the base beacon (robot 0) included."""
-        return int(self._sim.robots)
+        return self._robots
 
     def result(self) -> TrialResult:
         """The trial's result; the trial must be done (ValueError before)."""
@@ -173,8 +174,8 @@ class Sim:
         next tick on (until set again); only `stirling2010_external` takes them."""
         items = []
         for i, t in actions.items():
-            tx, ty = (float(v) for v in np.asarray(t, dtype=np.float64).reshape(2))
-            items.append((self._robot(i), tx, ty))
+            tx, ty = t
+            items.append((self._robot(i), float(tx), float(ty)))
         try:
             self._sim.set_actions(items)
         except ValueError as e:
@@ -182,7 +183,7 @@ class Sim:
 
     def _robot(self, i: int) -> int:
         """`i` as a robot index (ValueError naming it if it is none)."""
-        if isinstance(i, bool) or not isinstance(i, (int, np.integer)) \
-                or not 0 <= int(i) < self.robots:
-            raise ValueError(f"robot {i!r}: robots are 0..{self.robots - 1}")
+        if type(i) is not int and (isinstance(i, bool) or not isinstance(i, np.integer)) \
+                or not 0 <= i < self._robots:
+            raise ValueError(f"robot {i!r}: robots are 0..{self._robots - 1}")
         return int(i)

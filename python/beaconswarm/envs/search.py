@@ -89,6 +89,7 @@ class SearchEnv(ParallelEnv):
         self._sim: Sim | None = None
         self._seen: set[str] = set()
         self._gain = 0.0
+        self._raw: dict[str, dict[str, Any]] = {}  # this tick's observations, by agent
 
     def _observation_box(self) -> spaces.Box:
         """The observation's bounds, field by field (OBS_FIELDS)."""
@@ -121,6 +122,7 @@ class SearchEnv(ParallelEnv):
             self._seed += 1
         self._sim = Sim(dataclasses.replace(self.config, seed=self._seed))
         self.agents, self._seen = [], set()
+        self._raw.clear()
         self._advance()
         self._gain = self._progress(self._sim.state())
         obs = {a: self._observe(a) for a in self.agents}
@@ -130,12 +132,15 @@ class SearchEnv(ParallelEnv):
         """Hands the live agents' actions to their explorers and runs one control tick."""
         sim = self.sim
         limit = float(self._act_space.high[0])
-        given = {int(a.split("_")[1]): np.clip(np.asarray(t, np.float64), -limit, limit)
-                 for a, t in actions.items() if a in self.agents}
+        live_now = set(self.agents)
+        given = {int(a[6:]): (min(max(float(t[0]), -limit), limit),
+                              min(max(float(t[1]), -limit), limit))
+                 for a, t in actions.items() if a in live_now}
         if given:
             sim.set_actions(given)
         before = list(self.agents)
         sim.step(1)
+        self._raw.clear()
         state = sim.state()
         live = self._live(state.life)
         gain = self._progress(state)
@@ -164,16 +169,20 @@ class SearchEnv(ParallelEnv):
             if self.agents or sim.done:
                 return added
             sim.step(1)  # what these ticks gain goes to the next step's reward
+            self._raw.clear()
 
     def _live(self, life: np.ndarray) -> set[str]:
         """Agents whose robots are flying explorers whose controllers ran at the last tick;
-        a finished agent is not revived (a beacon that detaches flies on as no agent)."""
-        out = set()
-        for i in np.flatnonzero(life == FLYING):
+        a finished agent is not revived (a beacon that detaches flies on as no agent).
+        Keeps their observations (the core's dicts) for `_observe`."""
+        out, agents = set(), set(self.agents)
+        for i in np.flatnonzero(life == FLYING).tolist():
             name = f"robot_{i}"
-            if name in self._seen and name not in self.agents:
+            if name in self._seen and name not in agents:
                 continue
-            if self.sim.observation_dict(int(i)) is not None:
+            d = self.sim.observation_dict(i)
+            if d is not None:
+                self._raw[name] = d
                 out.add(name)
         return out
 
@@ -183,7 +192,7 @@ class SearchEnv(ParallelEnv):
 
     def _observe(self, agent: str) -> np.ndarray:
         """Agent's observation vector (its last one if it has just finished)."""
-        d = self.sim.observation_dict(int(agent.split("_")[1]))
+        d = self._raw.pop(agent, None) or self.sim.observation_dict(int(agent[6:]))
         v = np.zeros(len(OBS_FIELDS), np.float32)
         if d is None or d["role"] != "explorer":
             v[:8] = self._ir
