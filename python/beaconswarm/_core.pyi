@@ -54,3 +54,26 @@ def model_reference() -> str:
 
 def trial_defaults() -> str:
     """The top-level defaults of a trial config and the registered algorithms, as JSON."""
+
+class Sim:
+    """A trial stepped from Python; `beaconswarm.sim.Sim` is its typed face."""
+
+    def __init__(self, config_json: str) -> None: ...
+    def step(self, n: int = 1) -> int:
+        """Runs up to `n` control ticks; how many ran."""
+    @property
+    def done(self) -> bool: ...
+    @property
+    def time(self) -> float: ...
+    @property
+    def end_reason(self) -> str | None: ...
+    @property
+    def robots(self) -> int: ...
+    def result(self) -> str:
+        """The result as JSON (ValueError before the trial is over)."""
+    def state(self) -> dict[str, object]:
+        """The swarm as flat lists (u8 lists as bytes)."""
+    def observation(self, i: int) -> dict[str, object] | None:
+        """What robot i's controller received at the last tick."""
+    def set_actions(self, actions: list[tuple[int, float, float]]) -> None:
+        """Explorers' translation vectors (stirling2010_external only)."""
