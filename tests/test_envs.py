@@ -52,7 +52,8 @@ def test_a_random_policy_runs_a_whole_episode():
     total, steps, seen = run_episode(env, random_policy, seed=3)
     assert steps > 10 and np.isfinite(total)
     assert seen == set(env.possible_agents), "every robot flew as an agent"
-    assert env.sim.done or not env.agents
+    assert env.sim.done, "an episode ends with its trial"
+    assert env.sim.result().end_reason == env.sim.end_reason
 
 
 def test_an_explorer_that_stops_attaches_and_terminates():
@@ -90,3 +91,31 @@ def test_the_example_prints_the_episodes_return():
                           capture_output=True, text=True, timeout=300, cwd=ROOT)
     assert proc.returncode == 0, proc.stderr
     assert "return" in proc.stdout
+
+
+DIRS = np.array([(0.0, -1.0), (1.0, 0.0), (0.0, 1.0), (-1.0, 0.0)])  # N E S W, y south
+FIELD = {f: k for k, f in enumerate(OBS_FIELDS)}
+
+
+def lattice_policy(obs: np.ndarray) -> np.ndarray:
+    """The paper's L = N + D (no collision avoidance), from the observation alone."""
+    if obs[FIELD["beacon_heard"]] == 0:
+        return np.array([0.5, 0.0])
+    n = obs[[FIELD["beacon_x"], FIELD["beacon_y"]]]
+    d = DIRS[int(np.argmax(obs[FIELD["beacon_dir_n"]:FIELD["beacon_dir_w"] + 1]))]
+    return n + 3.0 * d
+
+
+def test_a_lattice_policy_from_observations_alone_builds_a_network():
+    env = SearchEnv(env_config(seed=3))
+    obs, _ = env.reset(seed=3)
+    finished = {}
+    while env.agents:
+        obs, _, term, trunc, _ = env.step({a: lattice_policy(obs[a]) for a in env.agents})
+        finished.update({a: LIFE_STATES[env.sim.state().life[int(a[6:])]]
+                         for a in term if term[a]})
+    s = env.sim.state()
+    assert set(finished) == set(env.possible_agents)
+    assert list(finished.values()).count("beacon") + list(finished.values()).count(
+        "attaching") >= 4, finished
+    assert s.coverage > 0.35  # a random policy's episode covers about a quarter

@@ -146,10 +146,11 @@ class SearchEnv(ParallelEnv):
         gain = self._progress(state)
         reward, self._gain = gain - self._gain, gain
         obs = {a: self._observe(a) for a in before}
-        truncate = sim.end_reason == "time_cap"
-        term = {a: a not in live and not truncate for a in before}
+        over = sim.done
+        truncate = over and sim.end_reason == "time_cap"
+        term = {a: (over or a not in live) and not truncate for a in before}
         trunc = dict.fromkeys(before, truncate)
-        self.agents = [a for a in before if a in live and not truncate]
+        self.agents = [] if over else [a for a in before if a in live]
         if not sim.done:
             for a in self._advance():
                 obs[a], term[a], trunc[a] = self._observe(a), False, False
