@@ -69,8 +69,10 @@ def test_docs_model_md_carries_the_current_reference():
 def test_the_stub_names_what_the_native_module_has():
     stub = (ROOT / "python" / "beaconswarm" / "_core.pyi").read_text(encoding="utf-8")
     declared = {line.split("(")[0][4:] for line in stub.splitlines() if line.startswith("def ")}
+    declared |= {line[6:].split("(")[0].split(":")[0] for line in stub.splitlines()
+                 if line.startswith("class ")}
     native = {n for n in dir(_core) if not n.startswith("_") and callable(getattr(_core, n))}
-    assert declared == native - {"PanicException"}
+    assert declared == native
 
 
 @pytest.fixture(scope="module")
