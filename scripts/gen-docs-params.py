@@ -1,4 +1,4 @@
-"""Regenerates docs/model.md's parameter reference from the core (tests/test_params.py checks it)."""
+"""Regenerates docs/model.md's parameter reference (tests/test_params.py checks it)."""
 
 from pathlib import Path
 
