@@ -78,6 +78,9 @@ section! {
             "infrared range S_r: a reading this long saw nothing";
         ir_std_m: f64 = 0.05, "m", "issue", NonNegative, "infrared noise (std)";
         altitude_std_m: f64 = 0.025, "m", "issue", NonNegative, "ultrasound altimeter noise (std)";
+        sees_robots: bool = false, "", "assumed (real infrared sensors would)", Choice("true, false"),
+            "an explorer's infrared rays also stop at other robots' bodies at its height \
+             (false: walls only; robots are sensed by range and bearing)";
         beacon_wall_samples: usize = 10, "", "assumed", AtLeastOne,
             "readings of each ray a new beacon averages where it hangs (its first second)";
     }
@@ -120,6 +123,9 @@ section! {
             "a frontier that hears no explorer this many inter-launch periods gives its places up";
         frontier_patience_min_s: f64 = 60.0, "s", "assumed", NonNegative,
             "the shortest such patience, for short inter-launch periods";
+        attach_s: f64 = 0.0, "s", "assumed (the paper gives none)", NonNegative,
+            "time the ceiling attachment takes once a robot is at its perch, motors on \
+             (Roberts et al. 2008's mechanism; 0: the climb is all there is)";
     }
 }
 

@@ -54,11 +54,48 @@ impl Scene {
         out
     }
 
+    /// Eight readings as [`Scene::read_walls`], the rays also stopped by other robots'
+    /// bodies (`bodies`: centre and half-height band of each robot near, not this one).
+    pub fn read_walls_and_robots(
+        &self,
+        at: Vec3,
+        dirs: &[Vec2; 8],
+        bodies: &[Vec3],
+        radius: f64,
+        p: &SensorParams,
+        rng: &mut ChaCha8Rng,
+    ) -> [f64; 8] {
+        let open = self.is_open(at.xy());
+        let mut out = [0.0; 8];
+        for (o, &d) in out.iter_mut().zip(dirs) {
+            let wall = if open {
+                p.ir_range_m
+            } else {
+                ray_to_wall(&self.map, at.xy(), d, p.ir_range_m)
+            };
+            let truth = bodies
+                .iter()
+                .filter_map(|b| ray_to_disc(at.xy(), d, b.xy(), radius))
+                .fold(wall, f64::min);
+            *o = noisy_distance(truth, p, rng);
+        }
+        out
+    }
+
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
         (b - a).norm() <= range
             && (self.is_open(a.xy()) || line_of_sight(&self.map, a.xy(), b.xy()))
     }
+}
+
+/// Where a ray from `a` along unit `d` first meets a disc of `radius` at `c`, if ahead.
+fn ray_to_disc(a: Vec2, d: Vec2, c: Vec2, radius: f64) -> Option<f64> {
+    let rel = c - a;
+    let along = rel.dot(d);
+    let off2 = rel.dot(rel) - along * along;
+    let r2 = radius * radius;
+    (along > 0.0 && off2 <= r2).then(|| (along - (r2 - off2).sqrt()).max(0.0))
 }
 
 /// Who hears whom: robots that move in a grid rebuilt each tick, attached
@@ -88,6 +125,11 @@ impl Radio {
             added: Vec::new(),
             heard: Vec::new(),
         }
+    }
+
+    /// Calls `f` with every moving robot within about `radius` of `p` (a block of cells).
+    pub fn near_fliers(&self, p: Vec2, radius: f64, f: impl FnMut(usize)) {
+        self.flying.for_each_within(p, radius, f);
     }
 
     /// Places this tick's moving robots: `(position, on the radio and not attached)`.

@@ -60,10 +60,30 @@ impl<A: Algorithm> Trial<A> {
         out.msg
     }
 
+    /// An explorer's infrared readings: walls, and robots' bodies if the sensors see them.
+    fn explorer_rays(&mut self, i: usize) -> [f64; 8] {
+        if !self.m.sensing.sees_robots {
+            return self.read_walls(i, 1);
+        }
+        let at = self.swarm.bodies[i].pos;
+        let (reach, band) = (self.sensors.ir_range_m, self.m.body.height_m);
+        let mut near = Vec::new();
+        let bodies = &self.swarm.bodies;
+        self.radio.near_fliers(at.xy(), reach, |j| {
+            if j != i && (bodies[j].pos.z - at.z).abs() < band {
+                near.push(bodies[j].pos);
+            }
+        });
+        let radius = self.m.body.radius_m;
+        let p = &self.sensors;
+        self.scene
+            .read_walls_and_robots(at, &self.ray_dirs, &near, radius, p, &mut self.rng)
+    }
+
     /// An explorer flies, attaches or lands.
     pub(super) fn explorer_step(&mut self, i: usize) -> Message {
         self.listen(i, false);
-        let dist = self.read_walls(i, 1);
+        let dist = self.explorer_rays(i);
         let dt = self.m.sim.control_dt_s;
         self.swarm.flown[i] += dt; // the battery gauge counts this step's flight
         let Mind::Explorer(mem) = &mut self.swarm.minds[i] else {

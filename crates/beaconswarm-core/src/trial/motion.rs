@@ -48,18 +48,19 @@ impl<A: Algorithm> Trial<A> {
             .step(&self.scene.map, &mut self.swarm.bodies, &self.forces, dt);
         self.counts.collisions += report.collisions;
         self.counts.wall_violations += report.wall_violations;
-        self.altitude_transitions(perch, floor);
+        self.altitude_transitions(perch, floor, dt);
     }
 
-    pub(super) fn altitude_transitions(&mut self, perch: f64, floor: f64) {
+    pub(super) fn altitude_transitions(&mut self, perch: f64, floor: f64, dt: f64) {
         let alt = self.m.flight.altitude_m;
         for i in 0..self.swarm.len() {
             let z = self.swarm.bodies[i].pos.z;
-            match self.swarm.life[i] {
+            let life = self.swarm.life[i];
+            match life {
                 Life::TakingOff | Life::Detaching if (z - alt).abs() < 0.1 => {
                     self.swarm.reach_flight_altitude(i)
                 }
-                Life::Attaching if (z - perch).abs() < 0.05 => {
+                Life::Attaching if (z - perch).abs() < 0.05 && self.gripped(i, dt) => {
                     self.swarm.settle(i, self.t);
                     // Walls read where the beacon now hangs, averaged over its first
                     // readings (it watches them continuously; neither moves).
@@ -71,5 +72,16 @@ impl<A: Algorithm> Trial<A> {
                 _ => {}
             }
         }
+    }
+
+    /// Whether robot `i`, at its perch, has held there long enough for its attachment
+    /// to grip (`model.beacon.attach_s`; 0: at once). Counts this substep of `dt`.
+    fn gripped(&mut self, i: usize, dt: f64) -> bool {
+        let need = self.m.beacon.attach_s;
+        if need <= 0.0 {
+            return true;
+        }
+        self.swarm.gripping[i] += dt;
+        self.swarm.gripping[i] + 1e-9 >= need
     }
 }

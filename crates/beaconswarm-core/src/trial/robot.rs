@@ -76,6 +76,8 @@ pub struct Swarm<A: Algorithm> {
     pub redeployed: Vec<bool>,
     /// What each explorer's controller said it did in its last step.
     pub activity: Vec<Activity>,
+    /// Seconds each climbing robot has held at its perch (its attachment gripping).
+    pub gripping: Vec<f64>,
     pub energy: EnergyLedger,
 }
 
@@ -115,6 +117,7 @@ impl<A: Algorithm> Swarm<A> {
             settled_once: (0..n).map(|i| i == 0).collect(),
             redeployed: vec![false; n],
             activity: vec![Activity::Travel; n],
+            gripping: vec![0.0; n],
             energy: EnergyLedger::new(power, mode, initial),
         }
     }
@@ -145,6 +148,7 @@ impl<A: Algorithm> Swarm<A> {
     /// An explorer becomes beacon `mind` and climbs to its place.
     pub fn attach(&mut self, i: usize, mind: A::Beacon, t: f64) {
         self.minds[i] = Mind::Beacon(mind);
+        self.gripping[i] = 0.0;
         self.set_life(i, Life::Attaching, t);
     }
 

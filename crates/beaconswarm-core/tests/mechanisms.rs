@@ -1,0 +1,41 @@
+//! Issue 16's candidate mechanisms, each off by default: a ceiling attachment that
+//! takes time, and infrared rays that see other robots.
+
+use beaconswarm_core::trial::{run_trial, EndReason, TrialConfig, TrialResult};
+use beaconswarm_core::world::{self, Kind, Level, SizeParams};
+
+fn trial(seed: u64, change: impl Fn(&mut TrialConfig)) -> TrialResult {
+    let map = world::generate(Kind::Mixed, Level::Medium, &SizeParams::default(), seed).unwrap();
+    let mut cfg = TrialConfig::paper(map, 20, seed);
+    change(&mut cfg);
+    run_trial(cfg)
+}
+
+#[test]
+fn an_attachment_that_takes_time_is_flown_for_every_beacon() {
+    for seed in [1, 2] {
+        let quick = trial(seed, |_| {});
+        let slow = trial(seed, |c| c.model.beacon.attach_s = 5.0);
+        let attachments = (slow.beacons_final - 1) as f64 + slow.redeployments as f64;
+        assert!(
+            slow.flight_parts_s.attach >= 5.0 * attachments - 1e-6,
+            "seed {seed}: {} s of attaching for {attachments} attachments",
+            slow.flight_parts_s.attach
+        );
+        let per_quick = quick.flight_parts_s.attach
+            / ((quick.beacons_final - 1) as f64 + quick.redeployments as f64);
+        assert!(per_quick < 5.0, "a climb alone takes {per_quick} s");
+    }
+}
+
+#[test]
+fn infrared_rays_that_see_robots_change_the_flight_but_not_the_ending() {
+    for seed in [3, 4] {
+        let blind = trial(seed, |_| {});
+        let seeing = trial(seed, |c| c.model.sensing.sees_robots = true);
+        assert_ne!(blind.flight_time_s, seeing.flight_time_s, "seed {seed}");
+        assert_ne!(seeing.end_reason, EndReason::TimeCap, "seed {seed}");
+        assert_eq!(seeing.spent_landings, 0, "seed {seed}");
+        assert!((seeing.flight_parts_s.total() - seeing.flight_time_s).abs() < 1e-6);
+    }
+}
