@@ -280,71 +280,70 @@ def unique_legend(axes: np.ndarray) -> tuple[list, list[str]]:
     return list(entries.values()), list(entries)
 
 
-def energy_figure(part: pd.DataFrame) -> plt.Figure:
-    """Mean swarm energy per ILP in kJ as stacked flight/beacon/ground bars, SE on the total."""
-    groups = lines(part)
-    widths = [len(rows) + 1 for _, rows in groups]
-    fig, axes = plt.subplots(1, len(groups), figsize=(0.55 * sum(widths) + 2.2, 4),
-                             squeeze=False, sharey=True, gridspec_kw={"width_ratios": widths})
-    for ax, (_, rows) in zip(axes[0], groups, strict=True):
-        _stacked_energy(ax, rows)
-        ax.set_title(group_label(part, rows), fontsize="medium")
-        ax.set_xlabel("Inter-launch period (s)")
-    axes[0][0].set_ylabel("Mean swarm energy (kJ)")
-    handles, labels = axes[0][0].get_legend_handles_labels()
-    fig.legend(handles[::-1], labels[::-1], fontsize="small", loc="center right")
-    fig.suptitle(f"{part['family'].iloc[0]}: swarm energy")
-    caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 standard error "
-               "of the mean total.")
-    return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
+@dataclass(frozen=True)
+class Stack:
+    """A stacked-bar figure: its parts (column, colour, label), the total's column, a unit."""
+
+    parts: tuple[tuple[str, str, str], ...]
+    total: str
+    scale: float
+    ylabel: str
+    title: str
+    note: str = ""
 
 
+ENERGY_BARS = Stack(tuple((f"energy_{p}_j", c, p) for p, c in ENERGY_STACK), "energy_total_j",
+                    1000.0, "Mean swarm energy (kJ)", "swarm energy")
 # The parts of the flight time, bottom to top, and their colours.
 FLIGHT_STACK = (("take_off", "tab:gray"), ("travel", "tab:green"), ("hold", "tab:orange"),
                 ("lost", "tab:red"), ("attach", "tab:purple"), ("redeploy", "tab:blue"),
                 ("landing", "tab:brown"))
+FLIGHT_BARS = Stack(tuple((f"flight_{p}_s", c, p.replace("_", " ")) for p, c in FLIGHT_STACK),
+                    "flight_time_s", 1.0, "Mean swarm flight time (s)",
+                    "where the flight time goes",
+                    '\nParts: docs/model.md, "Where the flight time goes".')
+
+
+def energy_figure(part: pd.DataFrame) -> plt.Figure:
+    """Mean swarm energy per ILP in kJ as stacked flight/beacon/ground bars, SE on the total."""
+    return stacked_figure(part, ENERGY_BARS)
 
 
 def flight_parts_figure(part: pd.DataFrame) -> plt.Figure:
     """Mean swarm flight time per ILP as stacked parts (where it goes), SE on the total."""
+    return stacked_figure(part, FLIGHT_BARS)
+
+
+def stacked_figure(part: pd.DataFrame, stack: Stack) -> plt.Figure:
+    """One panel per group: at each ILP the mean parts stacked, the total's SE on top."""
     groups = lines(part)
     widths = [len(rows) + 1 for _, rows in groups]
     fig, axes = plt.subplots(1, len(groups), figsize=(0.55 * sum(widths) + 2.2, 4),
                              squeeze=False, sharey=True, gridspec_kw={"width_ratios": widths})
     for ax, (_, rows) in zip(axes[0], groups, strict=True):
-        x = np.arange(len(rows))
-        bottom = np.zeros(len(rows))
-        for name, color in FLIGHT_STACK:
-            values = rows[f"flight_{name}_s_mean"].fillna(0).to_numpy()
-            ax.bar(x, values, bottom=bottom, color=color, label=name.replace("_", " "),
-                   width=0.7)
-            bottom += values
-        ax.errorbar(x, rows["flight_time_s_mean"], yerr=rows["flight_time_s_se"], fmt="none",
-                    ecolor="black", capsize=3)
-        ax.set_xticks(x, [f"{v:g}" for v in rows["ilp_s"]])
-        ax.set_xlim(-0.8, len(rows) - 0.2)
-        ax.grid(alpha=0.3, axis="y")
+        _stacked_bars(ax, rows, stack)
         ax.set_title(group_label(part, rows), fontsize="medium")
         ax.set_xlabel("Inter-launch period (s)")
-    axes[0][0].set_ylabel("Mean swarm flight time (s)")
+    axes[0][0].set_ylabel(stack.ylabel)
     handles, labels = axes[0][0].get_legend_handles_labels()
     fig.legend(handles[::-1], labels[::-1], fontsize="small", loc="center right")
-    fig.suptitle(f"{part['family'].iloc[0]}: where the flight time goes")
-    caption = (f"{n_text(part['n_ok'])} trials per bar; error bars: \u00b11 SE\n"
-               "of the mean total. Parts: docs/model.md,\n\"Where the flight time goes\".")
+    fig.suptitle(f"{part['family'].iloc[0]}: {stack.title}")
+    caption = (f"{n_text(part['n_ok'])} trials per bar;\nerror bars: \u00b11 standard error "
+               "of the mean total." + stack.note)
     return caption_below(fig, caption, right=1 - LEGEND_IN / fig.get_figwidth())
 
 
-def _stacked_energy(ax: Axes, rows: pd.DataFrame) -> None:
-    """Stacked bars of the energy parts (kJ) at each ILP, labelled with the measured ILPs."""
+def _stacked_bars(ax: Axes, rows: pd.DataFrame, stack: Stack) -> None:
+    """Stacked bars of the parts at each ILP, labelled with the measured ILPs."""
     x = np.arange(len(rows))
     bottom = np.zeros(len(rows))
-    for part, color in ENERGY_STACK:
-        values = rows[f"energy_{part}_j_mean"].fillna(0).to_numpy() / 1000
-        ax.bar(x, values, bottom=bottom, color=color, label=part, width=0.7)
+    for column, color, label in stack.parts:
+        values = rows[f"{column}_mean"].fillna(0).to_numpy() / stack.scale
+        ax.bar(x, values, bottom=bottom, color=color, label=label, width=0.7)
         bottom += values
-    ax.errorbar(x, rows["energy_total_j_mean"] / 1000, yerr=rows["energy_total_j_se"] / 1000,
-                fmt="none", ecolor="black", capsize=3)
+    ax.errorbar(x, rows[f"{stack.total}_mean"] / stack.scale,
+                yerr=rows[f"{stack.total}_se"] / stack.scale, fmt="none", ecolor="black",
+                capsize=3)
     ax.set_xticks(x, [f"{v:g}" for v in rows["ilp_s"]])
     ax.set_xlim(-0.8, len(rows) - 0.2)
     ax.grid(alpha=0.3, axis="y")
