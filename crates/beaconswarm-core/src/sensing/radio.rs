@@ -28,6 +28,7 @@ impl Scene {
         }
     }
 
+    #[inline]
     fn is_open(&self, p: Vec2) -> bool {
         self.open.as_ref().is_some_and(|o| o.at(p))
     }
@@ -83,6 +84,7 @@ impl Scene {
     }
 
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
+    #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
         (b - a).norm() <= range
             && (self.is_open(a.xy()) || line_of_sight(&self.map, a.xy(), b.xy()))
