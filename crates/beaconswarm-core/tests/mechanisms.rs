@@ -39,3 +39,32 @@ fn infrared_rays_that_see_robots_change_the_flight_but_not_the_ending() {
         assert!((seeing.flight_parts_s.total() - seeing.flight_time_s).abs() < 1e-6);
     }
 }
+
+#[test]
+fn a_take_off_spot_that_must_be_clear_holds_robots_on_the_ground() {
+    use beaconswarm_core::params::LaunchPolicy;
+    let seed = 5;
+    let crowd = trial(seed, |c| c.model.launch.policy = LaunchPolicy::AllAtOnce);
+    let queue = trial(seed, |c| {
+        c.model.launch.policy = LaunchPolicy::AllAtOnce;
+        c.model.launch.clear_radius_m = 1.0;
+    });
+    assert!(
+        queue.collisions < crowd.collisions,
+        "{} collisions queueing against {} rising together",
+        queue.collisions,
+        crowd.collisions
+    );
+    assert!(queue.flight_parts_s.take_off > 0.0);
+    assert_ne!(queue.end_reason, EndReason::TimeCap);
+}
+
+#[test]
+fn explorers_that_never_give_way_still_finish() {
+    for seed in [6, 7] {
+        let r = trial(seed, |c| c.model.explorer.give_way = false);
+        let default = trial(seed, |_| {});
+        assert_ne!(r.flight_time_s, default.flight_time_s, "seed {seed}");
+        assert_ne!(r.end_reason, EndReason::TimeCap, "seed {seed}");
+    }
+}

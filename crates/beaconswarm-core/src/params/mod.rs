@@ -148,6 +148,9 @@ section! {
             "another beacon becomes the guide only when heard this much nearer";
         place_taken_m: f64 = 1.5, "m", "assumed", NonNegative,
             "a place is taken if a beacon other than the guide is heard this close to it";
+        give_way: bool = true, "", "assumed (docs/model.md, explorer rules)", Choice("true, false"),
+            "an explorer farther from its goal gives way to a nearer one (false: all avoid \
+             all alike, and two explorers that head for one place both fly there)";
         hold_radius_m: f64 = 1.0, "m", "assumed (the avoidance range)", NonNegative,
             "within this of its place and not attaching, an explorer counts as holding \
              (the flight-time breakdown only; it changes nothing)";
@@ -209,6 +212,10 @@ section! {
 section! {
     /// When the robots take off.
     Launch "launch" {
+        clear_radius_m: f64 = 0.0, "m", "assumed (0: off)", NonNegative,
+            "a robot takes off only when no robot in the air is this close to the take-off \
+             spot below the base (congestion at the base; 0: robots rise through each other's \
+             spot unchecked, as before)";
         policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1",
             Choice("staggered, all_at_once, one_at_a_time, bench_scatter"),
             "staggered: robot i at i x ILP; all_at_once: every robot at 0 s; \

@@ -1,5 +1,7 @@
 //! Launch policies: when each robot waiting below the base takes off.
 
+use super::{Life, Trial};
+use crate::control::Algorithm;
 use crate::geom::Vec2;
 use crate::params::{LaunchPolicy, ModelParams};
 use crate::world::GridMap;
@@ -52,5 +54,45 @@ impl LaunchPolicy {
                 Vec2::new(x + rng.gen_range(-1.0..1.0), y + rng.gen_range(-1.0..1.0))
             })
             .collect()
+    }
+}
+
+impl<A: Algorithm> Trial<A> {
+    /// The benchmark policy's start: every robot airborne at once over a random free cell.
+    pub(super) fn scatter(&mut self, policy: LaunchPolicy) {
+        let spots = policy.scatter(&self.scene.map, self.swarm.len() - 1, self.seed);
+        for (k, at) in spots.into_iter().enumerate() {
+            let i = k + 1;
+            self.swarm.bodies[i].pos.x = at.x;
+            self.swarm.bodies[i].pos.y = at.y;
+            self.swarm.take_off(i, self.alg.explorer(), self.t);
+        }
+    }
+
+    /// Takes off every waiting robot that is due and whose take-off spot is clear.
+    pub(super) fn launch_due(&mut self) {
+        if self.msgs[0].says_land_here() {
+            return; // the search is over: robots still on the ground stay there
+        }
+        for i in 1..self.swarm.len() {
+            let before = self.swarm.settled_once[i - 1];
+            if self.swarm.life[i] == Life::Waiting
+                && self.m.launch.policy.due(i, self.t, self.ilp_s, before)
+                && self.spot_clear(i)
+            {
+                self.swarm.take_off(i, self.alg.explorer(), self.t);
+            }
+        }
+    }
+
+    /// Whether no robot in the air is within `launch.clear_radius_m` of robot `i`'s
+    /// take-off spot (always, with the radius 0).
+    fn spot_clear(&self, i: usize) -> bool {
+        let r = self.m.launch.clear_radius_m;
+        let spot = self.swarm.bodies[i].pos.xy();
+        r <= 0.0
+            || !(0..self.swarm.len()).any(|j| {
+                self.swarm.life[j].airborne() && (self.swarm.bodies[j].pos.xy() - spot).norm() < r
+            })
     }
 }

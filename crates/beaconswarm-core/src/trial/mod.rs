@@ -24,7 +24,7 @@ use crate::control::{Algorithm, Message};
 use crate::energy::BeaconMode;
 use crate::geom::{Vec2, Vec3};
 use crate::metrics::CoverageObserver;
-use crate::params::{LaunchPolicy, ModelParams};
+use crate::params::ModelParams;
 use crate::physics::point_mass::PointMass;
 use crate::physics::{BodyParams, Engine};
 use crate::replay::Recorder;
@@ -154,17 +154,6 @@ impl<A: Algorithm> Trial<A> {
         trial
     }
 
-    /// The benchmark policy's start: every robot airborne at once over a random free cell.
-    fn scatter(&mut self, policy: LaunchPolicy) {
-        let spots = policy.scatter(&self.scene.map, self.swarm.len() - 1, self.seed);
-        for (k, at) in spots.into_iter().enumerate() {
-            let i = k + 1;
-            self.swarm.bodies[i].pos.x = at.x;
-            self.swarm.bodies[i].pos.y = at.y;
-            self.swarm.take_off(i, self.alg.explorer(), self.t);
-        }
-    }
-
     /// Runs the trial to its end and returns its metrics.
     pub fn run(mut self) -> TrialResult {
         self.record_frame();
@@ -218,20 +207,6 @@ impl<A: Algorithm> Trial<A> {
         let at = self.swarm.bodies[i].pos.xy();
         self.scene
             .read_walls(at, &self.ray_dirs, samples, &self.sensors, &mut self.rng)
-    }
-
-    fn launch_due(&mut self) {
-        if self.msgs[0].says_land_here() {
-            return; // the search is over: robots still on the ground stay there
-        }
-        for i in 1..self.swarm.len() {
-            let before = self.swarm.settled_once[i - 1];
-            if self.swarm.life[i] == Life::Waiting
-                && self.m.launch.policy.due(i, self.t, self.ilp_s, before)
-            {
-                self.swarm.take_off(i, self.alg.explorer(), self.t);
-            }
-        }
     }
 
     fn control_step(&mut self) {

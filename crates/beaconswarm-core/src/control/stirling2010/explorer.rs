@@ -37,6 +37,9 @@ pub struct ExplorerParams {
     /// Within this of its place and not attaching, an explorer counts as holding (m;
     /// the flight-time breakdown only).
     pub hold_radius_m: f64,
+    /// An explorer farther from its goal gives way to a nearer one (false: every
+    /// explorer avoids every other, so two that head for one place both fly there).
+    pub give_way: bool,
 }
 
 /// An explorer's own memory.
@@ -107,7 +110,7 @@ pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -
     for r in obs.heard {
         let dist = r.rel.norm();
         let s = dist - 2.0 * p.body_radius_m;
-        let gives_way = !r.msg.beacon && r.msg.goal_cm > goal_cm;
+        let gives_way = p.give_way && !r.msg.beacon && r.msg.goal_cm > goal_cm;
         if !gives_way && r.dz.abs() < p.avoid_dz_m && s < p.avoid_range_m && dist > 1e-6 {
             c += r.rel * (-push(s, p) / dist);
         }

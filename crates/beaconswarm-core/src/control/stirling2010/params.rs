@@ -46,6 +46,7 @@ impl ExplorerParams {
             guide_switch_margin_m: e.guide_switch_margin_m,
             place_taken_m: e.place_taken_m,
             hold_radius_m: e.hold_radius_m,
+            give_way: e.give_way,
         }
     }
 }
