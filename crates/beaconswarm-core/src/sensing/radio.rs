@@ -42,43 +42,40 @@ impl Scene {
         p: &SensorParams,
         rng: &mut ChaCha8Rng,
     ) -> [f64; 8] {
-        if self.is_open(at) {
+        self.read_rays(at, dirs, samples, &[], 0.0, p, rng)
+    }
+
+    /// Eight readings as [`Scene::read_walls`], the rays also stopped by the bodies
+    /// (discs of `radius`) of the robots at `robots` (those near, not this one).
+    #[allow(clippy::too_many_arguments)]
+    pub fn read_rays(
+        &self,
+        at: Vec2,
+        dirs: &[Vec2; 8],
+        samples: usize,
+        robots: &[Vec2],
+        radius: f64,
+        p: &SensorParams,
+        rng: &mut ChaCha8Rng,
+    ) -> [f64; 8] {
+        let open = self.is_open(at);
+        if open && robots.is_empty() {
             return [p.ir_range_m; 8]; // what noisy_distance gives a clear ray
         }
         let k = samples.max(1);
         let mut out = [0.0; 8];
         for (o, &d) in out.iter_mut().zip(dirs) {
-            let truth = ray_to_wall(&self.map, at, d, p.ir_range_m);
-            let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
-            *o = sum / k as f64;
-        }
-        out
-    }
-
-    /// Eight readings as [`Scene::read_walls`], the rays also stopped by other robots'
-    /// bodies (`bodies`: centre and half-height band of each robot near, not this one).
-    pub fn read_walls_and_robots(
-        &self,
-        at: Vec3,
-        dirs: &[Vec2; 8],
-        bodies: &[Vec3],
-        radius: f64,
-        p: &SensorParams,
-        rng: &mut ChaCha8Rng,
-    ) -> [f64; 8] {
-        let open = self.is_open(at.xy());
-        let mut out = [0.0; 8];
-        for (o, &d) in out.iter_mut().zip(dirs) {
             let wall = if open {
                 p.ir_range_m
             } else {
-                ray_to_wall(&self.map, at.xy(), d, p.ir_range_m)
+                ray_to_wall(&self.map, at, d, p.ir_range_m)
             };
-            let truth = bodies
+            let truth = robots
                 .iter()
-                .filter_map(|b| ray_to_disc(at.xy(), d, b.xy(), radius))
+                .filter_map(|&c| ray_to_disc(at, d, c, radius))
                 .fold(wall, f64::min);
-            *o = noisy_distance(truth, p, rng);
+            let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
+            *o = sum / k as f64;
         }
         out
     }

@@ -71,13 +71,13 @@ impl<A: Algorithm> Trial<A> {
         let bodies = &self.swarm.bodies;
         self.radio.near_fliers(at.xy(), reach, |j| {
             if j != i && (bodies[j].pos.z - at.z).abs() < band {
-                near.push(bodies[j].pos);
+                near.push(bodies[j].pos.xy());
             }
         });
         let radius = self.m.body.radius_m;
-        let p = &self.sensors;
+        let (dirs, p) = (&self.ray_dirs, &self.sensors);
         self.scene
-            .read_walls_and_robots(at, &self.ray_dirs, &near, radius, p, &mut self.rng)
+            .read_rays(at.xy(), dirs, 1, &near, radius, p, &mut self.rng)
     }
 
     /// An explorer flies, attaches or lands.
