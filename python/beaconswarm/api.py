@@ -13,7 +13,7 @@ from typing import TYPE_CHECKING, Any, Literal
 import numpy as np
 
 from beaconswarm import core
-from beaconswarm.params import parse_sets, trial_defaults
+from beaconswarm.params import nested, trial_defaults
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -49,9 +49,10 @@ class TrialConfig:
 
     def set(self, **values: Any) -> TrialConfig:
         """A copy with model parameters changed: `cfg.set(radio__range_m=5.0)`."""
-        items = [f"model.{key.replace('__', '.')}={_literal(v)}" for key, v in values.items()]
+        pairs = [(f"model.{key.replace('__', '.')}", v, f"{key}={v!r}")
+                 for key, v in values.items()]
         model = {s: dict(v) for s, v in self.model.items()}
-        for section, entries in parse_sets(items, "set").items():
+        for section, entries in nested(pairs, "set").items():
             model.setdefault(section, {}).update(entries)
         return dataclasses.replace(self, model=model)
 
@@ -74,13 +75,6 @@ class TrialConfig:
 
 _SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
               "obstacle_count", "grid", "generator")
-
-
-def _literal(value: Any) -> str:
-    """A Python value as `--set` text."""
-    if isinstance(value, bool):
-        return "true" if value else "false"
-    return str(value)
 
 
 @dataclass(frozen=True)

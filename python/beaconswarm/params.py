@@ -83,18 +83,26 @@ def _nearby(key: str) -> str:
 
 def parse_sets(items: list[str] | None, flag: str = "--set") -> dict[str, dict[str, Any]]:
     """`model.SECTION.NAME=VALUE` items as the nested `model` dict of a trial config."""
-    known = by_key()
-    model: dict[str, dict[str, Any]] = {}
+    pairs = []
     for item in items or []:
         key, eq, text = item.partition("=")
-        key = key.strip()
         if not eq or not text.strip():
             raise UserError(f"{flag} {item}: expected model.SECTION.NAME=VALUE")
+        pairs.append((key.strip(), _value(text.strip()), item))
+    return nested(pairs, flag)
+
+
+def nested(pairs: list[tuple[str, Any, str]], flag: str) -> dict[str, dict[str, Any]]:
+    """(key path, value, as the user wrote it) triples as a nested `model` dict; an
+    unknown key is refused naming what there is."""
+    known = by_key()
+    model: dict[str, dict[str, Any]] = {}
+    for key, value, written in pairs:
         if key not in known:
-            raise UserError(f"{flag} {item}: no parameter {key} ({_nearby(key)}; "
+            raise UserError(f"{flag} {written}: no parameter {key} ({_nearby(key)}; "
                             "`beaconswarm params` lists them)")
         _, section, name = key.split(".")
-        model.setdefault(section, {})[name] = _value(text.strip())
+        model.setdefault(section, {})[name] = value
     return model
 
 
