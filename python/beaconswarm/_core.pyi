@@ -77,3 +77,5 @@ class Sim:
         """What robot i's controller received at the last tick."""
     def set_actions(self, actions: list[tuple[int, float, float]]) -> None:
         """Explorers' translation vectors (stirling2010_external only)."""
+    def fail(self, i: int) -> None:
+        """Robot i fails now (a beacon, not the base, or a robot in the air)."""

@@ -22,7 +22,7 @@ from beaconswarm.api import Energy, TrialConfig, TrialResult
 
 # The codes of `SimState.life`, in order.
 LIFE_STATES = ("waiting", "taking_off", "flying", "attaching", "beacon", "detaching",
-               "landing", "landed")
+               "landing", "landed", "failed")
 FLYING = LIFE_STATES.index("flying")
 EXTERNAL = "stirling2010_external"  # the algorithm whose explorers take actions
 
@@ -178,6 +178,14 @@ class Sim:
             items.append((self._robot(i), float(tx), float(ty)))
         try:
             self._sim.set_actions(items)
+        except ValueError as e:
+            raise ValueError(str(e)) from None
+
+    def fail(self, i: int) -> None:
+        """Makes robot i fail now (a beacon, not the base, or a robot in the air): it
+        stops sensing, sending and acting, and falls to the floor."""
+        try:
+            self._sim.fail(self._robot(i))
         except ValueError as e:
             raise ValueError(str(e)) from None
 

@@ -30,6 +30,8 @@ pub enum EnergyState {
     Flight,
     /// A beacon (power depends on the beacon mode).
     Beacon,
+    /// A failed robot: nothing draws power.
+    Off,
 }
 
 impl PowerParams {
@@ -37,6 +39,7 @@ impl PowerParams {
     pub fn power(&self, state: EnergyState, mode: BeaconMode) -> f64 {
         match state {
             EnergyState::Ground => self.ground_electronics_w,
+            EnergyState::Off => 0.0,
             EnergyState::Flight => self.motors_w + self.flying_electronics_w,
             EnergyState::Beacon => match mode {
                 BeaconMode::Hover => self.motors_w + self.beacon_electronics_w,
@@ -94,6 +97,7 @@ impl EnergyLedger {
                 *flight_time += secs;
             }
             EnergyState::Beacon => totals.beacon += joules,
+            EnergyState::Off => {}
         }
         totals.total += joules;
     }

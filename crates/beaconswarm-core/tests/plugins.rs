@@ -45,6 +45,7 @@ impl Algorithm for FlyEast {
             detach: false,
             pending: false,
             gave_up: false,
+            lost: None,
         }
     }
 

@@ -41,6 +41,7 @@ fn life_code(l: Life) -> u8 {
         Life::Detaching,
         Life::Landing,
         Life::Landed,
+        Life::Failed,
     ]
     .iter()
     .position(|x| *x == l)
@@ -238,5 +239,11 @@ impl Sim {
             trial.set_action(i, Vec2::new(x, y)).map_err(err)?;
         }
         Ok(())
+    }
+
+    /// Robot `i` fails now: a beacon (not the base) or a robot in the air.
+    fn fail(&self, i: usize) -> PyResult<()> {
+        let mut guard = self.lock();
+        Self::running(&mut guard)?.fail(i).map_err(err)
     }
 }

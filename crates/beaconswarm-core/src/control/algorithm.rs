@@ -67,6 +67,9 @@ pub struct Relay {
     pub pending: bool,
     /// This step the beacon gave a frontier's empty places up (no explorer came).
     pub gave_up: bool,
+    /// This step the beacon declared the neighbour with this radio source failed
+    /// (heard nothing from it for longer than its timeout).
+    pub lost: Option<u32>,
 }
 
 /// A beacon's state as the results and the viewer show it (what it would tell an

@@ -95,6 +95,21 @@ section! {
             "relative range noise (std) at range_ref_m, proportional to range";
         range_ref_m: f64 = 3.0, "m", "issue", Positive, "the range the range noise was measured at";
         bearing_std_deg: f64 = 6.1, "deg", "issue", NonNegative, "relative bearing noise (std)";
+        packet_loss: f64 = 0.0, "", "assumed (0: a perfect radio)", Unit,
+            "probability that a message is lost, independently per receiver and tick";
+    }
+}
+
+section! {
+    /// Faults injected into the robots (docs/model.md, "Failures and repair").
+    Faults "faults" {
+        beacon_per_h: f64 = 0.0, "1/h", "assumed (0: none)", NonNegative,
+            "failure rate of an attached beacon (not the base): it stops and falls to the floor";
+        explorer_per_h: f64 = 0.0, "1/h", "assumed (0: none)", NonNegative,
+            "failure rate of a robot in the air: it stops and falls to the floor";
+        battery_spread: f64 = 0.0, "", "assumed (0: identical batteries)", NonNegative,
+            "std of each robot's battery capacity relative to the nominal endurance \
+             (drawn once per robot, clipped to 0.1..1.9)";
     }
 }
 
@@ -126,6 +141,12 @@ section! {
         attach_s: f64 = 0.0, "s", "assumed (the paper gives none)", NonNegative,
             "time the ceiling attachment takes once a robot is at its perch, motors on \
              (Roberts et al. 2008's mechanism; 0: the climb is all there is)";
+        silence_timeout_s: f64 = 2.0, "s", "assumed (docs/model.md, failures)", NonNegative,
+            "a lattice link heard nothing from this long is declared failed; until then it is \
+             held with its last message (20 ticks: 30 % packet loss fakes it with p = 3e-11)";
+        repair: bool = true, "", "paper 5 (future work)", Choice("true, false"),
+            "a beacon that declares a neighbour failed asks for a replacement in its place \
+             (false: the place counts as searched, and what lay beyond is cut off)";
     }
 }
 
@@ -268,12 +289,13 @@ pub struct ModelParams {
     pub energy: Energy,
     pub coverage: Coverage,
     pub launch: Launch,
+    pub faults: Faults,
 }
 
 impl ModelParams {
     /// Every parameter's documentation, sections in order, as (section key, doc).
     pub fn docs() -> Vec<(&'static str, &'static ParamDoc)> {
-        let sections: [(&str, &[ParamDoc]); 13] = [
+        let sections: [(&str, &[ParamDoc]); 14] = [
             (Sim::KEY, Sim::DOCS),
             (Body::KEY, Body::DOCS),
             (Building::KEY, Building::DOCS),
@@ -287,6 +309,7 @@ impl ModelParams {
             (Energy::KEY, Energy::DOCS),
             (Coverage::KEY, Coverage::DOCS),
             (Launch::KEY, Launch::DOCS),
+            (Faults::KEY, Faults::DOCS),
         ];
         sections
             .into_iter()
@@ -309,6 +332,7 @@ impl ModelParams {
         self.energy.check()?;
         self.coverage.check()?;
         self.launch.check()?;
+        self.faults.check()?;
         self.check_geometry()
     }
 

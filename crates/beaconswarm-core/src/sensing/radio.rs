@@ -9,6 +9,7 @@ use crate::geom::{Vec2, Vec3};
 use crate::physics::Body;
 use crate::spatial::{SpatialGrid, StaticIndex};
 use crate::world::GridMap;
+use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
 /// The map and its open cells, where rays and radio links cannot meet a wall.
@@ -110,12 +111,24 @@ pub struct Radio {
     near: Vec<usize>,
     added: Vec<usize>,
     heard: Vec<Heard>,
+    /// Probability that a message is lost, per receiver and tick.
+    loss: f64,
+    /// The losses' own stream: a radio without loss draws nothing.
+    loss_rng: ChaCha8Rng,
 }
 
+/// The random stream of the radio's packet losses (the trial's is stream 0).
+const LOSS_STREAM: u64 = 2;
+
 impl Radio {
-    /// The radio of `n` robots on `map` with range `range` (m).
-    pub fn new(map: &GridMap, n: usize, range: f64) -> Self {
+    /// The radio of `n` robots on `map` with range `range` (m), losing each message
+    /// with probability `loss` (drawn from the trial `seed`'s own loss stream).
+    pub fn new(map: &GridMap, n: usize, range: f64, loss: f64, seed: u64) -> Self {
+        let mut loss_rng = ChaCha8Rng::seed_from_u64(seed);
+        loss_rng.set_stream(LOSS_STREAM);
         Radio {
+            loss,
+            loss_rng,
             range,
             flying: SpatialGrid::new(map.width(), map.height()),
             beacons: StaticIndex::new(map.width(), map.height()),
@@ -220,6 +233,9 @@ impl Radio {
             if k >= cached && (j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range)) {
                 continue;
             }
+            if self.loss > 0.0 && self.loss_rng.gen::<f64>() < self.loss {
+                continue;
+            }
             let other = bodies[j].pos;
             self.heard.push(Heard {
                 source: j as u32,
@@ -228,6 +244,11 @@ impl Radio {
                 msg: msgs[j],
             });
         }
+    }
+
+    /// The attached beacons that attached beacon `i` hears.
+    pub fn beacon_links(&self, i: usize) -> &[u32] {
+        &self.links[i]
     }
 
     /// What the robot that listened last heard.

@@ -88,6 +88,8 @@ pub struct TrialResult {
     pub spent_landings: u64,
     /// Times a frontier gave its empty places up because no explorer came.
     pub frontiers_given_up: u64,
+    /// Robots that failed, and the failures' detection and repair (all 0 without faults).
+    pub faults: super::FaultReport,
     /// Physics steps that found a robot's centre inside a wall (should be 0).
     pub wall_violations: u64,
     /// Control ticks simulated (0.1 s each by default).

@@ -23,6 +23,7 @@ impl<A: Algorithm> Trial<A> {
     /// A beacon relays; while it climbs, it also holds its place.
     pub(super) fn beacon_step(&mut self, i: usize) -> Message {
         let attached = self.swarm.life[i] == Life::Beacon;
+        let flown_s = self.swarm.gauge(i);
         self.listen(i, attached);
         let dt = self.m.sim.control_dt_s;
         let Mind::Beacon(mem) = &mut self.swarm.minds[i] else {
@@ -35,13 +36,15 @@ impl<A: Algorithm> Trial<A> {
         let out = self.alg.relay(mem, &obs);
         self.wants_detach |= out.pending;
         self.counts.frontiers_given_up += u64::from(out.gave_up);
+        if let Some(source) = out.lost {
+            self.faults.detected(source as usize, &self.swarm.life);
+        }
         if !attached {
             let at = self.swarm.bodies[i].pos.xy();
             let p = &self.sensors;
             let dist = self
                 .scene
                 .read_walls(at, &self.ray_dirs, 1, p, &mut self.rng);
-            let flown_s = self.swarm.flown[i];
             let (ray_dirs, heard) = (&self.ray_dirs, self.radio.heard());
             let obs = ExplorerObs {
                 dist: &dist,
@@ -86,10 +89,10 @@ impl<A: Algorithm> Trial<A> {
         let dist = self.explorer_rays(i);
         let dt = self.m.sim.control_dt_s;
         self.swarm.flown[i] += dt; // the battery gauge counts this step's flight
+        let flown_s = self.swarm.gauge(i);
         let Mind::Explorer(mem) = &mut self.swarm.minds[i] else {
             return Message::EXPLORER;
         };
-        let flown_s = self.swarm.flown[i];
         let (ray_dirs, heard) = (&self.ray_dirs, self.radio.heard());
         let obs = ExplorerObs {
             dist: &dist,

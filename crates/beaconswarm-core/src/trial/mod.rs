@@ -8,6 +8,7 @@
 mod breakdown;
 mod config;
 mod control;
+mod faults;
 mod launch;
 mod motion;
 mod record;
@@ -17,6 +18,7 @@ mod step;
 
 pub use breakdown::FlightParts;
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
+pub use faults::{FailedRobot, FailedRole, FaultReport};
 pub use robot::Life;
 pub use step::{step_with, Observation, Role, Snapshot, Steppable};
 
@@ -31,6 +33,7 @@ use crate::replay::Recorder;
 use crate::sensing::radio::{Radio, Scene};
 use crate::sensing::{gauss, ray_dirs, SensorParams};
 use breakdown::Breakdown;
+use faults::Faults;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::Swarm;
@@ -73,6 +76,7 @@ pub struct Trial<A: Algorithm> {
     recorder: Option<Recorder>,
     counts: Counters,
     breakdown: Breakdown,
+    faults: Faults,
     /// A beacon may still change the network: the search is not finished.
     wants_detach: bool,
     /// Consecutive ticks in which no robot's message changed.
@@ -98,7 +102,7 @@ impl<A: Algorithm> Trial<A> {
         let base_beacon = alg.base();
         let mut msgs = vec![Message::default(); n];
         msgs[0] = alg.message(&base_beacon);
-        let swarm = Swarm::new(
+        let mut swarm = Swarm::new(
             base_beacon,
             n,
             ground,
@@ -106,6 +110,8 @@ impl<A: Algorithm> Trial<A> {
             m.energy.clone(),
             cfg.beacon_mode,
         );
+        let mut faults = Faults::new(&m, cfg.seed);
+        swarm.capacity = faults.capacities(m.faults.battery_spread, n);
         let coverage = CoverageObserver::new(&cfg.map, &m.coverage, Vec2::new(base.0, base.1));
         let recorder = (cfg.replay_hz > 0.0).then(|| {
             Recorder::new(
@@ -122,7 +128,13 @@ impl<A: Algorithm> Trial<A> {
                 cfg.map.width(),
                 cfg.map.height(),
             )),
-            radio: Radio::new(&cfg.map, n, sensors.radio_range_m),
+            radio: Radio::new(
+                &cfg.map,
+                n,
+                sensors.radio_range_m,
+                m.radio.packet_loss,
+                cfg.seed,
+            ),
             rng: ChaCha8Rng::seed_from_u64(cfg.seed),
             scene: Scene::new(cfg.map, &sensors),
             algorithm: cfg.algorithm,
@@ -140,6 +152,7 @@ impl<A: Algorithm> Trial<A> {
             recorder,
             counts: Counters::default(),
             breakdown: Breakdown::new(n),
+            faults,
             wants_detach: false,
             quiet_ticks: 0,
             t: 0.0,
@@ -211,12 +224,14 @@ impl<A: Algorithm> Trial<A> {
 
     fn control_step(&mut self) {
         self.launch_due();
+        self.inject_faults();
         let life = &self.swarm.life;
         self.radio
             .sync_beacons(&self.scene, &self.swarm.bodies, |i| life[i] == Life::Beacon);
         let moving = self.swarm.bodies.iter().zip(life);
         self.radio
             .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
+        self.watch_network();
         self.wants_detach = false;
         for i in 0..self.swarm.len() {
             let life = self.swarm.life[i];

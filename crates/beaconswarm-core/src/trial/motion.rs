@@ -67,6 +67,7 @@ impl<A: Algorithm> Trial<A> {
                     self.swarm.rays[i] = self.read_walls(i, self.sensors.beacon_wall_samples);
                     let at = self.swarm.bodies[i].pos.xy();
                     self.coverage.attached(&self.scene.map, at);
+                    self.faults.attached(at, self.t);
                 }
                 Life::Landing if z <= floor + 0.02 => self.swarm.touch_down(i, self.t),
                 _ => {}

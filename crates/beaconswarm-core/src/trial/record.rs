@@ -11,6 +11,7 @@ const GROUND: u8 = 0;
 const EXPLORER: u8 = 1;
 const BEACON: u8 = 2;
 const REDEPLOYING: u8 = 3;
+const FAILED: u8 = 4;
 
 impl<A: Algorithm> Trial<A> {
     /// Records a replay frame if one is due.
@@ -29,6 +30,7 @@ impl<A: Algorithm> Trial<A> {
                     (state, r.dir.map_or(-1, |d| d as i8), r.fwd, r.rev)
                 }
                 (_, Life::Detaching) => (REDEPLOYING, -1, 0, 0),
+                (_, Life::Failed) => (FAILED, -1, 0, 0),
                 (_, l) if l.airborne() => (EXPLORER, -1, 0, 0),
                 _ => (GROUND, -1, 0, 0),
             };
@@ -72,6 +74,7 @@ impl<A: Algorithm> Trial<A> {
             landed: self.swarm.count(Life::Landed),
             spent_landings: c.spent_landings,
             frontiers_given_up: c.frontiers_given_up,
+            faults: std::mem::take(&mut self.faults.report),
             wall_violations: c.wall_violations,
             ticks: c.ticks,
             robot_steps: c.robot_steps,

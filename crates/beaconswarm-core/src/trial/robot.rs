@@ -3,7 +3,8 @@
 //! body's motion and its energy state in step.
 //!
 //! waiting -> taking off -> flying -> attaching -> beacon -> detaching -> flying ...
-//! and flying -> landing -> landed. Per-robot state is kept as arrays (the physics
+//! and flying -> landing -> landed; any robot but the base -> failed (faults.rs).
+//! Per-robot state is kept as arrays (the physics
 //! substeps read only the compact phase and target arrays).
 
 use crate::control::{Activity, Algorithm};
@@ -22,6 +23,8 @@ pub enum Life {
     Detaching,
     Landing,
     Landed,
+    /// Stopped for good (a fault): off the radio, on the floor where it fell.
+    Failed,
 }
 
 impl Life {
@@ -35,13 +38,14 @@ impl Life {
 
     /// On the radio: every robot but those on the ground.
     pub fn heard(self) -> bool {
-        !matches!(self, Life::Waiting | Life::Landed)
+        !matches!(self, Life::Waiting | Life::Landed | Life::Failed)
     }
 
     fn energy_state(self) -> EnergyState {
         match self {
             Life::Waiting | Life::Landed => EnergyState::Ground,
             Life::Beacon => EnergyState::Beacon,
+            Life::Failed => EnergyState::Off,
             _ => EnergyState::Flight,
         }
     }
@@ -78,6 +82,8 @@ pub struct Swarm<A: Algorithm> {
     pub activity: Vec<Activity>,
     /// Seconds each climbing robot has held at its perch (its attachment gripping).
     pub gripping: Vec<f64>,
+    /// Each robot's battery capacity relative to the nominal one (faults.battery_spread).
+    pub capacity: Vec<f64>,
     pub energy: EnergyLedger,
 }
 
@@ -118,6 +124,7 @@ impl<A: Algorithm> Swarm<A> {
             redeployed: vec![false; n],
             activity: vec![Activity::Travel; n],
             gripping: vec![0.0; n],
+            capacity: vec![1.0; n],
             energy: EnergyLedger::new(power, mode, initial),
         }
     }
@@ -179,6 +186,24 @@ impl<A: Algorithm> Swarm<A> {
         self.bodies[i].motion = Motion::Off;
         self.settled_once[i] = true;
         self.set_life(i, Life::Landed, t);
+    }
+
+    /// Robot `i` fails: it stops sensing, sending and acting, and falls to `floor`.
+    pub fn fail(&mut self, i: usize, floor: f64, t: f64) {
+        let body = &mut self.bodies[i];
+        body.motion = Motion::Off;
+        body.vel = Vec3::default();
+        body.pos.z = floor;
+        self.minds[i] = Mind::Idle;
+        self.targets[i] = Vec2::default();
+        // Done with, as a landed robot is (the one-at-a-time launch waits for no more).
+        self.settled_once[i] = true;
+        self.set_life(i, Life::Failed, t);
+    }
+
+    /// Robot `i`'s battery gauge: seconds of flight so far, in nominal-battery seconds.
+    pub fn gauge(&self, i: usize) -> f64 {
+        self.flown[i] / self.capacity[i]
     }
 
     /// How many robots are in phase `life`.

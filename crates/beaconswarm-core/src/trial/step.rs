@@ -83,6 +83,8 @@ pub trait Steppable: Send {
     /// Hands explorer `i` its translation vector T (m) from the next tick on;
     /// Err if the trial's algorithm takes no external actions or `i` is no robot.
     fn set_action(&mut self, i: usize, t: Vec2) -> Result<(), String>;
+    /// Robot `i` fails now (a beacon, not the base, or a robot in the air; Err otherwise).
+    fn fail(&mut self, i: usize) -> Result<(), String>;
     /// Robots in the trial, the base beacon included.
     fn len(&self) -> usize;
     /// Whether the trial has no robots (never: the base is one).
@@ -193,6 +195,10 @@ impl<A: Algorithm> Steppable for Trial<A> {
             ));
         }
         Ok(())
+    }
+
+    fn fail(&mut self, i: usize) -> Result<(), String> {
+        Trial::fail(self, i)
     }
 
     fn len(&self) -> usize {

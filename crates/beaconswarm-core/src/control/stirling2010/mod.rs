@@ -72,6 +72,7 @@ impl Algorithm for Stirling2010 {
             detach: out.detach,
             pending: out.pending,
             gave_up: out.gave_up,
+            lost: out.lost,
         }
     }
 

@@ -24,6 +24,8 @@ impl BeaconParams {
             strict_dfs: b.strict_dfs,
             frontier_patience_ilps: b.frontier_patience_ilps,
             frontier_patience_min_s: b.frontier_patience_min_s,
+            silence_timeout_s: b.silence_timeout_s,
+            repair: b.repair,
         }
     }
 }

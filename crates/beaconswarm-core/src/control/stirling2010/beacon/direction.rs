@@ -2,19 +2,17 @@
 
 use super::{BeaconMemory, Label};
 use crate::control::message::{Dir, Message, HOP_MAX};
-use crate::control::Heard;
 
 /// The labelled beacon direction whose message maximises `key`; ties go clockwise from North.
 pub(super) fn best_dir(
     labels: &[Label; 4],
-    heard: &[Heard],
     allowed: impl Fn(usize) -> bool,
     key: impl Fn(&Message) -> i32,
 ) -> Option<Dir> {
     let mut best: Option<(i32, Dir)> = None;
     for (d, label) in labels.iter().enumerate() {
-        if let Label::Beacon(k) = *label {
-            let v = key(&heard[k].msg);
+        if let Label::Beacon(link) = *label {
+            let v = key(&link.msg);
             if allowed(d) && best.is_none_or(|(bv, _)| v > bv) {
                 best = Some((v, d as Dir));
             }
@@ -28,20 +26,37 @@ pub(super) fn best_dir(
 /// (across a corner, say) is not one of its links.
 pub(super) fn lattice<'a>(
     labels: &'a [Label; 4],
-    heard: &'a [Heard],
 ) -> impl Iterator<Item = Message> + 'a {
     labels.iter().filter_map(move |l| match *l {
-        Label::Beacon(k) => Some(heard[k].msg),
+        Label::Beacon(link) => Some(link.msg),
         _ => None,
     })
 }
 
 /// Forwards hop-count from the neighbours: the smallest known plus one (the base: 1).
-pub(super) fn forwards(mem: &BeaconMemory, links: impl Iterator<Item = Message>) -> u8 {
+/// A beacon cut off from the base takes only a route shorter than the one it lost,
+/// until `hold_s` has passed (its own deeper neighbours still repeat the old one).
+pub(super) fn forwards(
+    mem: &mut BeaconMemory,
+    links: impl Iterator<Item = Message>,
+    dt: f64,
+    hold_s: f64,
+) -> u8 {
     if mem.is_base {
         return 1;
     }
-    match links.filter(|m| m.fwd > 0).map(|m| m.fwd).min() {
+    let lost = mem.lost_fwd;
+    let shortest = if lost > 0 {
+        mem.cut_off_s += dt;
+        let shortest = links.filter(|m| m.fwd > 0 && m.fwd < lost).map(|m| m.fwd).min();
+        if shortest.is_some() || mem.cut_off_s + 1e-9 >= hold_s {
+            mem.lost_fwd = 0;
+        }
+        shortest
+    } else {
+        links.filter(|m| m.fwd > 0).map(|m| m.fwd).min()
+    };
+    match shortest {
         Some(m) if m < HOP_MAX - 1 => m + 1,
         _ => 0,
     }
@@ -68,11 +83,10 @@ pub(super) fn relay_max(
 pub(super) fn has_deeper_unblocked(
     mem: &BeaconMemory,
     labels: &[Label; 4],
-    heard: &[Heard],
     blocked: &impl Fn(usize) -> bool,
 ) -> bool {
     labels.iter().enumerate().any(|(d, l)| match *l {
-        Label::Beacon(k) => !blocked(d) && (heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd),
+        Label::Beacon(link) => !blocked(d) && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd),
         _ => false,
     })
 }
@@ -85,12 +99,11 @@ pub(super) fn has_deeper_unblocked(
 pub(super) fn deeper_points_back(
     mem: &BeaconMemory,
     labels: &[Label; 4],
-    heard: &[Heard],
     d: usize,
 ) -> bool {
     match labels[d] {
-        Label::Beacon(k) => {
-            let m = heard[k].msg;
+        Label::Beacon(link) => {
+            let m = link.msg;
             usize::from(m.dir) == (d + 2) % 4 && (m.fwd == 0 || m.fwd > mem.fwd)
         }
         _ => false,
@@ -101,19 +114,22 @@ pub(super) fn deeper_points_back(
 pub(super) fn choose_direction(
     mem: &BeaconMemory,
     labels: &[Label; 4],
-    heard: &[Heard],
     empty: Option<usize>,
     blocked: &impl Fn(usize) -> bool,
     strict_dfs: bool,
 ) -> Option<Dir> {
     let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
     if !mem.redeploying {
+        // A failed neighbour's place first: what lies beyond it is cut off.
+        if let Some(d) = (0..4).find(|&d| mem.gap[d] && mem.empty[d]) {
+            return Some(d as Dir);
+        }
         if strict_dfs && !mem.open_space {
             let onward = |d: usize| match labels[d] {
                 Label::Empty => mem.empty[d],
-                Label::Beacon(k) => {
-                    let deeper = heard[k].msg.fwd == 0 || heard[k].msg.fwd > mem.fwd;
-                    deeper && !blocked(d) && !deeper_points_back(mem, labels, heard, d)
+                Label::Beacon(link) => {
+                    let deeper = link.msg.fwd == 0 || link.msg.fwd > mem.fwd;
+                    deeper && !blocked(d) && !deeper_points_back(mem, labels, d)
                 }
                 _ => false,
             };
@@ -125,12 +141,11 @@ pub(super) fn choose_direction(
             return Some(d as Dir);
         }
         let deploy = if mem.open_space {
-            best_dir(labels, heard, |d| !blocked(d), |m| m.rev as i32)
+            best_dir(labels, |d| !blocked(d), |m| m.rev as i32)
         } else {
-            let sends_back = |d: usize| deeper_points_back(mem, labels, heard, d);
+            let sends_back = |d: usize| deeper_points_back(mem, labels, d);
             best_dir(
                 labels,
-                heard,
                 |d| !blocked(d) && !sends_back(d),
                 unknown_deepest,
             )
@@ -140,11 +155,10 @@ pub(super) fn choose_direction(
         }
     }
     if mem.rev > 0 {
-        return best_dir(labels, heard, |_| true, |m| m.rev as i32);
+        return best_dir(labels, |_| true, |m| m.rev as i32);
     }
     best_dir(
         labels,
-        heard,
         |_| true,
         |m| {
             if m.fwd == 0 {

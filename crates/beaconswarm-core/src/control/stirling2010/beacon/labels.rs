@@ -2,7 +2,7 @@
 //! from averaged readings of the beacons it hears.
 
 use super::{BeaconMemory, BeaconParams};
-use crate::control::{dir_vec, BeaconObs, Dir, Heard};
+use crate::control::{dir_vec, BeaconObs, Dir, Heard, Message};
 use crate::geom::Vec2;
 
 /// How a beacon labels one cardinal direction (Fig. 3).
@@ -12,8 +12,25 @@ pub enum Label {
     Obstacle,
     /// No link, but a beacon is heard near where a new one would go (an irregular lattice).
     Occupied,
-    /// A beacon there: its index in `BeaconObs::heard`.
-    Beacon(usize),
+    /// A beacon there, the link in that direction.
+    Beacon(Link),
+}
+
+/// A lattice link: the neighbour's radio source and its message (this step's, or the
+/// last one heard while a silent link is held).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct Link {
+    pub source: u32,
+    pub msg: Message,
+}
+
+/// A link declared failed this step: silent for longer than the timeout.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub struct LostLink {
+    /// The direction it was the link in.
+    pub dir: usize,
+    /// The last message heard from it.
+    pub last: Link,
 }
 
 /// The most beacons whose positions a beacon averages (a lattice has 4 near ones).
@@ -90,13 +107,16 @@ fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
-/// link is kept while heard within `sector_keep_deg`; an empty one takes the nearest
-/// beacon heard within `sector_half_width_deg`. Without a link: obstacle or empty.
+/// link is kept while heard within `sector_keep_deg`, and held with its last message
+/// while it is silent (not heard at all: a packet lost, or the robot failed) for less
+/// than `silence_timeout_s`; then it is declared lost (at most one per step, returned).
+/// An empty direction takes the nearest beacon heard within `sector_half_width_deg`.
+/// Without a link: obstacle or empty.
 pub fn label_directions(
     mem: &mut BeaconMemory,
     obs: &BeaconObs<'_>,
     p: &BeaconParams,
-) -> [Label; 4] {
+) -> ([Label; 4], Option<LostLink>) {
     let mut labels = [Label::Empty; 4];
     let (strict, keep, sure) = (
         p.sector_half_width_deg.to_radians().cos(),
@@ -106,43 +126,67 @@ pub fn label_directions(
     mem.track.update(obs.heard);
     let track = mem.track;
     let rel = |h: &Heard| track.rel(h);
-    let beacons = || obs.heard.iter().enumerate().filter(|(_, h)| h.msg.beacon);
+    let beacons = || obs.heard.iter().filter(|h| h.msg.beacon);
+    let link = |h: &Heard| Label::Beacon(Link {
+        source: h.source,
+        msg: h.msg,
+    });
+    let mut lost = None;
     for (d, label) in labels.iter_mut().enumerate() {
-        let kept = beacons().find(|(_, h)| h.source == mem.links[d] && within(rel(h), d, keep));
-        if let Some((k, _)) = kept {
-            *label = Label::Beacon(k);
+        let source = mem.links[d];
+        if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, keep)) {
+            *label = link(h);
+            mem.silent_s[d] = 0.0;
+        } else if source != u32::MAX && !obs.heard.iter().any(|h| h.source == source) {
+            mem.silent_s[d] += obs.dt;
+            let last = Link {
+                source,
+                msg: mem.link_msgs[d],
+            };
+            if mem.silent_s[d] + 1e-9 < p.silence_timeout_s || lost.is_some() {
+                *label = Label::Beacon(last);
+            } else {
+                lost = Some(LostLink { dir: d, last });
+            }
         }
     }
     for d in 0..4 {
         if labels[d] != Label::Empty {
             continue;
         }
-        let taken = |k: usize| labels.contains(&Label::Beacon(k));
+        let taken = |h: &Heard| {
+            labels
+                .iter()
+                .any(|l| matches!(l, Label::Beacon(k) if k.source == h.source))
+        };
         let settled = |h: &Heard| track.readings(h) >= p.link_min_readings;
         let accepted =
             |h: &Heard| within(rel(h), d, strict) && (settled(h) || within(rel(h), d, sure));
         let nearest = beacons()
-            .filter(|&(k, h)| !taken(k) && accepted(h))
-            .min_by(|a, b| rel(a.1).norm().total_cmp(&rel(b.1).norm()));
-        if let Some((k, _)) = nearest {
-            labels[d] = Label::Beacon(k);
+            .filter(|h| !taken(h) && accepted(h))
+            .min_by(|a, b| rel(a).norm().total_cmp(&rel(b).norm()));
+        if let Some(h) = nearest {
+            labels[d] = link(h);
         }
     }
     for (d, label) in labels.iter_mut().enumerate() {
-        mem.links[d] = match *label {
-            Label::Beacon(k) => obs.heard[k].source,
-            _ => u32::MAX,
+        (mem.links[d], mem.link_msgs[d]) = match *label {
+            Label::Beacon(k) => (k.source, k.msg),
+            _ => (u32::MAX, Message::default()),
         };
+        if !matches!(label, Label::Beacon(_)) {
+            mem.silent_s[d] = 0.0;
+        }
         let spot = dir_vec(d as Dir) * p.interspace_m;
         if *label == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
         } else if *label == Label::Empty
-            && beacons().any(|(_, h)| (rel(h) - spot).norm() < p.occupied_radius_m)
+            && beacons().any(|h| (rel(h) - spot).norm() < p.occupied_radius_m)
         {
             *label = Label::Occupied;
         }
     }
-    labels
+    (labels, lost)
 }
 
 /// Open space: some quadrant is free (two adjacent cardinals and the diagonal between).

@@ -18,11 +18,11 @@ mod labels;
 #[cfg(test)]
 mod tests;
 
-pub use labels::{is_open_space, label_directions, Label};
+pub use labels::{is_open_space, label_directions, Label, Link, LostLink};
 
 use super::super::message::{Dir, Message};
 use super::super::message::{HOP_MAX, ROOM_HOP_MAX};
-use super::super::{BeaconObs, Heard};
+use super::super::BeaconObs;
 use direction::{choose_direction, forwards, has_deeper_unblocked, lattice, relay_max};
 use labels::NeighbourTrack;
 
@@ -65,6 +65,13 @@ pub struct BeaconParams {
     pub frontier_patience_ilps: f64,
     /// The shortest patience (s), for short inter-launch periods.
     pub frontier_patience_min_s: f64,
+    /// A link heard nothing from for this long is declared failed (s); until then it
+    /// is held with its last message (a lost packet is not a lost neighbour). It is
+    /// also how long a beacon cut off from the base refuses longer routes home.
+    pub silence_timeout_s: f64,
+    /// A beacon that declares a neighbour failed asks for a replacement in its place
+    /// (false: it treats the place as searched, and what lay beyond is cut off).
+    pub repair: bool,
 }
 
 /// A beacon's own memory.
@@ -82,6 +89,17 @@ pub struct BeaconMemory {
     pub links: [u32; 4],
     /// The directions labelled empty and unblocked: where this frontier wants a beacon.
     pub empty: [bool; 4],
+    /// The last message of each direction's link.
+    link_msgs: [Message; 4],
+    /// Seconds each direction's link has been silent (not heard at all).
+    silent_s: [f64; 4],
+    /// Where a failed neighbour was: this beacon wants a replacement there first.
+    pub gap: [bool; 4],
+    /// Cut off from the base: the forwards hop-count it had (0: not cut off). Until a
+    /// route shorter than that is heard, or the timeout has passed, it sends 0, so
+    /// the hop-counts beyond a failure cannot count up for ever through each other.
+    lost_fwd: u8,
+    cut_off_s: f64,
     /// Running averages of where the beacons heard are.
     track: NeighbourTrack,
     wait_s: f64,
@@ -103,6 +121,8 @@ pub struct BeaconDecision {
     pub pending: bool,
     /// This step the beacon gave its empty places up (no explorer came).
     pub gave_up: bool,
+    /// This step the beacon declared the link with this radio source failed.
+    pub lost: Option<u32>,
 }
 
 impl BeaconMemory {
@@ -119,6 +139,11 @@ impl BeaconMemory {
             dir: 0,
             links: [u32::MAX; 4],
             empty: [false; 4],
+            link_msgs: [Message::default(); 4],
+            silent_s: [0.0; 4],
+            gap: [false; 4],
+            lost_fwd: 0,
+            cut_off_s: 0.0,
             track: NeighbourTrack::default(),
             wait_s: 0.0,
             idle_s: 0.0,
@@ -141,20 +166,32 @@ impl BeaconMemory {
 
 /// One control step of a beacon.
 pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> BeaconDecision {
-    let labels = label_directions(mem, obs, p);
+    let before = (mem.links, mem.link_msgs);
+    let (labels, lost) = label_directions(mem, obs, p);
     mem.open_space = is_open_space(obs.dist, p);
-    record_searched(mem, &labels, obs.heard);
+    record_searched(mem, &labels);
+    if let Some(l) = lost {
+        mark_lost(mem, l, p);
+    }
+    for (gap, label) in mem.gap.iter_mut().zip(&labels) {
+        *gap &= *label == Label::Empty;
+    }
+    if route_home_lost(mem, before, &labels, lost) {
+        mem.lost_fwd = mem.fwd;
+        mem.cut_off_s = 0.0;
+    }
     let (patient, gave_up) = give_up_if_starved(mem, &labels, obs, p);
-    let blocked = |d: usize| mem.searched[d] || labels[d] == Label::Obstacle;
+    let searched = mem.searched;
+    let blocked = |d: usize| searched[d] || labels[d] == Label::Obstacle;
     mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
     let empty = (0..4).find(|&d| mem.empty[d]);
     let frontier = empty.is_some();
 
-    mem.fwd = forwards(mem, lattice(&labels, obs.heard));
+    mem.fwd = forwards(mem, lattice(&labels), obs.dt, p.silence_timeout_s);
     let last_rev = mem.rev;
-    mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels, obs.heard), |m| m.rev);
+    mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels), |m| m.rev);
     mem.room_rev = if mem.open_space {
-        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels, obs.heard), |m| {
+        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels), |m| {
             m.room_rev
         })
     } else {
@@ -163,10 +200,10 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     mem.redeploying = if mem.open_space {
         mem.room_rev == 0
     } else {
-        !frontier && !has_deeper_unblocked(mem, &labels, obs.heard, &blocked)
+        !frontier && !has_deeper_unblocked(mem, &labels, &blocked)
     };
     mem.dir =
-        choose_direction(mem, &labels, obs.heard, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
+        choose_direction(mem, &labels, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
@@ -174,7 +211,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         && mem.rev > 0
         && mem.rev >= last_rev
         && mem.fwd > 0
-        && lattice(&labels, obs.heard).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
+        && lattice(&labels).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
     mem.wait_s = if eligible { mem.wait_s + obs.dt } else { 0.0 };
     let explorer_near = obs
         .heard
@@ -186,7 +223,41 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         wants_detach: eligible,
         pending: eligible || patient,
         gave_up,
+        lost: lost.map(|l| l.last.source),
     }
+}
+
+/// A neighbour declared failed: its place becomes a gap to refill first if the
+/// repair is on and the place matters (it was still deploying, or on this beacon's
+/// route home); otherwise it is recorded as searched (a redeploying neighbour
+/// deeper than us had searched what lies beyond it).
+fn mark_lost(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) {
+    let toward_home = l.last.msg.fwd > 0 && l.last.msg.fwd < mem.fwd;
+    let refill = p.repair && (!l.last.msg.redeploying || toward_home);
+    mem.gap[l.dir] = refill;
+    mem.searched[l.dir] = !refill;
+}
+
+/// Whether this beacon's route home has just gone: a link that offered a shorter
+/// forwards hop-count than ours was declared failed, or now says it has none, and no
+/// other link offers one.
+fn route_home_lost(
+    mem: &BeaconMemory,
+    (links, msgs): ([u32; 4], [Message; 4]),
+    labels: &[Label; 4],
+    lost: Option<LostLink>,
+) -> bool {
+    let had = mem.fwd;
+    let offers = |m: &Message| m.fwd > 0 && m.fwd < had;
+    if mem.is_base || had == 0 || lattice(labels).any(|m| offers(&m)) {
+        return false;
+    }
+    let failed = lost.is_some_and(|l| offers(&l.last.msg));
+    let unknown = (0..4).any(|d| {
+        matches!(labels[d], Label::Beacon(k) if k.source == links[d] && k.msg.fwd == 0)
+            && offers(&msgs[d])
+    });
+    failed || unknown
 }
 
 /// A frontier that asks for a beacon (its desired direction points at an empty
@@ -226,13 +297,13 @@ fn give_up_if_starved(
 }
 
 /// Records as searched each direction whose beacon is redeploying with forwards >= ours.
-fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], heard: &[Heard]) {
+fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4]) {
     if mem.fwd == 0 {
         return;
     }
     for (d, label) in labels.iter().enumerate() {
-        if let Label::Beacon(k) = *label {
-            let m = heard[k].msg;
+        if let Label::Beacon(link) = *label {
+            let m = link.msg;
             if m.redeploying && m.fwd >= mem.fwd {
                 mem.searched[d] = true;
             } else if !m.redeploying {
