@@ -256,6 +256,7 @@ impl<'a> IdealWorld<'a> {
             dist: &robot.rays,
             heard: &heard,
             dt: self.m.sim.control_dt_s,
+            attached: true,
         };
         let out = beacon::step(mem, &obs, &self.beacon);
         if out.detach && i != 0 {

@@ -30,6 +30,8 @@ pub struct BeaconObs<'a> {
     pub heard: &'a [Heard],
     /// Control period (s).
     pub dt: f64,
+    /// Attached to the ceiling (false while it still climbs to its place).
+    pub attached: bool,
 }
 
 /// What an explorer does next.

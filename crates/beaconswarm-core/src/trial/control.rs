@@ -31,7 +31,12 @@ impl<A: Algorithm> Trial<A> {
         };
         let heard = self.radio.heard();
         let dist = &self.swarm.rays[i];
-        let obs = BeaconObs { dist, heard, dt };
+        let obs = BeaconObs {
+            dist,
+            heard,
+            dt,
+            attached,
+        };
         super::step::keep_beacon(&mut self.observed, i, self.counts.ticks, &obs);
         let out = self.alg.relay(mem, &obs);
         self.wants_detach |= out.pending;

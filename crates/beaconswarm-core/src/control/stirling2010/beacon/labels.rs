@@ -107,9 +107,11 @@ fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
-/// link is kept while heard within `sector_keep_deg`, and held with its last message
-/// while it is silent (not heard at all: a packet lost, or the robot failed) for less
-/// than `silence_timeout_s`; then it is declared lost (at most one per step, returned).
+/// link is kept while heard within `sector_keep_deg`. A link heard since this beacon
+/// attached is held with its last message while it is silent (not heard at all: a
+/// packet lost, or the robot failed) for less than `silence_timeout_s`, then declared
+/// lost (at most one per step, returned); one heard only while it climbed is dropped
+/// when silent (the climb moved it, and the neighbour may now be out of range).
 /// An empty direction takes the nearest beacon heard within `sector_half_width_deg`.
 /// Without a link: obstacle or empty.
 pub fn label_directions(
@@ -137,7 +139,8 @@ pub fn label_directions(
         if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, keep)) {
             *label = link(h);
             mem.silent_s[d] = 0.0;
-        } else if source != u32::MAX && !obs.heard.iter().any(|h| h.source == source) {
+            mem.watched[d] |= obs.attached;
+        } else if mem.watched[d] && !obs.heard.iter().any(|h| h.source == source) {
             mem.silent_s[d] += obs.dt;
             let last = Link {
                 source,
@@ -170,10 +173,12 @@ pub fn label_directions(
         }
     }
     for (d, label) in labels.iter_mut().enumerate() {
-        (mem.links[d], mem.link_msgs[d]) = match *label {
+        let link = match *label {
             Label::Beacon(k) => (k.source, k.msg),
             _ => (u32::MAX, Message::default()),
         };
+        mem.watched[d] &= link.0 == mem.links[d];
+        (mem.links[d], mem.link_msgs[d]) = link;
         if !matches!(label, Label::Beacon(_)) {
             mem.silent_s[d] = 0.0;
         }

@@ -93,6 +93,9 @@ pub struct BeaconMemory {
     link_msgs: [Message; 4],
     /// Seconds each direction's link has been silent (not heard at all).
     silent_s: [f64; 4],
+    /// Whether each direction's link has been heard since this beacon attached: only
+    /// such a link's silence means a failure.
+    watched: [bool; 4],
     /// Where a failed neighbour was: this beacon wants a replacement there first.
     pub gap: [bool; 4],
     /// Cut off from the base: the forwards hop-count it had (0: not cut off). Until a
@@ -121,7 +124,7 @@ pub struct BeaconDecision {
     pub pending: bool,
     /// This step the beacon gave its empty places up (no explorer came).
     pub gave_up: bool,
-    /// This step the beacon declared the link with this radio source failed.
+    /// This step the beacon declared the neighbour with this radio source failed.
     pub lost: Option<u32>,
 }
 
@@ -141,6 +144,7 @@ impl BeaconMemory {
             empty: [false; 4],
             link_msgs: [Message::default(); 4],
             silent_s: [0.0; 4],
+            watched: [false; 4],
             gap: [false; 4],
             lost_fwd: 0,
             cut_off_s: 0.0,
@@ -170,9 +174,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     let (labels, lost) = label_directions(mem, obs, p);
     mem.open_space = is_open_space(obs.dist, p);
     record_searched(mem, &labels);
-    if let Some(l) = lost {
-        mark_lost(mem, l, p);
-    }
+    let failed = lost.filter(|&l| on_silent(mem, l, p));
     for (gap, label) in mem.gap.iter_mut().zip(&labels) {
         *gap &= *label == Label::Empty;
     }
@@ -223,19 +225,22 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         wants_detach: eligible,
         pending: eligible || patient,
         gave_up,
-        lost: lost.map(|l| l.last.source),
+        lost: failed.map(|l| l.last.source),
     }
 }
 
-/// A neighbour declared failed: its place becomes a gap to refill first if the
-/// repair is on and the place matters (it was still deploying, or on this beacon's
-/// route home); otherwise it is recorded as searched (a redeploying neighbour
-/// deeper than us had searched what lies beyond it).
-fn mark_lost(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) {
-    let toward_home = l.last.msg.fwd > 0 && l.last.msg.fwd < mem.fwd;
-    let refill = p.repair && (!l.last.msg.redeploying || toward_home);
+/// A link silent past the timeout. A neighbour still deploying never leaves on its
+/// own: it is declared failed (true), and its place becomes a gap to refill first if
+/// the repair is on. A redeploying one may have detached and flown out of range
+/// unheard (a lossy radio can miss the few messages it sends as it leaves; its
+/// labels need not show us as its link): its place is recorded as searched, as when
+/// it is heard leaving, and so is a failed neighbour's when the repair is off.
+fn on_silent(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) -> bool {
+    let failed = !l.last.msg.redeploying;
+    let refill = failed && p.repair;
     mem.gap[l.dir] = refill;
     mem.searched[l.dir] = !refill;
+    failed
 }
 
 /// Whether this beacon's route home has just gone: a link that offered a shorter

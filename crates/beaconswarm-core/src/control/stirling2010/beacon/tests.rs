@@ -20,6 +20,7 @@ fn step_once(mem: &mut BeaconMemory, dist: &[f64; 8], heard: &[Heard]) -> Beacon
             dist,
             heard,
             dt: 0.1,
+            attached: true,
         },
         &BeaconParams::default(),
     )
@@ -97,6 +98,7 @@ fn dead_end_redeploys_and_detaches_after_the_wait() {
                 dist: &dist,
                 heard: &heard,
                 dt: 0.1,
+                attached: true,
             },
             &p,
         );
