@@ -40,6 +40,9 @@ pub struct ExplorerParams {
     /// An explorer farther from its goal gives way to a nearer one (false: every
     /// explorer avoids every other, so two that head for one place both fly there).
     pub give_way: bool,
+    /// A guide not heard for up to this long is kept, flown by on the last reading
+    /// (s; 0 with a perfect radio: an unheard guide is out of range).
+    pub guide_hold_s: f64,
 }
 
 /// An explorer's own memory.
@@ -55,6 +58,9 @@ pub struct ExplorerMemory {
     dir: Dir,
     /// What the last step did (the flight-time breakdown reads it).
     pub activity: Activity,
+    /// The guide's last message, and for how long it has not been heard (s).
+    guide_msg: Message,
+    unheard_s: f64,
 }
 
 impl Default for ExplorerMemory {
@@ -66,6 +72,8 @@ impl Default for ExplorerMemory {
             committed: false,
             dir: 0,
             activity: Activity::Travel,
+            guide_msg: Message::default(),
+            unheard_s: 0.0,
         }
     }
 }
@@ -123,7 +131,8 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     if obs.flown_s > p.endurance_s {
         return ExplorerAction::LandSpent;
     }
-    let Some(beacon) = choose_guide(mem, obs.heard, p) else {
+    let held = held_guide(mem, obs, p);
+    let Some(beacon) = held.or_else(|| choose_guide(mem, obs.heard, p)) else {
         mem.lost_s += obs.dt;
         mem.activity = Activity::Lost;
         mem.source = u32::MAX;
@@ -139,9 +148,10 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     if beacon.source != mem.source {
         mem.source = beacon.source;
         mem.n_smooth = beacon.rel;
-    } else {
+    } else if held.is_none() {
         mem.n_smooth = mem.n_smooth + (beacon.rel - mem.n_smooth) * p.filter_alpha;
     }
+    mem.guide_msg = beacon.msg;
     let n = mem.n_smooth;
     if beacon.msg.says_search_over() {
         // Nothing is left to fill: land where it is, beside its guide (flying home to
@@ -194,6 +204,21 @@ pub fn choose_guide(mem: &ExplorerMemory, heard: &[Heard], p: &ExplorerParams) -
         Some(cur) if range(cur) <= range(nearest) + p.guide_switch_margin_m => Some(*cur),
         _ => Some(*nearest),
     }
+}
+
+/// The guide as last heard, if it is silent this step (not heard at all) and has been
+/// for no longer than the hold: a lossy radio drops messages, and one lost message
+/// must not send the explorer to another guide's place and back. Its reading is the
+/// smoothed one (no new reading comes in).
+fn held_guide(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Option<Heard> {
+    let silent = mem.source != u32::MAX && obs.heard.iter().all(|h| h.source != mem.source);
+    mem.unheard_s = if silent { mem.unheard_s + obs.dt } else { 0.0 };
+    (silent && mem.unheard_s <= p.guide_hold_s + 1e-9).then_some(Heard {
+        source: mem.source,
+        rel: mem.n_smooth,
+        dz: 0.0,
+        msg: mem.guide_msg,
+    })
 }
 
 /// Whether a beacon other than the guide is heard near the place `l` (relative, m).

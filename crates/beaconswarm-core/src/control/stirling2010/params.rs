@@ -49,8 +49,20 @@ impl ExplorerParams {
             place_taken_m: e.place_taken_m,
             hold_radius_m: e.hold_radius_m,
             give_way: e.give_way,
+            guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
         }
     }
+}
+
+/// How long an explorer keeps a silent guide on a radio that loses `loss` of its
+/// messages: the ticks after which so long a silence has odds below 1 in 1,000 of
+/// being lost messages (0 on a perfect radio; 3 ticks at 10 % loss, 6 at 30 %).
+fn guide_hold_s(loss: f64, dt: f64) -> f64 {
+    if loss <= 0.0 {
+        return 0.0;
+    }
+    let ticks = (1e-3f64.ln() / loss.min(0.99).ln()).ceil();
+    ticks * dt
 }
 
 impl Default for BeaconParams {
