@@ -31,17 +31,26 @@ fn kill_mid_chain(seed: u64, repair: bool) -> (TrialResult, f64) {
     let mut sim: Box<dyn Steppable> = api::steppable(&cfg).unwrap();
     let victim = loop {
         sim.tick();
-        assert!(sim.end_reason().is_none(), "seed {seed}: ended before the kill");
+        assert!(
+            sim.end_reason().is_none(),
+            "seed {seed}: ended before the kill"
+        );
         let s = sim.snapshot();
         let beacon = |i: usize| s.life[i] == Life::Beacon;
-        let deepest = (0..sim.len()).filter(|&i| beacon(i)).map(|i| s.fwd[i]).max();
+        let deepest = (0..sim.len())
+            .filter(|&i| beacon(i))
+            .map(|i| s.fwd[i])
+            .max();
         if deepest >= Some(9) {
             let mid = (0..sim.len()).find(|&i| beacon(i) && s.fwd[i] == 5);
             break (mid.expect("a beacon at hop 5"), s.pos[mid.unwrap()][0]);
         }
     };
     sim.fail(victim.0).unwrap();
-    assert!(sim.fail(victim.0).is_err(), "a failed robot cannot fail again");
+    assert!(
+        sim.fail(victim.0).is_err(),
+        "a failed robot cannot fail again"
+    );
     assert!(sim.fail(0).is_err(), "the base does not fail");
     let reason = loop {
         sim.tick();
@@ -58,7 +67,10 @@ fn a_beacon_killed_mid_chain_is_detected_and_replaced_and_the_hop_counts_settle(
         let (r, x) = kill_mid_chain(seed, true);
         let f = &r.faults;
         assert_eq!(f.beacon_failures, 1);
-        assert_eq!(f.detections, 2, "seed {seed}: both neighbours notice the silence");
+        assert_eq!(
+            f.detections, 2,
+            "seed {seed}: both neighbours notice the silence"
+        );
         assert_eq!(f.false_detections, 0);
         assert_eq!(f.repairs, 1, "seed {seed}: a new beacon took the place");
         assert!(f.disconnected_s > 0.0 && f.disconnected_s < 60.0, "{f:?}");
@@ -82,7 +94,10 @@ fn with_the_repair_off_the_part_beyond_a_failure_is_lost() {
         assert_eq!(off.faults.repairs, 0, "seed {seed}");
         assert!(off.faults.detections >= 1);
         let near = off.beacons.iter().any(|b| (b.x - x).abs() < CELL_M / 2.0);
-        assert!(!near, "seed {seed}: nobody refills the failed beacon's place");
+        assert!(
+            !near,
+            "seed {seed}: nobody refills the failed beacon's place"
+        );
         let cut_off: Vec<_> = off.beacons.iter().filter(|b| b.x > x).collect();
         assert!(!cut_off.is_empty());
         assert!(
@@ -117,13 +132,28 @@ fn packet_loss_alone_makes_no_beacon_declare_a_neighbour_failed() {
         .collect();
     let results: Vec<_> = jobs
         .par_iter()
-        .map(|&(kind, seed)| (kind, seed, generated(kind, seed, lossy.clone())))
+        .map(|&(kind, seed)| {
+            let clean = generated(kind, seed, ModelParams::default());
+            (kind, seed, generated(kind, seed, lossy.clone()), clean)
+        })
         .collect();
-    for (kind, seed, r) in results {
+    for (kind, seed, r, _) in &results {
         assert_eq!(r.faults.detections, 0, "{kind:?} seed {seed}");
         assert_eq!(r.faults.disconnected_s, 0.0);
-        assert!(r.beacons.len() > 3, "{kind:?} seed {seed}: a network was built");
+        assert!(
+            r.beacons.len() > 3,
+            "{kind:?} seed {seed}: a network was built"
+        );
     }
+    // Beacons hold silent links and explorers silent guides: the search barely notices.
+    let mean = |f: &dyn Fn(&TrialResult) -> f64| {
+        results.iter().map(|(_, _, r, c)| f(r) - f(c)).sum::<f64>() / results.len() as f64
+    };
+    let lost_coverage = -mean(&|r: &TrialResult| r.coverage);
+    assert!(
+        lost_coverage < 0.05,
+        "30 % loss costs {lost_coverage} of coverage"
+    );
 }
 
 #[test]
@@ -134,7 +164,10 @@ fn random_failures_are_seeded_and_counted() {
     faulty.faults.battery_spread = 0.2;
     let a = generated(Kind::Corridor, 4, faulty.clone());
     let b = generated(Kind::Corridor, 4, faulty);
-    assert_eq!(serde_json::to_string(&a.faults).unwrap(), serde_json::to_string(&b.faults).unwrap());
+    assert_eq!(
+        serde_json::to_string(&a.faults).unwrap(),
+        serde_json::to_string(&b.faults).unwrap()
+    );
     let f = &a.faults;
     assert!(f.beacon_failures > 0, "{f:?}");
     assert_eq!(
@@ -144,5 +177,8 @@ fn random_failures_are_seeded_and_counted() {
     assert!(f.repairs <= f.beacon_failures);
     assert_eq!(f.repair_times_s.len() as u64, f.repairs);
     assert!(f.repair_times_s.iter().all(|&t| t > 0.0));
-    assert!(a.beacons.iter().all(|b| f.failed.iter().all(|x| x.id != b.id)));
+    assert!(a
+        .beacons
+        .iter()
+        .all(|b| f.failed.iter().all(|x| x.id != b.id)));
 }

@@ -18,7 +18,7 @@ fn still_beacon() -> Relay {
         detach: false,
         pending: false,
         gave_up: false,
-            lost: None,
+        lost: None,
     }
 }
 

@@ -210,7 +210,14 @@ pub fn choose_guide(mem: &ExplorerMemory, heard: &[Heard], p: &ExplorerParams) -
 /// for no longer than the hold: a lossy radio drops messages, and one lost message
 /// must not send the explorer to another guide's place and back. Its reading is the
 /// smoothed one (no new reading comes in).
-fn held_guide(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Option<Heard> {
+fn held_guide(
+    mem: &mut ExplorerMemory,
+    obs: &ExplorerObs<'_>,
+    p: &ExplorerParams,
+) -> Option<Heard> {
+    if p.guide_hold_s <= 0.0 {
+        return None;
+    }
     let silent = mem.source != u32::MAX && obs.heard.iter().all(|h| h.source != mem.source);
     mem.unheard_s = if silent { mem.unheard_s + obs.dt } else { 0.0 };
     (silent && mem.unheard_s <= p.guide_hold_s + 1e-9).then_some(Heard {

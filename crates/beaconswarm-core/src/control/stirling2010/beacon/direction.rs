@@ -24,9 +24,7 @@ pub(super) fn best_dir(
 /// The messages of the lattice neighbours: the beacons that label a direction.
 /// The network is the paper's square lattice: a beacon heard near a diagonal
 /// (across a corner, say) is not one of its links.
-pub(super) fn lattice<'a>(
-    labels: &'a [Label; 4],
-) -> impl Iterator<Item = Message> + 'a {
+pub(super) fn lattice<'a>(labels: &'a [Label; 4]) -> impl Iterator<Item = Message> + 'a {
     labels.iter().filter_map(move |l| match *l {
         Label::Beacon(link) => Some(link.msg),
         _ => None,
@@ -48,7 +46,10 @@ pub(super) fn forwards(
     let lost = mem.lost_fwd;
     let shortest = if lost > 0 {
         mem.cut_off_s += dt;
-        let shortest = links.filter(|m| m.fwd > 0 && m.fwd < lost).map(|m| m.fwd).min();
+        let shortest = links
+            .filter(|m| m.fwd > 0 && m.fwd < lost)
+            .map(|m| m.fwd)
+            .min();
         if shortest.is_some() || mem.cut_off_s + 1e-9 >= hold_s {
             mem.lost_fwd = 0;
         }
@@ -96,11 +97,7 @@ pub(super) fn has_deeper_unblocked(
 /// explorers that way (a room beside a corridor, steering by the reverse gradient,
 /// points at the door beacon while the door beacon, steering by the forwards one,
 /// points into the room: explorers crowd the door for ever).
-pub(super) fn deeper_points_back(
-    mem: &BeaconMemory,
-    labels: &[Label; 4],
-    d: usize,
-) -> bool {
+pub(super) fn deeper_points_back(mem: &BeaconMemory, labels: &[Label; 4], d: usize) -> bool {
     match labels[d] {
         Label::Beacon(link) => {
             let m = link.msg;
@@ -144,11 +141,7 @@ pub(super) fn choose_direction(
             best_dir(labels, |d| !blocked(d), |m| m.rev as i32)
         } else {
             let sends_back = |d: usize| deeper_points_back(mem, labels, d);
-            best_dir(
-                labels,
-                |d| !blocked(d) && !sends_back(d),
-                unknown_deepest,
-            )
+            best_dir(labels, |d| !blocked(d) && !sends_back(d), unknown_deepest)
         };
         if deploy.is_some() {
             return deploy;

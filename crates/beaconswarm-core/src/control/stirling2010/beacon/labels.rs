@@ -129,10 +129,12 @@ pub fn label_directions(
     let track = mem.track;
     let rel = |h: &Heard| track.rel(h);
     let beacons = || obs.heard.iter().filter(|h| h.msg.beacon);
-    let link = |h: &Heard| Label::Beacon(Link {
-        source: h.source,
-        msg: h.msg,
-    });
+    let link = |h: &Heard| {
+        Label::Beacon(Link {
+            source: h.source,
+            msg: h.msg,
+        })
+    };
     let mut lost = None;
     for (d, label) in labels.iter_mut().enumerate() {
         let source = mem.links[d];

@@ -193,9 +193,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     let last_rev = mem.rev;
     mem.rev = relay_max(frontier, HOP_MAX, lattice(&labels), |m| m.rev);
     mem.room_rev = if mem.open_space {
-        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels), |m| {
-            m.room_rev
-        })
+        relay_max(frontier, ROOM_HOP_MAX, lattice(&labels), |m| m.room_rev)
     } else {
         0
     };
@@ -204,8 +202,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     } else {
         !frontier && !has_deeper_unblocked(mem, &labels, &blocked)
     };
-    mem.dir =
-        choose_direction(mem, &labels, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
+    mem.dir = choose_direction(mem, &labels, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base

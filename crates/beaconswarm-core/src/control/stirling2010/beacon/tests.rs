@@ -1,6 +1,7 @@
 //! Unit tests of the beacon rules on hand-made observations.
 
 use super::*;
+use crate::control::Heard;
 use crate::geom::Vec2;
 
 fn beacon_at(source: u32, rel: Vec2, msg: Message) -> Heard {
@@ -155,4 +156,113 @@ fn open_space_follows_the_reverse_gradient() {
     assert!(mem.open_space);
     assert_eq!((out.msg.rev, out.msg.room_rev), (124, 61));
     assert_eq!(out.msg.dir, 1, "towards the highest reverse hop-count");
+}
+
+/// A corridor beacon at hop 5 between its parent south (hop 4) and a child north
+/// (hop 6, deploying), settled for a second: both are its links.
+fn linked_between_parent_and_child() -> (BeaconMemory, [Heard; 2]) {
+    let mut child = msg(6, 2, false);
+    child.rev = 120;
+    let heard = [
+        beacon_at(1, Vec2::new(0.0, -3.0), child),
+        beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
+    ];
+    let mut mem = BeaconMemory::new(false, 5);
+    for _ in 0..10 {
+        step_once(&mut mem, &NS_CORRIDOR, &heard);
+    }
+    assert_eq!(mem.links[0], 1);
+    assert_eq!(mem.links[2], 2);
+    (mem, heard)
+}
+
+#[test]
+fn a_silent_link_is_held_for_the_timeout_then_declared_failed_and_its_place_wanted_first() {
+    let (mut mem, heard) = linked_between_parent_and_child();
+    let p = BeaconParams::default();
+    let ticks = (p.silence_timeout_s / 0.1).round() as usize;
+    for tick in 1..ticks {
+        let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
+        assert_eq!(
+            out.lost, None,
+            "tick {tick}: a silence shorter than the timeout"
+        );
+        assert_eq!(mem.links[0], 1, "held with its last message");
+        assert_eq!(out.msg.fwd, 5);
+    }
+    let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
+    assert_eq!(out.lost, Some(1), "declared failed after the timeout");
+    assert!(mem.gap[0] && !mem.searched[0]);
+    assert_eq!(out.msg.dir, 0, "the failed neighbour's place first");
+    assert_eq!(
+        out.msg.rev, HOP_MAX,
+        "a gap is a frontier: it draws a replacement"
+    );
+}
+
+#[test]
+fn with_the_repair_off_a_failed_neighbours_place_counts_as_searched() {
+    let (mut mem, heard) = linked_between_parent_and_child();
+    let p = BeaconParams {
+        repair: false,
+        ..BeaconParams::default()
+    };
+    let obs = BeaconObs {
+        dist: &NS_CORRIDOR,
+        heard: &heard[1..],
+        dt: 0.1,
+        attached: true,
+    };
+    let lost = (0..40).find_map(|_| step(&mut mem, &obs, &p).lost);
+    assert_eq!(lost, Some(1));
+    assert!(mem.searched[0] && !mem.gap[0]);
+    let out = step(&mut mem, &obs, &p);
+    assert_eq!(out.msg.rev, 0, "no frontier: nobody is drawn there");
+}
+
+#[test]
+fn a_silent_redeploying_neighbour_has_left_rather_than_failed() {
+    let mut leaving = msg(6, 2, true);
+    leaving.rev = 0;
+    let heard = [
+        beacon_at(1, Vec2::new(0.0, -3.0), leaving),
+        beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
+    ];
+    let mut mem = BeaconMemory::new(false, 5);
+    for _ in 0..10 {
+        step_once(&mut mem, &NS_CORRIDOR, &heard);
+    }
+    for _ in 0..40 {
+        let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
+        assert_eq!(out.lost, None, "never declared failed");
+    }
+    assert!(
+        mem.searched[0],
+        "its place counts as searched, as after a detach"
+    );
+}
+
+#[test]
+fn a_beacon_whose_route_home_failed_sends_hop_count_zero_until_a_shorter_route_returns() {
+    let (mut mem, heard) = linked_between_parent_and_child();
+    let child = &heard[..1];
+    let fwd = |m: &mut BeaconMemory| step_once(m, &NS_CORRIDOR, child).msg.fwd;
+    let before_timeout = (0..19).map(|_| fwd(&mut mem)).collect::<Vec<_>>();
+    assert!(
+        before_timeout.iter().all(|&f| f == 5),
+        "held: {before_timeout:?}"
+    );
+    // Declared failed; the child still repeats 6 (it has not heard of the failure
+    // yet): taking it would count up for ever through each other.
+    for _ in 0..5 {
+        assert_eq!(fwd(&mut mem), 0, "cut off: no route home");
+    }
+    let mut replacement = msg(4, 0, false);
+    replacement.rev = 0;
+    let mended = [heard[0], beacon_at(3, Vec2::new(0.0, 3.0), replacement)];
+    let out = (0..10)
+        .map(|_| step_once(&mut mem, &NS_CORRIDOR, &mended))
+        .last()
+        .unwrap();
+    assert_eq!(out.msg.fwd, 5, "a replacement at hop 4 mends the route");
 }
