@@ -41,6 +41,19 @@ def swarm_text(m: dict[str, Any]) -> str:
     return text
 
 
+def faults_text(m: dict[str, Any]) -> str | None:
+    """The failures and their repair, if any robot failed or a link was declared lost."""
+    f = m.get("faults")
+    if not f or not (f["beacon_failures"] or f["explorer_failures"] or f["detections"]):
+        return None
+    times = sorted(f["repair_times_s"])
+    median = f", median {times[len(times) // 2]:.1f} s after the failure" if times else ""
+    return (f"{f['beacon_failures']} beacons and {f['explorer_failures']} explorers failed; "
+            f"{f['detections']} silences declared ({f['false_detections']} false); "
+            f"{f['repairs']} places refilled{median}; network cut off from the base for "
+            f"{f['disconnected_s']:.0f} s")
+
+
 def print_metrics(m: dict[str, Any]) -> None:
     """Prints a trial's metrics as an aligned table."""
     e = m["energy_j"]
@@ -56,5 +69,8 @@ def print_metrics(m: dict[str, Any]) -> None:
             f"beacon {e['beacon'] / 1000:.2f}, ground {e['ground'] / 1000:.2f})",
         ),
     ]
+    faults = faults_text(m)
+    if faults:
+        rows.append(("failures", faults))
     for key, value in rows:
         print(f"{key:>12}: {value}")
