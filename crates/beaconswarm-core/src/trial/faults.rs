@@ -6,6 +6,7 @@
 //! reaches the base); the controllers see none of it: a beacon learns of a failure
 //! only from its neighbour's silence.
 
+use super::robot::Mind;
 use super::{Life, Trial};
 use crate::control::Algorithm;
 use crate::geom::Vec2;
@@ -36,6 +37,9 @@ pub struct FailedRobot {
     pub x: f64,
     pub y: f64,
     pub role: FailedRole,
+    /// A beacon in its redeployment phase (what lay beyond it was searched): its
+    /// neighbours do not ask for a replacement.
+    pub redeploying: bool,
 }
 
 /// What a trial measured of its faults (`run --json`'s `faults`).
@@ -116,7 +120,7 @@ impl Faults {
         p > 0.0 && self.rng.gen::<f64>() < p
     }
 
-    fn record(&mut self, id: usize, life: Life, at: Vec2, t: f64) {
+    fn record(&mut self, id: usize, life: Life, redeploying: bool, at: Vec2, t: f64) {
         let role = if life == Life::Beacon {
             self.report.beacon_failures += 1;
             self.unfilled.push((at, t));
@@ -131,6 +135,7 @@ impl Faults {
             x: at.x,
             y: at.y,
             role,
+            redeploying,
         });
     }
 
@@ -212,7 +217,11 @@ impl<A: Algorithm> Trial<A> {
 
     fn fail_robot(&mut self, i: usize) {
         let at = self.swarm.bodies[i].pos.xy();
-        self.faults.record(i, self.swarm.life[i], at, self.t);
+        let redeploying = match &self.swarm.minds[i] {
+            Mind::Beacon(b) => self.alg.report(b).redeploying,
+            _ => false,
+        };
+        self.faults.record(i, self.swarm.life[i], redeploying, at, self.t);
         self.swarm.fail(i, self.m.body.height_m / 2.0, self.t);
     }
 
