@@ -188,6 +188,7 @@ impl OpenCells {
 }
 
 /// A noisy infrared reading: the true distance plus Gaussian noise, within [0, range].
+#[inline]
 pub fn noisy_distance<R: Rng>(truth: f64, p: &SensorParams, rng: &mut R) -> f64 {
     if truth >= p.ir_range_m {
         return p.ir_range_m;
@@ -196,6 +197,7 @@ pub fn noisy_distance<R: Rng>(truth: f64, p: &SensorParams, rng: &mut R) -> f64 
 }
 
 /// A noisy relative position (range and bearing noise) of a true horizontal offset.
+#[inline]
 pub fn noisy_relative<R: Rng>(truth: Vec2, p: &SensorParams, rng: &mut R) -> Vec2 {
     let range = truth.norm();
     let range_std = p.range_std_m * (range / p.rb_ref_m).max(0.1);

@@ -233,9 +233,6 @@ impl Radio {
             if k >= cached && (j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range)) {
                 continue;
             }
-            if self.loss > 0.0 && self.loss_rng.gen::<f64>() < self.loss {
-                continue;
-            }
             let other = bodies[j].pos;
             self.heard.push(Heard {
                 source: j as u32,
@@ -244,6 +241,16 @@ impl Radio {
                 msg: msgs[j],
             });
         }
+        if self.loss > 0.0 {
+            self.drop_lost();
+        }
+    }
+
+    /// Drops each message heard with the loss probability (out of the hot loop above:
+    /// a perfect radio pays nothing for it).
+    fn drop_lost(&mut self) {
+        let (loss, rng) = (self.loss, &mut self.loss_rng);
+        self.heard.retain(|_| rng.gen::<f64>() >= loss);
     }
 
     /// The attached beacons that attached beacon `i` hears.

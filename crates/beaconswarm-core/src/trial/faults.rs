@@ -221,7 +221,8 @@ impl<A: Algorithm> Trial<A> {
             Mind::Beacon(b) => self.alg.report(b).redeploying,
             _ => false,
         };
-        self.faults.record(i, self.swarm.life[i], redeploying, at, self.t);
+        self.faults
+            .record(i, self.swarm.life[i], redeploying, at, self.t);
         self.swarm.fail(i, self.m.body.height_m / 2.0, self.t);
     }
 
