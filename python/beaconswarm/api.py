@@ -6,6 +6,8 @@ worked example."""
 from __future__ import annotations
 
 import dataclasses
+import math
+import statistics
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
@@ -104,12 +106,80 @@ class BeaconState:
 
 
 @dataclass(frozen=True)
+class FailedRobot:
+    """A robot that failed: when, where it fell, and what it was then."""
+
+    id: int
+    t_s: float
+    x: float
+    y: float
+    role: Literal["beacon", "explorer"]
+
+
+# The flat columns of a trial's faults (results_frame, the study's trial frame), in order.
+FAULT_COLUMNS = ("beacon_failures", "explorer_failures", "failures", "failed_share",
+                 "detections", "false_detections", "repairs", "repair_s_median",
+                 "disconnected_s")
+
+
+@dataclass(frozen=True)
+class Faults:
+    """A trial's robot failures, their detection and repair (docs/core-api.md)."""
+
+    beacon_failures: int
+    explorer_failures: int
+    detections: int  # times a beacon declared a silent lattice link failed
+    false_detections: int  # of those, declarations about a robot that had not failed
+    repairs: int  # failed beacons whose place a new beacon took
+    repair_times_s: tuple[float, ...]  # per repair: from the failure to the replacement attached
+    disconnected_s: float  # time during which some attached beacon had no path to the base
+    failed: tuple[FailedRobot, ...]
+
+    @classmethod
+    def from_dict(cls, d: Mapping[str, Any]) -> Faults:
+        """The faults from the core's `faults` object."""
+        return cls(
+            beacon_failures=int(d["beacon_failures"]),
+            explorer_failures=int(d["explorer_failures"]),
+            detections=int(d["detections"]), false_detections=int(d["false_detections"]),
+            repairs=int(d["repairs"]),
+            repair_times_s=tuple(float(t) for t in d["repair_times_s"]),
+            disconnected_s=float(d["disconnected_s"]),
+            failed=tuple(FailedRobot(id=int(f["id"]), t_s=float(f["t_s"]), x=float(f["x"]),
+                                     y=float(f["y"]), role=f["role"]) for f in d["failed"]))
+
+    @property
+    def failures(self) -> int:
+        """Robots that failed, beacons and explorers."""
+        return self.beacon_failures + self.explorer_failures
+
+    def row(self, robots: int) -> dict[str, float | int]:
+        """The faults as flat columns (FAULT_COLUMNS); `robots` is the swarm size."""
+        times = self.repair_times_s
+        return {"beacon_failures": self.beacon_failures,
+                "explorer_failures": self.explorer_failures, "failures": self.failures,
+                "failed_share": self.failures / robots if robots else math.nan,
+                "detections": self.detections, "false_detections": self.false_detections,
+                "repairs": self.repairs,
+                "repair_s_median": statistics.median(times) if times else math.nan,
+                "disconnected_s": self.disconnected_s}
+
+
+def fault_row(faults: Mapping[str, Any] | None, robots: int) -> dict[str, float | int]:
+    """A result's `faults` object as flat columns; all NaN where it has none (older cores)."""
+    if faults is None:
+        return dict.fromkeys(FAULT_COLUMNS, math.nan)
+    return Faults.from_dict(faults).row(robots)
+
+
+@dataclass(frozen=True)
 class ReplayArrays:
     """A replay's frames as arrays: F frames of R robots (the base is robot 0)."""
 
     t: np.ndarray  # (F,) s
     pos: np.ndarray  # (F, R, 3) m, float32
-    state: np.ndarray  # (F, R) uint8: 0 ground, 1 explorer, 2 beacon, 3 redeploying
+    state: np.ndarray  # (F, R) uint8: 0 ground, 1 explorer, 2 beacon, 3 redeploying,
+    #                  4 failed
     dir: np.ndarray  # (F, R) int8: a beacon's desired direction 0-3 N E S W, -1 none
     fwd: np.ndarray  # (F, R) uint8 forwards hop-count (0 unknown or not a beacon)
     rev: np.ndarray  # (F, R) uint8 reverse hop-count
@@ -161,6 +231,8 @@ class TrialResult:
     core_version: str
     algorithm: str
     beacons: tuple[BeaconState, ...]
+    # Robot failures, detection and repair (None from a core that does not report them).
+    faults: Faults | None = None
     # The core's replay (None unless the config asked for one); `frames()` gives arrays.
     replay: Mapping[str, Any] | None = None
 
@@ -175,6 +247,8 @@ class TrialResult:
                            "frontier_dirs": tuple(b["frontier_dirs"])})
             for b in d["beacons"])
         values.setdefault("algorithm", str(_DEFAULTS["algorithm"]))
+        if d.get("faults") is not None:
+            values["faults"] = Faults.from_dict(d["faults"])
         return cls(**values)
 
     def frames(self) -> ReplayArrays:
@@ -184,16 +258,17 @@ class TrialResult:
         return replay_arrays(self.replay)
 
     def row(self) -> dict[str, Any]:
-        """The scalar metrics as one flat row (energy as energy_*_j)."""
+        """The scalar metrics as one flat row (energy as energy_*_j, faults as FAULT_COLUMNS)."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-               if f.name not in ("energy_j", "beacons", "replay")}
+               if f.name not in ("energy_j", "beacons", "faults", "replay")}
         for key, value in dataclasses.asdict(self.energy_j).items():
             out[f"energy_{key}_j"] = value
-        return out
+        faults = self.faults
+        return out | (fault_row(None, self.robots) if faults is None else faults.row(self.robots))
 
 
 def results_frame(results: Iterable[TrialResult | Mapping[str, Any]]) -> pd.DataFrame:
-    """One row per trial: the scalar metrics, energy as energy_*_j columns."""
+    """One row per trial: the scalar metrics, energy as energy_*_j, faults as FAULT_COLUMNS."""
     import pandas as pd
 
     rows = [(r if isinstance(r, TrialResult) else TrialResult.from_dict(r)).row()

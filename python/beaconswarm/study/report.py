@@ -13,6 +13,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from beaconswarm.api import FAULT_COLUMNS, fault_row
 from beaconswarm.study import model as study_model
 from beaconswarm.study.store import Store
 
@@ -51,9 +52,10 @@ LINE = ["group_name", "family", "kind", "level", "robots", "beacon_mode"]
 # A condition's model values (a label) and algorithm: columns only where a study has them, so
 # the reports of studies without them keep their columns.
 EXTRAS = ("model", "algorithm")
+# Robot failures, detection and repair per trial (issue 15; NaN in trials of older cores).
 TRIAL_COLUMNS = CONDITION + ["trial_index", "seed", "status", "error", "end_reason",
-                             *METRICS, "complete", "complete_cells", "sim_time_s", "wall_s",
-                             "code_version"]
+                             *METRICS, *FAULT_COLUMNS, "complete", "complete_cells",
+                             "sim_time_s", "wall_s", "code_version"]
 
 
 @dataclass
@@ -69,6 +71,7 @@ class Report:
     beacon_mode_energy: list[dict[str, Any]] = field(default_factory=list)
     factors: list[dict[str, Any]] = field(default_factory=list)
     comparisons: list[dict[str, Any]] = field(default_factory=list)
+    failures: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
 
@@ -88,6 +91,8 @@ def flatten(row: dict[str, Any]) -> dict[str, Any]:
     flat["collisions_per_robot"] = _per_robot(flat["collisions"], row["robots"])
     flat["flight_time_per_robot_s"] = _per_robot(flat["flight_time_s"], row["robots"])
     flat["coverage_time_complete_s"] = flat["coverage_time_s"] if flat["complete"] else None
+    if row.get("metrics") is not None:  # a failed trial has no metrics, hence no faults
+        flat.update(fault_row(metrics.get("faults"), row["robots"]))
     return flat
 
 
@@ -99,7 +104,7 @@ def _per_robot(value: float | None, robots: int) -> float | None:
 def trials_frame(store: Store) -> pd.DataFrame:
     """All stored trials, one row each, metrics as columns."""
     frame = pd.DataFrame([flatten(r) for r in store.rows()], columns=TRIAL_COLUMNS)
-    for metric in METRICS:
+    for metric in (*METRICS, *FAULT_COLUMNS):
         frame[metric] = pd.to_numeric(frame[metric], errors="coerce").astype(float)
     for flag in ("complete", "complete_cells"):
         frame[flag] = frame[flag].astype("boolean")
@@ -414,7 +419,7 @@ def records(summary: pd.DataFrame) -> list[dict[str, Any]]:
 
 def build_report(store: Store, out: Path) -> Report:
     """Compute the report and write its files (CSV, Parquet, figures, summary.md) to `out`."""
-    from beaconswarm.study import compare, factors, figures, summary_md
+    from beaconswarm.study import compare, factors, failures, figures, summary_md
 
     frame = trials_frame(store)
     summary = condition_summary(frame)
@@ -430,6 +435,8 @@ def build_report(store: Store, out: Path) -> Report:
     report.factors = [factors.describe(f) for f in swept]
     compared = compare.comparisons(frame)
     report.comparisons = [compare.describe(c) for c in compared]
+    swept_faults = failures.failure_sweeps(frame)
+    report.failures = [failures.describe(f) for f in swept_faults]
     out.mkdir(parents=True, exist_ok=True)
     report.files += write_tables(frame, summary, out, report.skipped)
     report.files += factors.write_csv(swept, out)
@@ -437,6 +444,8 @@ def build_report(store: Store, out: Path) -> Report:
     report.files += [factors.figure(f, out) for f in swept]
     report.files += compare.write_csv(compared, out)
     report.files += [compare.figure(c, out) for c in compared]
+    report.files += failures.write_csv(swept_faults, out)
+    report.files += [failures.figure(f, out) for f in swept_faults if len(f.rows)]
     report.files.append(summary_md.write(report, out / "summary.md"))
     return report
 

@@ -175,6 +175,7 @@ def write(report: Report, path: Path) -> str:
                     for b in report.beacon_mode_energy])
     lines += factor_sections(report)
     lines += comparison_sections(report)
+    lines += failure_sections(report)
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
@@ -306,3 +307,61 @@ def factor_anova_table(f: dict[str, Any]) -> list[str]:
     lines += table(["metric", "design", "term", "F", "df", "p"], rows)
     skipped = [f"{a['metric']} ({a['skipped']})" for a in f["anova"] if "skipped" in a]
     return lines + ([f"Not computed: {', '.join(skipped)}.", ""] if skipped else [])
+
+
+def _lost_cell(row: dict[str, Any]) -> str:
+    """The coverage lost against the reference rate: 'mean ± se (pairs)'; '-' at the reference."""
+    if row.get("n_pairs") is None:
+        return "-"
+    text = _mean_se(row["coverage_lost_mean"], row["coverage_lost_se"], 1.0)
+    return f"{text} ({int(row['n_pairs'])})"
+
+
+# A failure table's columns after rate and repair: (header, how to get the cell from a row).
+FAILURE_COLUMNS: tuple[tuple[str, Any], ...] = (
+    ("n", lambda r: r["n"]),
+    ("failures per trial", lambda r: r["failures_mean"]),
+    ("share failed", lambda r: r["failed_share_mean"]),
+    ("coverage, mean", lambda r: mean_se(r, "coverage")),
+    ("median", lambda r: r["coverage_median"]),
+    ("complete", lambda r: r["complete_share"]),
+    ("time to complete, median (s) [n complete]",
+     lambda r: f"{fmt(r['coverage_time_complete_s_median'])} [{r['n_complete']}]"),
+    ("flight time (s)", lambda r: mean_se(r, "flight_time_s")),
+    ("E total (kJ)", lambda r: mean_se(r, "energy_total_j", 1000.0)),
+    ("repairs per trial", lambda r: r["repairs_mean"]),
+    ("repair time, median (s)", lambda r: r["repair_s_median_median"]),
+    ("disconnected, median (s)", lambda r: r["disconnected_s_median"]),
+    ("false detections", lambda r: r["false_detections_sum"]),
+    ("coverage lost (pairs)", _lost_cell),
+)
+LINE_HEADERS = {"level": "level", "robots": "robots", "ilp_s": "ILP (s)", "rest": "model"}
+
+
+def failure_sections(report: Report) -> list[str]:
+    """Per building family whose failure rate is swept: rate x repair on/off side by side."""
+    if not report.failures:
+        return []
+    lines = ["## Robot failures", "",
+             "Per building family, every failure rate with the repair of the beacon network on "
+             "and off. Share failed: robots that failed over the swarm size (mean over trials). "
+             "Coverage, flight time and energy: mean ± SE; time to complete coverage: median "
+             "over the complete trials only (incomplete trials have none; their number in "
+             "brackets). Repair time: median over trials of each trial's median time from a "
+             "beacon's failure to its replacement attached; disconnected: median over trials of "
+             "the time some attached beacon had no radio path to the base. False detections: "
+             "summed over the trials. Coverage lost: the reference rate's coverage minus this "
+             "rate's, trial by trial on the same buildings (same seeds) with the same repair "
+             "setting, mean ± SE (pairs). Figures: `fig_failures_FAMILY.png`; rows in "
+             "`failures.csv`.", ""]
+    for f in report.failures:
+        unit = f" ({f['unit']})" if f["unit"] else ""
+        lines += [f"### {md(f['family'])}: `{f['parameter']}`{unit}", "",
+                  f"Coverage lost against `{f['parameter']}` = {fmt(f['reference'])}.", ""]
+        header = ([LINE_HEADERS[c] for c in f["lines"]] + [f"{f['parameter']}{unit}", "repair"]
+                  + [h for h, _ in FAILURE_COLUMNS])
+        rows = [[cell(r, c, "plain") for c in f["lines"]]
+                + [r["rate"], "on" if r["repair"] else "off"]
+                + [get(r) for _, get in FAILURE_COLUMNS] for r in f["rows"]]
+        lines += table(header, rows)
+    return lines
