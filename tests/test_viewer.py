@@ -365,19 +365,39 @@ def test_panel_shows_the_frame_metrics(page, fixture_result):
     assert page.page.inner_text("#p-coverage") == panel["coverage"]
 
 
+FAILED = 4  # a failed robot's state code
+
+
+def _rgb(colour: str) -> list[int]:
+    """'#rrggbb' as [r, g, b]."""
+    return [int(colour[j : j + 2], 16) for j in (1, 3, 5)]
+
+
+def assert_colour(page: Page, x: float, y: float, colour: str, what: object) -> None:
+    """The canvas pixel at (x, y) is `colour` (within antialiasing)."""
+    rgba = page.pixel(x, y)
+    close = all(abs(a - b) <= 6 for a, b in zip(rgba[:3], _rgb(colour), strict=True))
+    assert close, (what, rgba, colour)
+
+
 def painted_states(page: Page, state: dict) -> set[int]:
-    """Check the canvas colour at the centre of every robot no other robot overlaps."""
-    colours = page.page.evaluate("window.beaconswarmViewer.colors.states")
+    """Check the canvas colour of every robot no other robot overlaps.
+
+    A robot's disc is its state's colour at its centre; a failed robot's disc is that colour
+    beside its centre, and its centre is the red of the cross drawn over it.
+    """
+    colours = page.page.evaluate("window.beaconswarmViewer.colors")
     checked = set()
     for r in state["robots"]:
         others = [o for o in state["robots"] if o["i"] != r["i"]]
         if any(math.hypot(o["px"] - r["px"], o["py"] - r["py"]) < r["r"] + o["r"] for o in others):
             continue
-        rgba = page.pixel(r["px"], r["py"])
-        expected = colours[r["state"]]
-        want = [int(expected[j : j + 2], 16) for j in (1, 3, 5)]
-        close = all(abs(a - b) <= 6 for a, b in zip(rgba[:3], want, strict=True))
-        assert close, (r, rgba, expected)
+        expected = colours["states"][r["state"]]
+        if r["state"] == FAILED:
+            assert_colour(page, r["px"], r["py"], colours["failedCross"], r)
+            assert_colour(page, r["px"] + 0.6 * r["r"], r["py"], expected, r)
+        else:
+            assert_colour(page, r["px"], r["py"], expected, r)
         checked.add(r["state"])
     return checked
 
@@ -537,6 +557,74 @@ def test_thinned_page_ends_on_the_last_frame(browser, tmp_path, fixture_result):
         assert cells == seen_up_to(fixture_result["replay"], len(frames) - 1)
         assert "thinned" in p.page.inner_text("#summary")
         assert p.errors == []
+    finally:
+        p.context.close()
+
+
+FAIL_AT = 18.0  # in the failure fixture, beacon 2 fails then and falls to the floor
+
+
+@pytest.fixture(scope="module")
+def failed_html(tmp_path_factory, fixture_result) -> tuple[Path, dict]:
+    """The fixture replay with beacon 2 failed from FAIL_AT on (on the floor, state 4)."""
+    result = json.loads(json.dumps(fixture_result))
+    for frame in result["replay"]["frames"]:
+        if frame["t"] >= FAIL_AT:
+            frame["state"][2], frame["dir"][2], frame["fwd"][2], frame["rev"][2] = FAILED, -1, 0, 0
+            frame["z"][2] = 0.0
+    result["faults"] = {"beacon_failures": 1, "explorer_failures": 0, "detections": 1,
+                        "false_detections": 0, "repairs": 0, "repair_times_s": [],
+                        "disconnected_s": 2.0, "failed": [
+                            {"id": 2, "t_s": FAIL_AT, "x": 22.5, "y": 4.5, "role": "beacon"}]}
+    path = write_replay_html(result, tmp_path_factory.mktemp("failed") / "replay.html")
+    return path, result
+
+
+def test_a_failed_robot_is_drawn_named_and_counted(browser, failed_html):
+    html_path, result = failed_html
+    frames = result["replay"]["frames"]
+    p = Page(browser, html_path)
+    try:
+        before = p.seek(FAIL_AT - 0.5)
+        assert before["failed"] == 0 and before["panel"]["failed"] == "0"
+        state = p.seek(FAIL_AT + 1.0)
+        assert_robots_match(state, frames[round((FAIL_AT + 1.0) * HZ)])
+        failed = [r for r in state["robots"] if r["state"] == FAILED]
+        assert [r["i"] for r in failed] == [2] and failed[0]["name"] == "failed"
+        assert state["failed"] == 1 and p.page.inner_text("#p-failed") == "1"
+        assert FAILED in painted_states(p, state)
+        assert failed[0]["label"] == 0  # no hop-count label on a failed robot
+        names = p.page.evaluate("window.beaconswarmViewer.colors.names")
+        assert names[FAILED] == "failed"
+        assert "1 failed, 0 repaired" in p.page.inner_text("#summary")
+        box = p.page.locator("#view").bounding_box()
+        p.page.mouse.move(box["x"] + failed[0]["px"], box["y"] + failed[0]["py"])
+        assert p.page.inner_text("#tip").startswith("robot 2 · failed · (22.5, 4.5, 0.0) m")
+        assert p.errors == []
+    finally:
+        p.context.close()
+
+
+def test_the_legend_shows_a_failed_robot(browser, failed_html):
+    p = Page(browser, failed_html[0])
+    try:
+        colours = p.page.evaluate("window.beaconswarmViewer.colors")
+        found = p.page.evaluate(
+            """([grey, red]) => {
+              const c = document.getElementById('legend'), d = c.getContext('2d')
+                .getImageData(0, 0, c.width, c.height).data;
+              const near = (o, hex) => [1, 3, 5].every((j, k) =>
+                Math.abs(d[o + k] - parseInt(hex.slice(j, j + 2), 16)) <= 6);
+              let seen = [false, false];
+              for (let o = 0; o < d.length; o += 4) {
+                if (d[o + 3] === 255 && near(o, grey)) seen[0] = true;
+                if (d[o + 3] === 255 && near(o, red)) seen[1] = true;
+              }
+              return seen;
+            }""",
+            [colours["states"][FAILED], colours["failedCross"]],
+        )
+        assert found == [True, True]
     finally:
         p.context.close()
 

@@ -38,6 +38,7 @@ _SUMMARY_KEYS = (
     "beacons_final",
     "landed",
     "wall_violations",
+    "faults",
     "core_version",
 )
 

@@ -3,7 +3,8 @@
 (function () {
   "use strict";
 
-  var STATE_NAMES = ["waiting", "explorer", "beacon", "redeploying"];
+  var STATE_NAMES = ["waiting", "explorer", "beacon", "redeploying", "failed"];
+  var FAILED = 4; /* a failed robot, lying on the floor where it fell */
   var DIRS = [[0, -1], [1, 0], [0, 1], [-1, 0]]; /* N E S W; y grows southwards */
   var COLORS = {
     background: "#e3e7ed",
@@ -18,13 +19,16 @@
     explorer: "#1c7ed6",
     beacon: "#7c3aed",
     redeploying: "#f08c00",
+    failed: "#3d4148",
+    failedCross: "#e03131",
     baseRing: "#1f2430",
     arrow: "rgba(31, 36, 48, 0.85)",
     label: "#1f2430",
     curveCoverage: "#20aaa0",
     curveEnergy: "#e8590c"
   };
-  var STATE_COLORS = [COLORS.waiting, COLORS.explorer, COLORS.beacon, COLORS.redeploying];
+  var STATE_COLORS = [COLORS.waiting, COLORS.explorer, COLORS.beacon, COLORS.redeploying,
+                      COLORS.failed];
 
   /* ---------- decoding ---------- */
 
@@ -109,7 +113,7 @@
   var ui = {
     play: el("play"), speed: el("speed"), slider: el("slider"), clock: el("clock"),
     time: el("p-time"), coverage: el("p-coverage"), collisions: el("p-collisions"),
-    flying: el("p-flying"), energy: el("p-energy"),
+    flying: el("p-flying"), failed: el("p-failed"), energy: el("p-energy"),
     showCoverage: el("show-coverage"), showCameras: el("show-cameras"), showArrows: el("show-arrows")
   };
   var tStart = R.times[0], tEnd = R.times[R.n - 1];
@@ -281,6 +285,7 @@
     var cell = R.cell * g.scale;
     if (isCeiling(r)) return Math.max(0.2 * cell, 6);
     if (r.state === 1) return Math.max(0.12 * cell, 4);
+    if (r.state === FAILED) return Math.max(0.12 * cell, 5);
     return Math.max(0.08 * cell, 3);
   }
 
@@ -290,7 +295,7 @@
       r.px = g.ox + r.x * g.scale;
       r.py = g.oy + r.y * g.scale;
       r.r = radiusPx(r, g);
-      r.label = st.hops === "fwd" ? r.fwd : st.hops === "rev" ? r.rev : 0;
+      r.label = r.state === FAILED ? 0 : st.hops === "fwd" ? r.fwd : st.hops === "rev" ? r.rev : 0;
     }
   }
 
@@ -307,6 +312,23 @@
     ctx.beginPath(); ctx.arc(r.px, r.py, r.r, 0, 2 * Math.PI);
     ctx.fillStyle = fill; ctx.fill();
     ctx.lineWidth = width; ctx.strokeStyle = edge; ctx.stroke();
+  }
+
+  function cross(x, y, half, color, width) {
+    ctx.beginPath();
+    ctx.moveTo(x - half, y - half); ctx.lineTo(x + half, y + half);
+    ctx.moveTo(x + half, y - half); ctx.lineTo(x - half, y + half);
+    ctx.lineWidth = width; ctx.strokeStyle = color; ctx.lineCap = "round"; ctx.stroke();
+    ctx.lineCap = "butt";
+  }
+
+  function drawFailed(robots) {
+    /* a dark grey disc with a red cross: a robot that stopped sensing, sending and acting */
+    robots.forEach(function (r) {
+      if (r.state !== FAILED) return;
+      disc(r, COLORS.failed, "#ffffff", 1.25);
+      cross(r.px, r.py, 0.55 * r.r, COLORS.failedCross, Math.max(1.5, 0.25 * r.r));
+    });
   }
 
   function drawRobots(robots, states) {
@@ -410,6 +432,12 @@
     g.textBaseline = "top"; g.textAlign = "left"; g.fillText(c.fmt(c.values[k]), c.pad.l, 1);
   }
 
+  function failedAt(k) {
+    var S = R.robots.S, o = k * R.R, n = 0;
+    for (var i = 0; i < R.R; i++) if (S[o + i] === FAILED) n++;
+    return n;
+  }
+
   function setText(node, key, text) {
     if (st.panel[key] !== text) { node.textContent = text; st.panel[key] = text; }
   }
@@ -419,6 +447,7 @@
     setText(ui.coverage, "coverage", fmtPct(R.coverage[k]));
     setText(ui.collisions, "collisions", String(Math.round(R.collisions[k])));
     setText(ui.flying, "flying", String(Math.round(R.flying[k])));
+    setText(ui.failed, "failed", String(failedAt(k)));
     setText(ui.energy, "energy", fmtEnergy(R.energy[k]));
     setText(ui.clock, "clock", fmtTime(st.t) + " / " + fmtTime(tEnd));
     if (String(k) !== ui.slider.value) ui.slider.value = String(k);
@@ -446,6 +475,7 @@
     drawRobots(robots, [2, 3]);
     if (ui.showArrows.checked) drawArrows(robots, g);
     drawLabels(robots);
+    drawFailed(robots);
     drawRobots(robots, [0, 1]);
     st.drawn = robots; st.frame = k;
     updatePanel(k);
@@ -566,6 +596,10 @@
     if (s.energy_j && s.energy_j.total !== undefined) parts.push("energy " + fmtEnergy(s.energy_j.total));
     if (s.collisions !== undefined) parts.push(s.collisions + " collisions");
     if (s.redeployments !== undefined) parts.push(s.redeployments + " redeployments");
+    if (s.faults) {
+      var lost = s.faults.beacon_failures + s.faults.explorer_failures;
+      if (lost > 0) parts.push(lost + " failed, " + s.faults.repairs + " repaired");
+    }
     if (s.beacon_mode !== undefined && s.beacon_mode !== "ceiling") parts.push(s.beacon_mode + " beacons");
     if (payload.replay.step > 1) parts.push("replay thinned: 1 frame in " + payload.replay.step);
     return parts.join(" \u00b7 ");
@@ -588,6 +622,13 @@
     return function (g, x, y) { g.fillStyle = fill; g.fillRect(x - 7, y - 7, 14, 14); };
   }
 
+  function legendFailed(g, x, y) {
+    legendDisc(6, COLORS.failed, "#fff", 1.25)(g, x, y);
+    g.beginPath(); g.moveTo(x - 3.3, y - 3.3); g.lineTo(x + 3.3, y + 3.3);
+    g.moveTo(x + 3.3, y - 3.3); g.lineTo(x - 3.3, y + 3.3);
+    g.lineWidth = 1.6; g.strokeStyle = COLORS.failedCross; g.stroke();
+  }
+
   function legendArrow(g, x, y) {
     g.strokeStyle = COLORS.arrow; g.fillStyle = COLORS.arrow; g.lineWidth = 1.6;
     g.beginPath(); g.moveTo(x - 8, y); g.lineTo(x + 4, y); g.stroke();
@@ -604,6 +645,7 @@
       ["redeploying", legendDisc(6, COLORS.redeploying, "#fff", 1.25)],
       ["explorer (flying)", legendDisc(4, COLORS.explorer, "#fff", 1.25)],
       ["waiting (ground)", legendDisc(3, COLORS.waiting, "#fff", 1.25)],
+      ["failed (floor)", legendFailed],
       ["base beacon", legendDisc(6, COLORS.beacon, COLORS.baseRing, 2.5)]
     ];
     var rows2 = [
@@ -624,7 +666,7 @@
       t: st.t, frame: k, frameTime: R.times[k], playing: st.playing, speed: st.speed,
       hops: st.hops, duration: tEnd - tStart, frames: R.n,
       coverage: R.coverage[k], collisions: R.collisions[k], energy_j: R.energy[k],
-      flying: R.flying[k], coverageCellsDrawn: st.covCount,
+      flying: R.flying[k], failed: failedAt(k), coverageCellsDrawn: st.covCount,
       show: { coverage: ui.showCoverage.checked, cameras: ui.showCameras.checked,
               arrows: ui.showArrows.checked },
       panel: JSON.parse(JSON.stringify(st.panel)),
@@ -652,7 +694,8 @@
       pause: function () { setPlaying(false); return snapshot(); },
       times: function () { return Array.prototype.slice.call(R.times); },
       coverageLayerCells: coverageLayerCells,
-      colors: Object.freeze({ states: STATE_COLORS.slice(), names: STATE_NAMES.slice() })
+      colors: Object.freeze({ states: STATE_COLORS.slice(), names: STATE_NAMES.slice(),
+                              failedCross: COLORS.failedCross })
     });
   }
 
