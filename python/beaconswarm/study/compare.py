@@ -51,11 +51,16 @@ def setting(row: Any) -> str:
 
 
 def comparisons(frame: pd.DataFrame) -> list[Comparison]:
-    """Every family whose groups run more than one setting."""
+    """Every family whose groups (two or more) run more than one setting.
+
+    One group's own sweep of model values is the swept parameters' section (factors.py) and,
+    for failure rates, the failures' (failures.py), not a comparison of groups.
+    """
     out = []
     for family in sorted(frame["family"].unique()) if not frame.empty else []:
         part = frame[frame["family"] == family]
-        if len(part[["algorithm", "model"]].drop_duplicates()) < 2:
+        if (part["group_name"].nunique() < 2
+                or len(part[["algorithm", "model"]].drop_duplicates()) < 2):
             continue
         out.append(Comparison(family, rep.summarise(part, BY)))
     return out
