@@ -105,12 +105,15 @@ def test_the_table_agrees_with_the_store(study_db, reported):
         assert row["false_detections_sum"] == false
 
 
-def test_failures_happen_only_at_a_positive_rate_and_repairs_only_with_repair(reported):
+def test_failures_happen_only_at_a_positive_rate(study_db, reported):
     _, table, _ = reported
     zero, high = table[table["rate"] == 0.0], table[table["rate"] == RATE]
     assert (zero["failures_mean"] == 0).all() and (zero["repairs_mean"] == 0).all()
     assert (high["failures_mean"] > 0).all()
-    assert (table.loc[~table["repair"], "repairs_mean"] == 0).all()
+    assert high.loc[high["repair"], "repairs_mean"].iloc[0] > 0
+    for trial in store_trials(study_db):
+        faults = trial["metrics"]["faults"]
+        assert faults["repairs"] == len(faults["repair_times_s"]) <= faults["beacon_failures"]
 
 
 def test_coverage_lost_is_paired_on_the_same_seeds(study_db, reported):

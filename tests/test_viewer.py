@@ -689,6 +689,39 @@ def test_real_trial_plays(browser, demo_html):
         p.context.close()
 
 
+FAULTY = {"beacon_per_h": 10.0, "explorer_per_h": 5.0}  # per hour: robots fail in this search
+
+
+def test_real_trial_with_failures_draws_and_counts_the_failed(browser, tmp_path):
+    from beaconswarm import core
+
+    text = core.generate_map("corridor", 3)
+    result = core.run_trial({"map": text, "robots": 20, "ilp_s": 6.0, "seed": 3,
+                             "replay_hz": 4.0, "model": {"faults": FAULTY}})
+    failed = result["faults"]["failed"]
+    assert failed, "no robot failed: raise FAULTY"
+    frames = result["replay"]["frames"]
+    html_path = write_replay_html(result, tmp_path / "faulty.html")
+    p = Page(browser, html_path)
+    try:
+        first = min(f["t_s"] for f in failed)
+        assert p.seek(first - 0.5)["failed"] == 0
+        state = p.seek(1e9)
+        assert_robots_match(state, frames[-1])
+        assert state["failed"] == len(failed) == sum(s == FAILED for s in frames[-1]["state"])
+        assert state["panel"]["failed"] == str(len(failed))
+        drawn = {r["i"]: r for r in state["robots"]}
+        for f in failed:  # each lies where it failed, drawn as failed
+            r = drawn[f["id"]]
+            assert r["state"] == FAILED and r["name"] == "failed"
+            assert abs(r["x"] - f["x"]) <= 0.01 and abs(r["y"] - f["y"]) <= 0.01
+        assert FAILED in painted_states(p, state)
+        assert f"{len(failed)} failed" in p.page.inner_text("#summary")
+        assert p.errors == []
+    finally:
+        p.context.close()
+
+
 def _cli(*args: str) -> subprocess.CompletedProcess:
     """Run the command line as users do."""
     env = dict(os.environ, PYTHONPATH=str(REPO / "python"))

@@ -105,7 +105,7 @@ def paired_differences(ok: pd.DataFrame, reference: Any) -> pd.DataFrame:
     rows = []
     for (value, ilp), part in ok[ok["value"] != reference].groupby(["value", "ilp_s"],
                                                                     sort=True):
-        pairs = part.set_index(keys).join(base, rsuffix="_ref", how="inner")
+        pairs = part.set_index(keys).join(base.add_suffix("_ref"), how="inner")
         row: dict[str, Any] = {"value": value, "ilp_s": ilp, "n_pairs": len(pairs)}
         for metric in PAIRED_METRICS:
             row.update(_difference(pairs[metric] - pairs[f"{metric}_ref"], metric))

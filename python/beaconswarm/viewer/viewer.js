@@ -327,7 +327,7 @@
     robots.forEach(function (r) {
       if (r.state !== FAILED) return;
       disc(r, COLORS.failed, "#ffffff", 1.25);
-      cross(r.px, r.py, 0.55 * r.r, COLORS.failedCross, Math.max(1.5, 0.25 * r.r));
+      cross(r.px, r.py, 0.55 * r.r, COLORS.failedCross, Math.max(2, 0.3 * r.r));
     });
   }
 
