@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import io
 import json
 import math
 import sqlite3
 import statistics
-from contextlib import closing
+from contextlib import closing, redirect_stdout
 from pathlib import Path
 
 import pandas as pd
@@ -56,11 +57,14 @@ def study_db(tmp_path_factory) -> Path:
 
 
 @pytest.fixture(scope="module")
-def reported(study_db) -> tuple[Path, pd.DataFrame, str]:
-    """The study's report: its directory, failures.csv and summary.md."""
+def reported(study_db) -> tuple[Path, pd.DataFrame, str, dict]:
+    """The study's report: its directory, failures.csv, summary.md and the --json output."""
     out = study_db.with_name("report")
-    assert cli("study", "report", str(study_db), "--out", str(out)) == 0
-    return out, pd.read_csv(out / "failures.csv"), (out / "summary.md").read_text()
+    printed = io.StringIO()
+    with redirect_stdout(printed):
+        assert cli("study", "report", str(study_db), "--out", str(out), "--json") == 0
+    return (out, pd.read_csv(out / "failures.csv"), (out / "summary.md").read_text(),
+            json.loads(printed.getvalue()))
 
 
 def store_trials(db: Path) -> list[dict]:
@@ -74,7 +78,7 @@ def store_trials(db: Path) -> list[dict]:
 
 
 def test_the_report_has_a_failure_section_table_and_figure(reported):
-    out, table, summary = reported
+    out, table, summary, _ = reported
     assert "## Robot failures" in summary
     assert "### corridor: `faults.beacon_per_h`" in summary
     section = summary.split("## Robot failures")[1].split("\n## ")[0]
@@ -87,8 +91,21 @@ def test_the_report_has_a_failure_section_table_and_figure(reported):
     assert len(table) == 4 and set(table["rate"]) == {0.0, RATE}
 
 
+def test_the_json_report_has_the_failure_rows(reported):
+    _, table, _, data = reported
+    (sweep,) = data["failures"]
+    assert (sweep["family"], sweep["parameter"], sweep["reference"]) == (
+        "corridor", "faults.beacon_per_h", 0.0)
+    rows = {(r["rate"], r["repair"]): r for r in sweep["rows"]}
+    assert set(rows) == {(0.0, True), (0.0, False), (RATE, True), (RATE, False)}
+    for _, row in table.iterrows():
+        assert rows[(row["rate"], row["repair"])]["n"] == row["n"]
+        assert rows[(row["rate"], row["repair"])]["coverage_mean"] == pytest.approx(
+            row["coverage_mean"])
+
+
 def test_the_table_agrees_with_the_store(study_db, reported):
-    _, table, _ = reported
+    _, table, _, _ = reported
     trials = store_trials(study_db)
     for _, row in table.iterrows():
         cell = [t for t in trials if t["rate"] == row["rate"] and t["repair"] == row["repair"]
@@ -106,7 +123,7 @@ def test_the_table_agrees_with_the_store(study_db, reported):
 
 
 def test_failures_happen_only_at_a_positive_rate(study_db, reported):
-    _, table, _ = reported
+    _, table, _, _ = reported
     zero, high = table[table["rate"] == 0.0], table[table["rate"] == RATE]
     assert (zero["failures_mean"] == 0).all() and (zero["repairs_mean"] == 0).all()
     assert (high["failures_mean"] > 0).all()
@@ -117,7 +134,7 @@ def test_failures_happen_only_at_a_positive_rate(study_db, reported):
 
 
 def test_coverage_lost_is_paired_on_the_same_seeds(study_db, reported):
-    _, table, _ = reported
+    _, table, _, _ = reported
     trials = [t for t in store_trials(study_db) if t["status"] == "ok"]
     for repair in (True, False):
         ref = {t["seed"]: t["metrics"]["coverage"] for t in trials

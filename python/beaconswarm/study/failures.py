@@ -140,7 +140,7 @@ def _lost(paired: pd.DataFrame, rate: Any) -> dict[str, Any]:
                 "n_pairs": None}
     found = paired.loc[rate]
     mean = found["coverage_diff_mean"]
-    return {"coverage_lost_mean": None if mean is None else -mean,
+    return {"coverage_lost_mean": None if mean is None else 0.0 - mean,  # no -0
             "coverage_lost_se": found["coverage_diff_se"],
             "coverage_lost_p": found["coverage_diff_p"], "n_pairs": int(found["n_pairs"])}
 

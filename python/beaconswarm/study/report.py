@@ -437,6 +437,8 @@ def build_report(store: Store, out: Path) -> Report:
     report.comparisons = [compare.describe(c) for c in compared]
     swept_faults = failures.failure_sweeps(frame)
     report.failures = [failures.describe(f) for f in swept_faults]
+    report.skipped += [f"failure figure for {f.family}: no finished trials"
+                       for f in swept_faults if not len(f.rows)]
     out.mkdir(parents=True, exist_ok=True)
     report.files += write_tables(frame, summary, out, report.skipped)
     report.files += factors.write_csv(swept, out)
