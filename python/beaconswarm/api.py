@@ -114,6 +114,7 @@ class FailedRobot:
     x: float
     y: float
     role: Literal["beacon", "explorer"]
+    redeploying: bool = False  # a beacon in its redeployment phase: its place is not refilled
 
 
 # The flat columns of a trial's faults (results_frame, the study's trial frame), in order.
@@ -146,7 +147,9 @@ class Faults:
             repair_times_s=tuple(float(t) for t in d["repair_times_s"]),
             disconnected_s=float(d["disconnected_s"]),
             failed=tuple(FailedRobot(id=int(f["id"]), t_s=float(f["t_s"]), x=float(f["x"]),
-                                     y=float(f["y"]), role=f["role"]) for f in d["failed"]))
+                                     y=float(f["y"]), role=f["role"],
+                                     redeploying=bool(f.get("redeploying", False)))
+                          for f in d["failed"]))
 
     @property
     def failures(self) -> int:

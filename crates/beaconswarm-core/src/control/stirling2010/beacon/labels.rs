@@ -31,12 +31,19 @@ pub struct LostLink {
     pub dir: usize,
     /// The last message heard from it.
     pub last: Link,
+    /// Heard for `WATCH_AFTER_S` while this beacon hangs: its silence can mean a failure.
+    pub established: bool,
 }
 
 /// The most beacons whose positions a beacon averages (a lattice has 4 near ones).
 const TRACKED: usize = 8;
 /// Readings after which a neighbour's average stops growing its memory.
 const TRACK_MAX_N: u16 = 50;
+/// A link's silence can mean a failure once it has been heard this long while this
+/// beacon hangs (s): longer than a neighbour's climb to its perch (about 2 s), so a
+/// neighbour heard only as one of the two climbed, which may hang just out of range,
+/// is never declared failed.
+const WATCH_AFTER_S: f64 = 3.0;
 
 /// Running averages of the relative positions of the beacons heard. Beacons do not
 /// move, so averaging a neighbour's readings over time removes most of the range and
@@ -107,11 +114,10 @@ fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
-/// link is kept while heard within `sector_keep_deg`. A link heard since this beacon
-/// attached is held with its last message while it is silent (not heard at all: a
-/// packet lost, or the robot failed) for less than `silence_timeout_s`, then declared
-/// lost (at most one per step, returned); one heard only while it climbed is dropped
-/// when silent (the climb moved it, and the neighbour may now be out of range).
+/// link is kept while heard within `sector_keep_deg`, and held with its last message
+/// while it is silent (not heard at all: a packet lost, or the robot failed) for less
+/// than `silence_timeout_s`; then it is lost (at most one per step, returned), and
+/// whether it was established says if its silence can mean a failure.
 /// An empty direction takes the nearest beacon heard within `sector_half_width_deg`.
 /// Without a link: obstacle or empty.
 pub fn label_directions(
@@ -141,8 +147,8 @@ pub fn label_directions(
         if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, keep)) {
             *label = link(h);
             mem.silent_s[d] = 0.0;
-            mem.watched[d] |= obs.attached;
-        } else if mem.watched[d] && !obs.heard.iter().any(|h| h.source == source) {
+            mem.linked_s[d] += if obs.attached { obs.dt } else { 0.0 };
+        } else if source != u32::MAX && !obs.heard.iter().any(|h| h.source == source) {
             mem.silent_s[d] += obs.dt;
             let last = Link {
                 source,
@@ -151,7 +157,12 @@ pub fn label_directions(
             if mem.silent_s[d] + 1e-9 < p.silence_timeout_s || lost.is_some() {
                 *label = Label::Beacon(last);
             } else {
-                lost = Some(LostLink { dir: d, last });
+                let established = mem.linked_s[d] + 1e-9 >= WATCH_AFTER_S;
+                lost = Some(LostLink {
+                    dir: d,
+                    last,
+                    established,
+                });
             }
         }
     }
@@ -179,7 +190,9 @@ pub fn label_directions(
             Label::Beacon(k) => (k.source, k.msg),
             _ => (u32::MAX, Message::default()),
         };
-        mem.watched[d] &= link.0 == mem.links[d];
+        if link.0 != mem.links[d] {
+            mem.linked_s[d] = 0.0;
+        }
         (mem.links[d], mem.link_msgs[d]) = link;
         if !matches!(label, Label::Beacon(_)) {
             mem.silent_s[d] = 0.0;

@@ -93,9 +93,9 @@ pub struct BeaconMemory {
     link_msgs: [Message; 4],
     /// Seconds each direction's link has been silent (not heard at all).
     silent_s: [f64; 4],
-    /// Whether each direction's link has been heard since this beacon attached: only
-    /// such a link's silence means a failure.
-    watched: [bool; 4],
+    /// Seconds each direction's link has been heard while this beacon hangs: only an
+    /// established link's silence means a failure.
+    linked_s: [f64; 4],
     /// Where a failed neighbour was: this beacon wants a replacement there first.
     pub gap: [bool; 4],
     /// Cut off from the base: the forwards hop-count it had (0: not cut off). Until a
@@ -144,7 +144,7 @@ impl BeaconMemory {
             empty: [false; 4],
             link_msgs: [Message::default(); 4],
             silent_s: [0.0; 4],
-            watched: [false; 4],
+            linked_s: [0.0; 4],
             gap: [false; 4],
             lost_fwd: 0,
             cut_off_s: 0.0,
@@ -226,13 +226,18 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     }
 }
 
-/// A link silent past the timeout. A neighbour still deploying never leaves on its
-/// own: it is declared failed (true), and its place becomes a gap to refill first if
-/// the repair is on. A redeploying one may have detached and flown out of range
-/// unheard (a lossy radio can miss the few messages it sends as it leaves; its
-/// labels need not show us as its link): its place is recorded as searched, as when
-/// it is heard leaving, and so is a failed neighbour's when the repair is off.
+/// A link silent past the timeout. A young one is simply gone: one of the two may
+/// have heard the other only as it climbed. An established neighbour still deploying
+/// never leaves on its own: it is declared failed (true), and its place becomes a gap
+/// to refill first if the repair is on. A redeploying one may have detached and flown
+/// out of range unheard (a lossy radio can miss the few messages it sends as it
+/// leaves; its labels need not show us as its link): its place is recorded as
+/// searched, as when it is heard leaving, and so is a failed neighbour's when the
+/// repair is off.
 fn on_silent(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) -> bool {
+    if !l.established {
+        return false; // heard only briefly: gone out of range after a climb, as before
+    }
     let failed = !l.last.msg.redeploying;
     let refill = failed && p.repair;
     mem.gap[l.dir] = refill;

@@ -159,7 +159,7 @@ fn open_space_follows_the_reverse_gradient() {
 }
 
 /// A corridor beacon at hop 5 between its parent south (hop 4) and a child north
-/// (hop 6, deploying), settled for a second: both are its links.
+/// (hop 6, deploying), both heard for 4 s: established links, watched for silence.
 fn linked_between_parent_and_child() -> (BeaconMemory, [Heard; 2]) {
     let mut child = msg(6, 2, false);
     child.rev = 120;
@@ -168,7 +168,7 @@ fn linked_between_parent_and_child() -> (BeaconMemory, [Heard; 2]) {
         beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
     ];
     let mut mem = BeaconMemory::new(false, 5);
-    for _ in 0..10 {
+    for _ in 0..40 {
         step_once(&mut mem, &NS_CORRIDOR, &heard);
     }
     assert_eq!(mem.links[0], 1);
@@ -221,6 +221,22 @@ fn with_the_repair_off_a_failed_neighbours_place_counts_as_searched() {
 }
 
 #[test]
+fn a_young_link_that_falls_silent_is_dropped_not_declared_failed() {
+    // Heard for 2 s only (a neighbour heard while one of the two climbed).
+    let (_, heard) = linked_between_parent_and_child();
+    let mut mem = BeaconMemory::new(false, 5);
+    for _ in 0..20 {
+        step_once(&mut mem, &NS_CORRIDOR, &heard);
+    }
+    let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
+    assert_eq!(out.lost, None);
+    let declared = (0..40).find_map(|_| step_once(&mut mem, &NS_CORRIDOR, &heard[1..]).lost);
+    assert_eq!(declared, None, "dropped after the timeout, never declared failed");
+    assert_eq!(mem.links[0], u32::MAX);
+    assert!(!mem.gap[0] && !mem.searched[0], "its place is as it was before the link");
+}
+
+#[test]
 fn a_silent_redeploying_neighbour_has_left_rather_than_failed() {
     let mut leaving = msg(6, 2, true);
     leaving.rev = 0;
@@ -229,7 +245,7 @@ fn a_silent_redeploying_neighbour_has_left_rather_than_failed() {
         beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
     ];
     let mut mem = BeaconMemory::new(false, 5);
-    for _ in 0..10 {
+    for _ in 0..40 {
         step_once(&mut mem, &NS_CORRIDOR, &heard);
     }
     for _ in 0..40 {
