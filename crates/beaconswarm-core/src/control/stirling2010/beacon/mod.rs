@@ -282,9 +282,12 @@ fn give_up_if_starved(
     let d = usize::from(mem.dir & 3);
     let asking = labels[d] == Label::Empty && !mem.searched[d];
     // A redeploying link no shallower than us is a supply on its way: it may detach
-    // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock).
+    // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock;
+    // nor can one that knows no route home, forwards 0, as beyond a failure).
     let supply = obs.heard.iter().any(|h| {
-        let releasing = h.msg.redeploying && h.msg.fwd >= mem.fwd && mem.links.contains(&h.source);
+        let m = h.msg;
+        let releasing =
+            m.redeploying && m.fwd > 0 && m.fwd >= mem.fwd && mem.links.contains(&h.source);
         !h.msg.beacon || releasing
     });
     mem.idle_s = if asking && !supply {
@@ -300,7 +303,9 @@ fn give_up_if_starved(
         mem.idle_s = 0.0;
         return (false, true);
     }
-    (asking && patience.is_finite(), false)
+    // A frontier cut off from the base (forwards 0) waits for no one: only explorers
+    // already beyond the failure could come, and while they fly the trial goes on.
+    (asking && patience.is_finite() && mem.fwd > 0, false)
 }
 
 /// Records as searched each direction whose beacon is redeploying with forwards >= ours.

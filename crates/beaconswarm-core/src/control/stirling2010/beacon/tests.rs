@@ -163,6 +163,11 @@ fn open_space_follows_the_reverse_gradient() {
 fn linked_between_parent_and_child() -> (BeaconMemory, [Heard; 2]) {
     let mut child = msg(6, 2, false);
     child.rev = 120;
+    linked_between_parent_and(child)
+}
+
+/// The same beacon with `child` north of it.
+fn linked_between_parent_and(child: Message) -> (BeaconMemory, [Heard; 2]) {
     let heard = [
         beacon_at(1, Vec2::new(0.0, -3.0), child),
         beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
@@ -238,16 +243,7 @@ fn a_young_link_that_falls_silent_is_dropped_not_declared_failed() {
 
 #[test]
 fn a_silent_redeploying_neighbour_has_left_rather_than_failed() {
-    let mut leaving = msg(6, 2, true);
-    leaving.rev = 0;
-    let heard = [
-        beacon_at(1, Vec2::new(0.0, -3.0), leaving),
-        beacon_at(2, Vec2::new(0.0, 3.0), msg(4, 0, false)),
-    ];
-    let mut mem = BeaconMemory::new(false, 5);
-    for _ in 0..40 {
-        step_once(&mut mem, &NS_CORRIDOR, &heard);
-    }
+    let (mut mem, heard) = linked_between_parent_and(msg(6, 2, true));
     for _ in 0..40 {
         let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
         assert_eq!(out.lost, None, "never declared failed");
