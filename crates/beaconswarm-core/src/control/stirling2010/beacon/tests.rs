@@ -236,9 +236,15 @@ fn a_young_link_that_falls_silent_is_dropped_not_declared_failed() {
     let out = step_once(&mut mem, &NS_CORRIDOR, &heard[1..]);
     assert_eq!(out.lost, None);
     let declared = (0..40).find_map(|_| step_once(&mut mem, &NS_CORRIDOR, &heard[1..]).lost);
-    assert_eq!(declared, None, "dropped after the timeout, never declared failed");
+    assert_eq!(
+        declared, None,
+        "dropped after the timeout, never declared failed"
+    );
     assert_eq!(mem.links[0], u32::MAX);
-    assert!(!mem.gap[0] && !mem.searched[0], "its place is as it was before the link");
+    assert!(
+        !mem.gap[0] && !mem.searched[0],
+        "its place is as it was before the link"
+    );
 }
 
 #[test]
