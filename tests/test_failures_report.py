@@ -208,11 +208,11 @@ def test_the_typed_api_gives_the_faults(tmp_path):
 
 def test_the_failures_experiment_loads():
     study = load_study(REPO / "experiments" / "failures.toml")
-    assert len(study.conditions) == 3 * 5 * 2
+    assert len(study.conditions) == 3 * 7 * 2
     assert {c.trials for c in study.conditions} == {100}
     assert {c.ilp_s for c in study.conditions} == {6.0}
     assert {c.robots for c in study.conditions if c.kind == "open"} == {18}
     rates = {dict(c.model)["faults.beacon_per_h"] for c in study.conditions}
-    assert rates == {0.0, 0.1, 0.5, 1.0, 2.0}
+    assert rates == {0.0, 0.1, 0.5, 1.0, 2.0, 4.0, 8.0}
     assert {dict(c.model)["beacon.repair"] for c in study.conditions} == {True, False}
 
