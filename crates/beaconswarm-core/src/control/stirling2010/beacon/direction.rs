@@ -125,7 +125,11 @@ pub(super) fn choose_direction(
             let onward = |d: usize| match labels[d] {
                 Label::Empty => mem.empty[d],
                 Label::Beacon(link) => {
-                    let deeper = link.msg.fwd == 0 || link.msg.fwd > mem.fwd;
+                    // Knowing no depth of its own (cut off from the base), a beacon
+                    // calls no neighbour deeper: two such, each sending explorers to
+                    // the other unless it points back, flip their directions for ever.
+                    let deeper =
+                        mem.fwd > 0 && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd);
                     deeper && !blocked(d) && !deeper_points_back(mem, labels, d)
                 }
                 _ => false,
