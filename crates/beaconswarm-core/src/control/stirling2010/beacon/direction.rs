@@ -128,8 +128,7 @@ pub(super) fn choose_direction(
                     // Knowing no depth of its own (cut off from the base), a beacon
                     // calls no neighbour deeper: two such, each sending explorers to
                     // the other unless it points back, flip their directions for ever.
-                    let deeper =
-                        mem.fwd > 0 && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd);
+                    let deeper = mem.fwd > 0 && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd);
                     deeper && !blocked(d) && !deeper_points_back(mem, labels, d)
                 }
                 _ => false,
