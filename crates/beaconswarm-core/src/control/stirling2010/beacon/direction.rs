@@ -80,6 +80,12 @@ pub(super) fn relay_max(
         .saturating_sub(1)
 }
 
+/// Whether a neighbour sending `m` lies deeper than forwards hop-count `fwd`: higher,
+/// or unknown (0).
+fn deeper_than(m: &Message, fwd: u8) -> bool {
+    m.fwd == 0 || m.fwd > fwd
+}
+
 /// Whether an unblocked neighbour lies deeper (higher or unknown forwards hop-count).
 pub(super) fn has_deeper_unblocked(
     mem: &BeaconMemory,
@@ -87,7 +93,7 @@ pub(super) fn has_deeper_unblocked(
     blocked: &impl Fn(usize) -> bool,
 ) -> bool {
     labels.iter().enumerate().any(|(d, l)| match *l {
-        Label::Beacon(link) => !blocked(d) && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd),
+        Label::Beacon(link) => !blocked(d) && deeper_than(&link.msg, mem.fwd),
         _ => false,
     })
 }
@@ -101,7 +107,7 @@ pub(super) fn deeper_points_back(mem: &BeaconMemory, labels: &[Label; 4], d: usi
     match labels[d] {
         Label::Beacon(link) => {
             let m = link.msg;
-            usize::from(m.dir) == (d + 2) % 4 && (m.fwd == 0 || m.fwd > mem.fwd)
+            usize::from(m.dir) == (d + 2) % 4 && deeper_than(&m, mem.fwd)
         }
         _ => false,
     }
@@ -128,7 +134,7 @@ pub(super) fn choose_direction(
                     // Knowing no depth of its own (cut off from the base), a beacon
                     // calls no neighbour deeper: two such, each sending explorers to
                     // the other unless it points back, flip their directions for ever.
-                    let deeper = mem.fwd > 0 && (link.msg.fwd == 0 || link.msg.fwd > mem.fwd);
+                    let deeper = mem.fwd > 0 && deeper_than(&link.msg, mem.fwd);
                     deeper && !blocked(d) && !deeper_points_back(mem, labels, d)
                 }
                 _ => false,
