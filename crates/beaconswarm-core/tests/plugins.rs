@@ -44,6 +44,7 @@ impl Algorithm for FlyEast {
             },
             detach: false,
             pending: false,
+            detach_wait: false,
             gave_up: false,
             lost: None,
         }

@@ -96,6 +96,12 @@ fn model_reference() -> String {
     api::model_reference()
 }
 
+/// Every profile (name, description, values with the paper's words), as JSON.
+#[pyfunction]
+fn profiles() -> String {
+    api::profiles()
+}
+
 /// The defaults of a trial config's top-level keys and the registered algorithms, as JSON.
 #[pyfunction]
 fn trial_defaults() -> String {
@@ -115,6 +121,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(check_trial, m)?)?;
     m.add_function(wrap_pyfunction!(model_reference, m)?)?;
     m.add_function(wrap_pyfunction!(trial_defaults, m)?)?;
+    m.add_function(wrap_pyfunction!(profiles, m)?)?;
     m.add_class::<sim::Sim>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A panic reaches Python as this BaseException; the Python layer catches it by name.

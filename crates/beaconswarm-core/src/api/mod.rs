@@ -3,7 +3,7 @@
 //! input against [`Limits`] first, so that no config it accepts can make the
 //! core panic or run out of memory (docs/core-api.md).
 
-use crate::params::ModelParams;
+use crate::params::{ModelParams, Profile, PROFILES};
 use crate::trial::registry;
 use crate::world::{self, Kind, Level, SizeParams};
 
@@ -250,9 +250,12 @@ struct TrialConfigJson {
     /// The controller pair, by registry name.
     #[serde(default = "default_algorithm")]
     algorithm: String,
-    /// The model's parameters (default: the documented defaults).
+    /// A named set of model values (`params/profiles.rs`) laid under `model`.
     #[serde(default)]
-    model: ModelParams,
+    profile: Option<String>,
+    /// The model's parameters (default: the documented defaults, or the profile's).
+    #[serde(default)]
+    model: serde_json::Value,
     /// Size limits (default: [`Limits::default`]).
     #[serde(default)]
     limits: Limits,
@@ -338,7 +341,8 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         from_json_at(config_json).map_err(|e| format!("bad trial config: {e}"))?;
     let limits = c.limits.checked()?;
     check_trial_numbers(&c, &limits)?;
-    c.model.check()?;
+    let model = model_params(c.profile.as_deref(), c.model)?;
+    model.check()?;
     if registry::runner(&c.algorithm).is_none() {
         return Err(format!(
             "algorithm = {:?} is not registered; expected one of {}",
@@ -357,8 +361,42 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         replay_hz: c.replay_hz,
         stop_at_complete: c.stop_at_complete,
         algorithm: c.algorithm,
-        model: c.model,
+        model,
     })
+}
+
+/// The model of a trial config: its `model` overrides over its profile's values.
+fn model_params(
+    profile: Option<&str>,
+    overrides: serde_json::Value,
+) -> Result<ModelParams, String> {
+    let overrides = match overrides {
+        serde_json::Value::Null => serde_json::Value::Object(Default::default()),
+        v => v,
+    };
+    let name = profile.unwrap_or("default");
+    let profile = Profile::named(name).ok_or_else(|| {
+        format!(
+            "profile = {name:?} is not a profile; expected one of {}",
+            Profile::names().join(", ")
+        )
+    })?;
+    let tree = profile.under(overrides);
+    serde_path_to_error::deserialize(tree).map_err(|e| {
+        let path = e.path().to_string();
+        let text = e.into_inner().to_string();
+        if path == "." || path.is_empty() {
+            format!("bad trial config: model: {text}")
+        } else {
+            format!("bad trial config: model.{path}: {text}")
+        }
+    })
+}
+
+/// Every profile: its name, description and values, as JSON.
+pub fn profiles() -> String {
+    let all: Vec<serde_json::Value> = PROFILES.iter().map(Profile::json).collect();
+    serde_json::Value::Array(all).to_string()
 }
 
 /// Runs one trial from its JSON config and returns its metrics as JSON.

@@ -120,14 +120,17 @@ pub fn classify(map: &GridMap, r: &TrialResult, ideal: f64, slack: f64) -> Vec<C
         (b.iter().any(|x| offset(x) > 0.75), Class::OffLattice),
         (diagonal_links(b), Class::DiagonalLinks),
         (
-            r.end_reason == EndReason::Finished && !hop_counts_settled(b),
+            r.end_reason != EndReason::Complete
+                && r.end_reason != EndReason::TimeCap
+                && !hop_counts_settled(b),
             Class::PrematureFinish,
         ),
     ];
     let mut classes: Vec<Class> = signs.iter().filter(|s| s.0).map(|s| s.1).collect();
-    let exhausted = r.end_reason == EndReason::Finished
-        && !r.complete
-        && (r.frontiers_given_up > 0 || b.first().is_some_and(|base| base.rev > 0));
+    let exhausted = r.end_reason == EndReason::Exhausted
+        || (r.end_reason == EndReason::Finished
+            && !r.complete
+            && (r.frontiers_given_up > 0 || b.first().is_some_and(|base| base.rev > 0)));
     if r.coverage + slack >= ideal {
         classes.insert(0, Class::AtIdeal);
     } else if classes.is_empty() {

@@ -67,6 +67,9 @@ pub struct Relay {
     pub detach: bool,
     /// The beacon may still change the network (the search is not finished).
     pub pending: bool,
+    /// Of that: the beacon wants to detach and is waiting out its wait (or for a near
+    /// explorer to leave); the rest of `pending` is a frontier's patience.
+    pub detach_wait: bool,
     /// This step the beacon gave a frontier's empty places up (no explorer came).
     pub gave_up: bool,
     /// This step the beacon declared the neighbour with this radio source failed

@@ -7,8 +7,10 @@
 //! `BeaconParams::from_model`, ...), so no figure is stated twice. The tree
 //! depends on nothing else of the core.
 
+mod profiles;
 mod section;
 
+pub use profiles::{Profile, PROFILES};
 pub use section::{Domain, ParamDoc};
 
 use section::{section, Check};
@@ -25,8 +27,10 @@ section! {
             "controller period: the robots' 10 Hz";
         physics_substeps: usize = 5, "", "assumed", AtLeastOne,
             "physics steps per control step (0.02 s: stable for the drag and PD gains)";
-        finish_settle_s: f64 = 2.0, "s", "assumed", NonNegative,
-            "no message may change this long before a trial counts as finished";
+        finish_settle_s: f64 = 2.0, "s", "assumed (paper 3.5: 0)", NonNegative,
+            "no message may change this long before a trial counts as finished (0: it ends \
+             at the first tick nothing is airborne or pending, the paper's 'completion of the \
+             algorithm' read literally, though hop-counts may still be changing)";
     }
 }
 
@@ -132,10 +136,15 @@ section! {
             "readings averaged before a beacon becomes a new link...";
         link_sure_deg: f64 = 15.0, "deg", "assumed", Angle,
             "...unless it is heard this close to the direction";
-        strict_dfs: bool = true, "", "assumed", Choice("true, false"),
-            "corridors searched strictly depth-first (false: fill every empty direction first)";
-        frontier_patience_ilps: f64 = 10.0, "ILPs", "assumed", NonNegative,
-            "a frontier that hears no explorer this many inter-launch periods gives its places up";
+        strict_dfs: bool = true, "", "assumed (paper Fig. 2: false)", Choice("true, false"),
+            "corridors searched strictly depth-first: a junction sends explorers down its first \
+             unblocked branch clockwise, a branch being deployed or an empty place alike \
+             (false: Fig. 2 literally, every empty direction first, then the deepest neighbour)";
+        frontier_patience_ilps: f64 = f64::INFINITY, "ILPs", "paper 3.3.1 (no rule gives up)",
+            NonNegativeOrInf,
+            "a frontier that hears no explorer this many inter-launch periods gives its places \
+             up, so a chain that ran out of robots redeploys (\"inf\": never, the paper; 10 \
+             is issue 9's extension)";
         frontier_patience_min_s: f64 = 60.0, "s", "assumed", NonNegative,
             "the shortest such patience, for short inter-launch periods";
         attach_s: f64 = 0.0, "s", "assumed (the paper gives none)", NonNegative,
@@ -144,6 +153,21 @@ section! {
         silence_timeout_s: f64 = 2.0, "s", "assumed (docs/model.md, failures)", NonNegative,
             "a lattice link heard nothing from this long is declared failed; until then it is \
              held with its last message (20 ticks: 30 % packet loss fakes it with p = 3e-11)";
+        detach_wait_from: WaitStart = WaitStart::Eligible, "", "paper 3.3.1 (our reading)",
+            Choice("eligible, phase"),
+            "when the one-ILP wait before detaching starts: eligible (once every detach \
+             condition holds, so a chain's beacons leave one ILP apart) or phase (on entering \
+             the redeployment phase: the waits of a chain's beacons overlap)";
+        redeploy_direction: RedeployDirection = RedeployDirection::Reverse, "",
+            "assumed (paper Fig. 2: home)", Choice("reverse, home"),
+            "where a redeploying beacon points: reverse (its highest reverse hop-count \
+             neighbour while a frontier exists, else home) or home (its lowest forwards \
+             hop-count neighbour, Fig. 2)";
+        open_space_phase: OpenSpacePhase = OpenSpacePhase::Room, "",
+            "assumed (paper 3.3.1: reverse)", Choice("room, reverse"),
+            "what ends an open-space beacon's deployment phase: room (its room gradient is 0: \
+             no frontier left in its room, so a room can redeploy while corridors grow) or \
+             reverse (its reverse hop-count is 0: no frontier left anywhere, 3.3.1)";
         repair: bool = true, "", "paper 5 (future work)", Choice("true, false"),
             "a beacon that declares a neighbour failed asks for a replacement in its place \
              (false: the place counts as searched, and what lay beyond is cut off)";
@@ -165,11 +189,28 @@ section! {
             "weight of a new reading in the smoothed nearest-beacon vector";
         lost_land_s: f64 = 10.0, "s", "assumed", Positive,
             "seconds with no beacon heard before an explorer lands where it is";
-        guide_switch_margin_m: f64 = 0.5, "m", "assumed", NonNegative,
+        guide_switch_margin_m: f64 = 0.5, "m", "assumed (paper 3.4.1: 0)", NonNegative,
             "another beacon becomes the guide only when heard this much nearer";
         place_taken_m: f64 = 1.5, "m", "assumed", NonNegative,
             "a place is taken if a beacon other than the guide is heard this close to it";
-        give_way: bool = true, "", "assumed (docs/model.md, explorer rules)", Choice("true, false"),
+        attach_rule: AttachRule = AttachRule::Separate, "", "assumed (paper 3.4.1: total)",
+            Choice("separate, total, total_away"),
+            "when an explorer attaches: total (|T| = |L + C| <= epsilon, robots' avoidance \
+             included, the paper), total_away (that, and its guide more than I_r / 2 away: \
+             where D ~ -N, the paper's second sentence) or separate (|L + C_walls| <= epsilon and |C_robots| <= \
+             epsilon and the guide more than I_r / 2 away: a crowd is no place for a beacon)";
+        guide_commit: bool = false, "", "paper 3.4.1 (the nearest beacon)", Choice("true, false"),
+            "an explorer keeps the guide that sends it to a free place until it attaches \
+             there or the guide changes its direction (false: the nearest beacon, always)";
+        climb_station: bool = true, "", "paper 3.2 (drift control on the beacons)",
+            Choice("true, false"),
+            "a new beacon holds its place N + D relative to its guide while it climbs \
+             (false: no horizontal command during the climb, T = 0)";
+        search_over: SearchOver = SearchOver::ReturnToBase, "", "paper 3.3.1",
+            Choice("return_to_base, land_here"),
+            "what an explorer does when its guide says the search is over: land_here, or \
+             return_to_base (follow the beacons home and land once the base is its guide)";
+        give_way: bool = true, "", "assumed (paper 3.4.1: false)", Choice("true, false"),
             "an explorer farther from its goal gives way to a nearer one (false: all avoid \
              all alike, and two explorers that head for one place both fly there)";
         hold_radius_m: f64 = 1.0, "m", "assumed (the avoidance range)", NonNegative,
@@ -270,6 +311,58 @@ pub enum LaunchPolicy {
     /// The benchmark workload, not a search: every robot airborne at once over a
     /// random free cell, explorers that never attach or land, run to the time cap.
     BenchScatter,
+}
+
+/// When an explorer attaches (Sect. 3.4.1).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum AttachRule {
+    /// |L + C_walls| <= epsilon, |C_robots| <= epsilon and the guide beyond I_r / 2.
+    Separate,
+    /// |T| = |L + C| <= epsilon: the paper's rule, robots' avoidance included.
+    Total,
+    /// |T| <= epsilon with the guide beyond I_r / 2: the paper's "D ~ -N" as a condition.
+    TotalAway,
+}
+
+/// What an explorer does once its guide says the search is over.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchOver {
+    /// Land where it is.
+    LandHere,
+    /// Follow the beacons home and land once the base is its guide (Sect. 3.3.1).
+    ReturnToBase,
+}
+
+/// When a redeploying beacon's one-ILP wait before detaching starts.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum WaitStart {
+    /// Once every detach condition holds (a chain's beacons leave one ILP apart).
+    Eligible,
+    /// On entering the redeployment phase (a chain's waits overlap).
+    Phase,
+}
+
+/// What ends an open-space beacon's deployment phase.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum OpenSpacePhase {
+    /// Its room gradient is 0: its room has no frontier left (beacon rule 8).
+    Room,
+    /// Its reverse hop-count is 0: no frontier is left anywhere (3.3.1).
+    Reverse,
+}
+
+/// Where a redeploying beacon points explorers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RedeployDirection {
+    /// Its highest reverse hop-count neighbour while a frontier exists, else home.
+    Reverse,
+    /// Its lowest forwards hop-count neighbour (Fig. 2).
+    Home,
 }
 
 /// Every model figure of a trial; `Default` gives the documented defaults.

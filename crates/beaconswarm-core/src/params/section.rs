@@ -11,6 +11,8 @@ pub enum Domain {
     Positive,
     /// A finite number at least 0.
     NonNegative,
+    /// A number at least 0, or infinity (`"inf"`: never).
+    NonNegativeOrInf,
     /// A number from 0 to 1.
     Unit,
     /// An angle from 0 to 180 degrees.
@@ -28,6 +30,7 @@ impl Domain {
             Domain::Any => "any",
             Domain::Positive => "> 0",
             Domain::NonNegative => ">= 0",
+            Domain::NonNegativeOrInf => ">= 0, or \"inf\"",
             Domain::Unit => "0 to 1",
             Domain::Angle => "0 to 180",
             Domain::AtLeastOne => ">= 1",
@@ -40,6 +43,7 @@ impl Domain {
             Domain::Any | Domain::Choice(_) => !v.is_nan(),
             Domain::Positive => v.is_finite() && v > 0.0,
             Domain::NonNegative => v.is_finite() && v >= 0.0,
+            Domain::NonNegativeOrInf => v >= 0.0,
             Domain::Unit => (0.0..=1.0).contains(&v),
             Domain::Angle => (0.0..=180.0).contains(&v),
             Domain::AtLeastOne => v >= 1.0,
@@ -85,22 +89,111 @@ impl Check for u16 {
     }
 }
 
-impl Check for bool {
-    fn allowed(&self, _: Domain) -> bool {
-        true
+/// Values whose type is their whole domain (serde checks the names of a choice).
+macro_rules! any_value_allowed {
+    ($($ty:ty),*) => {$(
+        impl Check for $ty {
+            fn allowed(&self, _: Domain) -> bool {
+                true
+            }
+        }
+    )*};
+}
+
+any_value_allowed!(
+    bool,
+    super::Cameras,
+    super::LaunchPolicy,
+    super::AttachRule,
+    super::SearchOver,
+    super::WaitStart,
+    super::RedeployDirection,
+    super::OpenSpacePhase
+);
+
+/// How a parameter value is read from and written to a config: as serde does, except
+/// that a number may also be `"inf"`, `"-inf"` or `"nan"` (JSON has no such numbers;
+/// `--set x=inf` and Python's `float("inf")` arrive as these words). Whether the value
+/// is allowed is its domain's business, so a refused infinity names its key.
+pub(super) trait ParamValue: Sized {
+    fn read<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error>;
+    fn write<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error>;
+}
+
+/// Serde's own reading and writing, for types without non-finite values.
+macro_rules! plain_value {
+    ($($ty:ty),*) => {$(
+        impl ParamValue for $ty {
+            fn read<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+                serde::Deserialize::deserialize(d)
+            }
+            fn write<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+                serde::Serialize::serialize(self, s)
+            }
+        }
+    )*};
+}
+
+plain_value!(
+    usize,
+    u16,
+    bool,
+    super::Cameras,
+    super::LaunchPolicy,
+    super::AttachRule,
+    super::SearchOver,
+    super::WaitStart,
+    super::RedeployDirection,
+    super::OpenSpacePhase
+);
+
+/// A number as JSON carries it, or one of the words for the numbers it cannot carry.
+#[derive(serde::Deserialize)]
+#[serde(untagged)]
+enum NumberOrWord {
+    Number(f64),
+    Word(String),
+}
+
+impl ParamValue for f64 {
+    fn read<'de, D: serde::Deserializer<'de>>(d: D) -> Result<Self, D::Error> {
+        use serde::de::Error;
+        match <NumberOrWord as serde::Deserialize>::deserialize(d)? {
+            NumberOrWord::Number(v) => Ok(v),
+            NumberOrWord::Word(w) => match w.trim().to_ascii_lowercase().as_str() {
+                "inf" | "+inf" | "infinity" | "+infinity" => Ok(f64::INFINITY),
+                "-inf" | "-infinity" => Ok(f64::NEG_INFINITY),
+                "nan" => Ok(f64::NAN),
+                _ => Err(D::Error::custom(format!(
+                    "expected a number (or \"inf\"), got {w:?}"
+                ))),
+            },
+        }
+    }
+
+    fn write<S: serde::Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
+        match *self {
+            v if v.is_finite() => s.serialize_f64(v),
+            v if v.is_nan() => s.serialize_str("nan"),
+            v if v > 0.0 => s.serialize_str("inf"),
+            _ => s.serialize_str("-inf"),
+        }
     }
 }
 
-impl Check for super::Cameras {
-    fn allowed(&self, _: Domain) -> bool {
-        true
-    }
+/// `deserialize_with` of every parameter field.
+pub(super) fn read_param<'de, D: serde::Deserializer<'de>, T: ParamValue>(
+    d: D,
+) -> Result<T, D::Error> {
+    T::read(d)
 }
 
-impl Check for super::LaunchPolicy {
-    fn allowed(&self, _: Domain) -> bool {
-        true
-    }
+/// `serialize_with` of every parameter field.
+pub(super) fn write_param<S: serde::Serializer, T: ParamValue>(
+    v: &T,
+    s: S,
+) -> Result<S::Ok, S::Error> {
+    v.write(s)
 }
 
 /// Defines one section of the tree: `Name "key" { field: type = default, unit, source, domain, doc; ... }`.
@@ -112,7 +205,14 @@ macro_rules! section {
         #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
         #[serde(default, deny_unknown_fields)]
         pub struct $name {
-            $( #[doc = $doc] pub $field: $ty, )*
+            $(
+                #[doc = $doc]
+                #[serde(
+                    deserialize_with = "crate::params::section::read_param",
+                    serialize_with = "crate::params::section::write_param"
+                )]
+                pub $field: $ty,
+            )*
         }
 
         impl Default for $name {

@@ -49,8 +49,11 @@ impl TrialConfig {
 pub enum EndReason {
     /// Every free square was seen.
     Complete,
-    /// No robot can change the network any more.
+    /// No robot can change the network any more, and no frontier is left.
     Finished,
+    /// No robot can change the network any more, but frontiers still want beacons:
+    /// every robot is placed or landed and none can detach (the swarm is spent).
+    Exhausted,
     /// The simulated-time cap was reached first.
     TimeCap,
 }
@@ -66,6 +69,10 @@ pub struct TrialResult {
     pub complete_cells: bool,
     pub coverage_time_s: f64,
     pub end_reason: EndReason,
+    /// Where the trial's time went, by phase of the search (s; sums to `sim_time_s`).
+    pub time_parts_s: super::TimeParts,
+    /// Where the beacons' seconds went, by the same phases (s; the base left out).
+    pub beacon_parts_s: super::TimeParts,
     pub flight_time_s: f64,
     /// Where the flight time went, summed over the swarm (s; the parts sum to `flight_time_s`).
     pub flight_parts_s: super::FlightParts,

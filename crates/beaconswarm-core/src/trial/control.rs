@@ -40,6 +40,7 @@ impl<A: Algorithm> Trial<A> {
         super::step::keep_beacon(&mut self.observed, i, self.counts.ticks, &obs);
         let out = self.alg.relay(mem, &obs);
         self.wants_detach |= out.pending;
+        self.detach_wait |= out.detach_wait;
         self.counts.frontiers_given_up += u64::from(out.gave_up);
         if let Some(source) = out.lost {
             self.faults.detected(source as usize, &self.swarm.life);

@@ -15,12 +15,14 @@ mod record;
 pub mod registry;
 mod robot;
 mod step;
+mod timeline;
 
 pub use breakdown::FlightParts;
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use faults::{FailedRobot, FailedRole, FaultReport};
 pub use robot::Life;
 pub use step::{step_with, Observation, Role, Snapshot, Steppable};
+pub use timeline::TimeParts;
 
 use crate::control::{Algorithm, Message};
 use crate::energy::BeaconMode;
@@ -37,6 +39,7 @@ use faults::Faults;
 use rand::SeedableRng;
 use rand_chacha::ChaCha8Rng;
 use robot::Swarm;
+use timeline::{Phase, Timeline};
 
 /// What a trial counts as it runs.
 #[derive(Clone, Copy, Debug, Default)]
@@ -79,6 +82,9 @@ pub struct Trial<A: Algorithm> {
     faults: Faults,
     /// A beacon may still change the network: the search is not finished.
     wants_detach: bool,
+    /// Of those, a beacon waits to detach (this tick).
+    detach_wait: bool,
+    timeline: Timeline,
     /// Consecutive ticks in which no robot's message changed.
     quiet_ticks: u64,
     t: f64,
@@ -154,6 +160,8 @@ impl<A: Algorithm> Trial<A> {
             breakdown: Breakdown::new(n),
             faults,
             wants_detach: false,
+            detach_wait: false,
+            timeline: Timeline::default(),
             quiet_ticks: 0,
             t: 0.0,
             ray_dirs: ray_dirs(),
@@ -188,6 +196,7 @@ impl<A: Algorithm> Trial<A> {
         }
         let dt = self.m.sim.control_dt_s;
         self.breakdown.book(&self.swarm, dt);
+        self.book_phase();
         self.counts.ticks += 1;
         self.t = self.counts.ticks as f64 * self.m.sim.control_dt_s;
         let (scene, swarm) = (&self.scene, &self.swarm);
@@ -198,21 +207,51 @@ impl<A: Algorithm> Trial<A> {
         self.record_frame();
     }
 
+    /// Whether a robot still waits below the base to take off (and the search goes on).
+    fn launches_due(&self) -> bool {
+        let over = self.msgs[0].says_land_here();
+        !over && self.swarm.life.contains(&Life::Waiting)
+    }
+
+    /// Books this tick's time, and its beacons' seconds, to its phase of the search.
+    fn book_phase(&mut self) {
+        let airborne = self.swarm.life.iter().any(|l| l.airborne());
+        let phase = Phase::of(
+            self.launches_due(),
+            self.detach_wait,
+            airborne,
+            self.wants_detach,
+        );
+        // The base is infrastructure: its seconds are not the swarm's (as in the energy).
+        let beacons = self.swarm.count(Life::Beacon).saturating_sub(1);
+        self.timeline.book(phase, beacons);
+    }
+
     fn end_reason(&self) -> Option<EndReason> {
         if self.coverage.coverage.complete() && self.stop_at_complete {
             return Some(EndReason::Complete);
         }
-        let base_says_over = self.msgs[0].says_land_here();
-        let busy = self
-            .swarm
-            .life
-            .iter()
-            .any(|l| l.airborne() || (*l == Life::Waiting && !base_says_over));
+        let busy = self.launches_due() || self.swarm.life.iter().any(|l| l.airborne());
         let quiet_s = self.quiet_ticks as f64 * self.m.sim.control_dt_s;
         if !busy && !self.wants_detach && quiet_s + 1e-9 >= self.m.sim.finish_settle_s {
-            return Some(EndReason::Finished);
+            return Some(if self.frontier_left() {
+                EndReason::Exhausted
+            } else {
+                EndReason::Finished
+            });
         }
         (self.t >= self.time_cap_s - 1e-9).then_some(EndReason::TimeCap)
+    }
+
+    /// Whether some attached beacon still wants a new beacon beside it.
+    fn frontier_left(&self) -> bool {
+        let s = &self.swarm;
+        (0..s.len()).any(|i| match (&s.minds[i], s.life[i]) {
+            (robot::Mind::Beacon(b), Life::Beacon) => {
+                self.alg.report(b).frontier_dirs.contains(&true)
+            }
+            _ => false,
+        })
     }
 
     /// Robot `i`'s eight infrared readings, each the mean of `samples` noisy ones.
@@ -233,6 +272,7 @@ impl<A: Algorithm> Trial<A> {
             .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
         self.watch_network();
         self.wants_detach = false;
+        self.detach_wait = false;
         for i in 0..self.swarm.len() {
             let life = self.swarm.life[i];
             if life.airborne() || life == Life::Beacon {

@@ -59,6 +59,8 @@ impl<A: Algorithm> Trial<A> {
             complete_cells: cov.cells_complete(),
             coverage_time_s: self.t,
             end_reason: reason,
+            time_parts_s: self.timeline.time(self.m.sim.control_dt_s),
+            beacon_parts_s: self.timeline.beacons(self.m.sim.control_dt_s),
             flight_time_s: flight_time,
             flight_parts_s: self.breakdown.total(),
             robot_flight_parts_s: std::mem::take(&mut self.breakdown.per_robot),

@@ -17,6 +17,7 @@ fn still_beacon() -> Relay {
         msg: beacon_message(),
         detach: false,
         pending: false,
+        detach_wait: false,
         gave_up: false,
         lost: None,
     }

@@ -4,6 +4,7 @@
 use crate::control::message::{Dir, HOP_MAX};
 use crate::control::{dir_vec, Activity, ExplorerObs, Heard, Message};
 use crate::geom::Vec2;
+use crate::params::AttachRule;
 
 /// Explorer settings (I_r from the paper; the rest assumed, docs/model.md).
 #[derive(Clone, Debug, PartialEq)]
@@ -40,6 +41,15 @@ pub struct ExplorerParams {
     /// An explorer farther from its goal gives way to a nearer one (false: every
     /// explorer avoids every other, so two that head for one place both fly there).
     pub give_way: bool,
+    /// When to attach (`params::AttachRule`).
+    pub attach_rule: AttachRule,
+    /// Keep a guide that sends the explorer to a free place until it attaches there.
+    pub guide_commit: bool,
+    /// A climbing new beacon holds its place N + D relative to its guide (false: T = 0).
+    pub climb_station: bool,
+    /// When the search is over, follow the beacons home and land once the base is the
+    /// guide (false: land where it is).
+    pub return_home: bool,
     /// A guide not heard for up to this long is kept, flown by on the last reading
     /// (s; 0 with a perfect radio: an unheard guide is out of range).
     pub guide_hold_s: f64,
@@ -153,9 +163,11 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     }
     mem.guide_msg = beacon.msg;
     let n = mem.n_smooth;
-    if beacon.msg.says_search_over() {
+    let over = beacon.msg.says_search_over();
+    if over && (!p.return_home || beacon.msg.fwd == 1) {
         // Nothing is left to fill: land where it is, beside its guide (flying home to
-        // the base made every explorer still in the air converge on one spot).
+        // the base made every explorer still in the air converge on one spot), or, flying
+        // home, in the base's area.
         return ExplorerAction::Land;
     }
     let l = place(n, beacon.msg.dir, p);
@@ -164,15 +176,13 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let walls = wall_avoidance(obs, p);
     let robots = robot_avoidance(obs, goal_cm(l.norm()), p);
     let t = l + walls + robots;
-    // |T| <= epsilon (Sect. 3.4.1), the walls allowed to centre the place; but a long L
-    // held off by other robots is a crowd, not a place for a beacon: robots' C must vanish.
-    let settled = (l + walls).norm() <= p.epsilon_m && robots.norm() <= p.epsilon_m;
+    let settled = !over && settles(l, walls, robots, n, p);
     mem.activity = if !settled && l.norm() < p.hold_radius_m {
         Activity::Hold
     } else {
         Activity::Travel
     };
-    if settled && n.norm() > p.interspace_m / 2.0 {
+    if settled {
         return ExplorerAction::Attach {
             fwd: next_hop(beacon.msg),
             station: Station {
@@ -188,6 +198,20 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     }
 }
 
+/// Whether the explorer attaches here. The paper's rule (Sect. 3.4.1) is |T| <= epsilon
+/// with T = L + C. Ours lets the walls centre the place but asks the robots' part of C
+/// to vanish on its own (a long L held off by other robots is a crowd, not a place for a
+/// beacon) and the guide to lie beyond I_r / 2.
+fn settles(l: Vec2, walls: Vec2, robots: Vec2, n: Vec2, p: &ExplorerParams) -> bool {
+    let away = n.norm() > p.interspace_m / 2.0;
+    let eps = p.epsilon_m;
+    match p.attach_rule {
+        AttachRule::Total => (l + walls + robots).norm() <= eps,
+        AttachRule::TotalAway => (l + walls + robots).norm() <= eps && away,
+        AttachRule::Separate => (l + walls).norm() <= eps && robots.norm() <= eps && away,
+    }
+}
+
 /// The beacon that guides the explorer: the nearest heard (Sect. 3.4.1), with two
 /// kinds of persistence. The current guide stays until another is heard
 /// `guide_switch_margin_m` nearer (the hysteresis of any filtered range sensor), and
@@ -200,7 +224,7 @@ pub fn choose_guide(mem: &ExplorerMemory, heard: &[Heard], p: &ExplorerParams) -
     let nearest = beacons().min_by(|a, b| range(a).total_cmp(&range(b)))?;
     let current = beacons().find(|h| h.source == mem.source);
     match current {
-        Some(cur) if mem.committed && cur.msg.dir == mem.dir => Some(*cur),
+        Some(cur) if p.guide_commit && mem.committed && cur.msg.dir == mem.dir => Some(*cur),
         Some(cur) if range(cur) <= range(nearest) + p.guide_switch_margin_m => Some(*cur),
         _ => Some(*nearest),
     }

@@ -71,15 +71,17 @@ impl Algorithm for Stirling2010 {
             msg: out.msg,
             detach: out.detach,
             pending: out.pending,
+            detach_wait: out.wants_detach,
             gave_up: out.gave_up,
             lost: out.lost,
         }
     }
 
     fn climb(&self, b: &mut Beacon, obs: &ExplorerObs<'_>) -> Vec2 {
-        b.station
-            .as_mut()
-            .map_or(Vec2::default(), |s| s.steer(obs, &self.explorer))
+        match b.station.as_mut() {
+            Some(s) if self.explorer.climb_station => s.steer(obs, &self.explorer),
+            _ => Vec2::default(),
+        }
     }
 
     fn activity(&self, mem: &ExplorerMemory) -> Activity {

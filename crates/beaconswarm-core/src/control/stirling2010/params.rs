@@ -3,7 +3,9 @@
 //! derived.
 
 use super::{BeaconParams, ExplorerParams};
-use crate::params::{ModelParams, DEFAULT_ILP_S};
+use crate::params::{
+    ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, WaitStart, DEFAULT_ILP_S,
+};
 
 impl BeaconParams {
     /// The beacon rules' settings for a trial with inter-launch period `ilp_s`.
@@ -22,6 +24,9 @@ impl BeaconParams {
             link_min_readings: b.link_min_readings,
             link_sure_deg: b.link_sure_deg,
             strict_dfs: b.strict_dfs,
+            wait_from_phase: b.detach_wait_from == WaitStart::Phase,
+            redeploy_home: b.redeploy_direction == RedeployDirection::Home,
+            room_phase: b.open_space_phase == OpenSpacePhase::Room,
             frontier_patience_ilps: b.frontier_patience_ilps,
             frontier_patience_min_s: b.frontier_patience_min_s,
             silence_timeout_s: b.silence_timeout_s,
@@ -49,6 +54,10 @@ impl ExplorerParams {
             place_taken_m: e.place_taken_m,
             hold_radius_m: e.hold_radius_m,
             give_way: e.give_way,
+            attach_rule: e.attach_rule,
+            guide_commit: e.guide_commit,
+            climb_station: e.climb_station,
+            return_home: e.search_over == SearchOver::ReturnToBase,
             guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
         }
     }

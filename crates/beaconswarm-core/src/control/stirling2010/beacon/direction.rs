@@ -1,6 +1,6 @@
 //! Where a beacon points explorers (Fig. 2) and the hop-count gradients it relays.
 
-use super::{BeaconMemory, Label};
+use super::{BeaconMemory, BeaconParams, Label};
 use crate::control::message::{Dir, Message, HOP_MAX};
 
 /// The labelled beacon direction whose message maximises `key`; ties go clockwise from North.
@@ -119,7 +119,7 @@ pub(super) fn choose_direction(
     labels: &[Label; 4],
     empty: Option<usize>,
     blocked: &impl Fn(usize) -> bool,
-    strict_dfs: bool,
+    p: &BeaconParams,
 ) -> Option<Dir> {
     let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
     if !mem.redeploying {
@@ -127,7 +127,7 @@ pub(super) fn choose_direction(
         if let Some(d) = (0..4).find(|&d| mem.gap[d] && mem.empty[d]) {
             return Some(d as Dir);
         }
-        if strict_dfs && !mem.open_space {
+        if p.strict_dfs && !mem.open_space {
             let onward = |d: usize| match labels[d] {
                 Label::Empty => mem.empty[d],
                 Label::Beacon(link) => {
@@ -156,7 +156,7 @@ pub(super) fn choose_direction(
             return deploy;
         }
     }
-    if mem.rev > 0 {
+    if mem.rev > 0 && !p.redeploy_home {
         return best_dir(labels, |_| true, |m| m.rev as i32);
     }
     best_dir(

@@ -57,6 +57,16 @@ pub struct BeaconParams {
     /// place alike, and to the next only once that one is searched. False: fill
     /// every empty direction first, then the deepest branch.
     pub strict_dfs: bool,
+    /// The one-ILP wait before detaching runs from the moment the beacon enters its
+    /// redeployment phase (the waits of a chain's beacons overlap); false: from the
+    /// moment every detach condition holds (a chain's beacons leave one ILP apart).
+    pub wait_from_phase: bool,
+    /// A redeploying beacon points home, to its lowest forwards hop-count neighbour
+    /// (Fig. 2); false: to its highest reverse hop-count neighbour while a frontier exists.
+    pub redeploy_home: bool,
+    /// An open-space beacon's phase follows the room gradient (its room has no frontier
+    /// left); false: the reverse hop-count, 0 when no frontier is left anywhere (3.3.1).
+    pub room_phase: bool,
     /// A frontier that hears no explorer for this many inter-launch periods
     /// (at least `frontier_patience_min_s`) gives its empty places up as searched:
     /// no robot is coming, so the chain redeploys and searches elsewhere (a ring
@@ -198,11 +208,15 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         0
     };
     mem.redeploying = if mem.open_space {
-        mem.room_rev == 0
+        if p.room_phase {
+            mem.room_rev == 0
+        } else {
+            mem.rev == 0
+        }
     } else {
         !frontier && !has_deeper_unblocked(mem, &labels, &blocked)
     };
-    mem.dir = choose_direction(mem, &labels, empty, &blocked, p.strict_dfs).unwrap_or(mem.dir);
+    mem.dir = choose_direction(mem, &labels, empty, &blocked, p).unwrap_or(mem.dir);
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
@@ -211,7 +225,12 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         && mem.rev >= last_rev
         && mem.fwd > 0
         && lattice(&labels).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
-    mem.wait_s = if eligible { mem.wait_s + obs.dt } else { 0.0 };
+    let waiting = if p.wait_from_phase {
+        !mem.is_base && mem.redeploying
+    } else {
+        eligible
+    };
+    mem.wait_s = if waiting { mem.wait_s + obs.dt } else { 0.0 };
     let explorer_near = obs
         .heard
         .iter()
