@@ -21,6 +21,8 @@ if TYPE_CHECKING:
     import pandas as pd
 
 BeaconMode = Literal["ceiling", "hover", "land"]
+# Why a trial ended (docs/model.md, "Trial end and metrics").
+EndReason = Literal["complete", "finished", "exhausted", "time_cap"]
 _DEFAULTS = trial_defaults()
 
 
@@ -40,6 +42,9 @@ class TrialConfig:
     # The model's parameters that differ from their defaults, by section:
     # {"radio": {"range_m": 5.0}} (`beaconswarm params` lists them).
     model: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
+    # A named set of model values laid under `model` (`beaconswarm params --profile NAME`);
+    # None: the defaults.
+    profile: str | None = None
 
     @classmethod
     def generated(cls, kind: str, seed: int, complexity: str = "medium",
@@ -58,12 +63,18 @@ class TrialConfig:
             model.setdefault(section, {}).update(entries)
         return dataclasses.replace(self, model=model)
 
+    def with_profile(self, name: str | None) -> TrialConfig:
+        """A copy under profile `name` (`"paper"`: the paper's literal rules); None: none."""
+        return dataclasses.replace(self, profile=name)
+
     def to_dict(self) -> dict[str, Any]:
-        """The config as the core's JSON object (empty `model` left out)."""
+        """The config as the core's JSON object (empty `model` and no profile left out)."""
         out = dataclasses.asdict(self)
         out["model"] = {s: dict(v) for s, v in self.model.items()}
         if not out["model"]:
             del out["model"]
+        if out["profile"] is None:
+            del out["profile"]
         return out
 
     def check(self) -> None:
@@ -214,7 +225,7 @@ class TrialResult:
     coverage_cells: float
     complete_cells: bool
     coverage_time_s: float
-    end_reason: Literal["complete", "finished", "time_cap"]
+    end_reason: EndReason
     flight_time_s: float
     collisions: int
     energy_j: Energy
@@ -236,6 +247,10 @@ class TrialResult:
     beacons: tuple[BeaconState, ...]
     # Robot failures, detection and repair (None from a core that does not report them).
     faults: Faults | None = None
+    # Where the trial's time and its beacons' seconds went, by phase of the search (s):
+    # launching, redeploy_wait, searching, patience, settle (None from older cores).
+    time_parts_s: Mapping[str, float] | None = None
+    beacon_parts_s: Mapping[str, float] | None = None
     # The core's replay (None unless the config asked for one); `frames()` gives arrays.
     replay: Mapping[str, Any] | None = None
 
@@ -262,10 +277,14 @@ class TrialResult:
 
     def row(self) -> dict[str, Any]:
         """The scalar metrics as one flat row (energy as energy_*_j, faults as FAULT_COLUMNS)."""
+        skip = ("energy_j", "beacons", "faults", "replay", "time_parts_s", "beacon_parts_s")
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
-               if f.name not in ("energy_j", "beacons", "faults", "replay")}
+               if f.name not in skip}
         for key, value in dataclasses.asdict(self.energy_j).items():
             out[f"energy_{key}_j"] = value
+        for name, parts in (("time", self.time_parts_s), ("beacon", self.beacon_parts_s)):
+            for key, value in (parts or {}).items():
+                out[f"{name}_{key}_s"] = value
         faults = self.faults
         return out | (fault_row(None, self.robots) if faults is None else faults.row(self.robots))
 

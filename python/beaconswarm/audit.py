@@ -121,7 +121,7 @@ def _trial_config(args: argparse.Namespace, text: str, robots: int, ilp: float |
         "seed": seed,
         "beacon_mode": args.beacon_mode,
     }
-    return with_model(config, model_overrides(args))
+    return with_model(config, model_overrides(args), args.profile)
 
 
 def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:

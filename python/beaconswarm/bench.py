@@ -13,6 +13,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from beaconswarm import core
+from beaconswarm.flags import add_profile_arg
 from beaconswarm.params import default_robots, trial_defaults
 
 # The paper's swarm per building kind (open spaces: medium obstacle density).
@@ -69,11 +70,13 @@ def timed_trials(configs: Iterable[dict[str, Any]]) -> Run:
     return run
 
 
-def paper_configs(kind: str, trials: int) -> list[dict[str, Any]]:
-    """The paper's default trials of one building kind, seeds 1..trials."""
+def paper_configs(kind: str, trials: int, profile: str | None = None
+                  ) -> list[dict[str, Any]]:
+    """The paper's default trials of one building kind, seeds 1..trials (under `profile`)."""
+    extra = {} if profile in (None, "default") else {"profile": profile}
     return [
         {"map": core.generate_map(kind, seed), "robots": PAPER_KINDS[kind], "ilp_s": ILP_S,
-         "seed": seed}
+         "seed": seed, **extra}
         for seed in range(1, trials + 1)
     ]
 
@@ -104,9 +107,10 @@ def flying_config(map_text: str, robots: int, sim_s: float, seed: int) -> dict[s
             "time_cap_s": sim_s, "model": {"launch": {"policy": "bench_scatter"}}}
 
 
-def bench_paper(plan: Plan) -> dict[str, Run]:
-    """Times the paper's default trials per building kind."""
-    return {kind: timed_trials(paper_configs(kind, plan.trials_per_kind)) for kind in PAPER_KINDS}
+def bench_paper(plan: Plan, profile: str | None = None) -> dict[str, Run]:
+    """Times the paper's default trials per building kind (under `profile`)."""
+    return {kind: timed_trials(paper_configs(kind, plan.trials_per_kind, profile))
+            for kind in PAPER_KINDS}
 
 
 def bench_scaling(plan: Plan) -> list[dict[str, Any]]:
@@ -266,9 +270,10 @@ def cpu_model() -> str:
     return platform.processor() or "unknown"
 
 
-def run_bench(plan: Plan) -> dict[str, Any]:
-    """Runs every workload of `plan` and gathers the figures."""
-    paper = bench_paper(plan)
+def run_bench(plan: Plan, profile: str | None = None) -> dict[str, Any]:
+    """Runs every workload of `plan` and gathers the figures (the paper's trials under
+    `profile`; the other workloads are not searches and take none)."""
+    paper = bench_paper(plan, profile)
     total = Run()
     for run in paper.values():
         total.trials += run.trials
@@ -319,7 +324,7 @@ def _control_line(c: dict[str, Any]) -> str:
 
 def cmd_bench(args: argparse.Namespace) -> int:
     """Runs the benchmark and prints its figures (JSON with --json)."""
-    report = run_bench(QUICK if args.quick else FULL)
+    report = run_bench(QUICK if args.quick else FULL, args.profile)
     emit: Callable[[dict[str, Any]], str] = json.dumps if args.json else format_report
     print(emit(report))
     return 0
@@ -332,4 +337,5 @@ def add_bench_parser(subparsers: Any) -> None:
     )
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--quick", action="store_true", help="tiny workloads (for tests; no figures)")
+    add_profile_arg(p)
     p.set_defaults(func=cmd_bench)

@@ -16,6 +16,7 @@ from beaconswarm.errors import UserError, output_path, writing
 from beaconswarm.flags import (
     SEED_HELP,
     add_building_args,
+    add_profile_arg,
     add_set_arg,
     add_trial_args,
     check_building_flags,
@@ -116,7 +117,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         config["time_cap_s"] = args.time_cap
     if args.algorithm is not None:
         config["algorithm"] = args.algorithm
-    result = core.run_trial(with_model(config, model))
+    result = core.run_trial(with_model(config, model, args.profile))
     if args.replay:
         _write_replay(result, args.replay, "--replay")
     result.pop("replay", None)
@@ -153,7 +154,7 @@ def cmd_demo(args: argparse.Namespace) -> int:
     print(text)
     config = {"map": text, "robots": default_robots("mixed", "medium"), "ilp_s": default_ilp(),
               "seed": args.seed, "replay_hz": 4.0}
-    result = core.run_trial(with_model(config, model))
+    result = core.run_trial(with_model(config, model, args.profile))
     _write_replay(result, str(out / "replay.html"), "--out")
     result.pop("replay", None)
     with writing(out / "metrics.json", "--out"):
@@ -169,7 +170,10 @@ def cmd_params(args: argparse.Namespace) -> int:
 
     from beaconswarm import params
 
-    if args.json:
+    if args.profile is not None:
+        print(params.profile_text(args.profile, "json" if args.json else
+                                  "markdown" if args.markdown else "text"))
+    elif args.json:
         print(json.dumps([asdict(p) for p in params.reference()], indent=2))
     elif args.markdown:
         print(params.markdown())
@@ -200,6 +204,7 @@ def build_parser() -> argparse.ArgumentParser:
     fmt = params.add_mutually_exclusive_group()
     fmt.add_argument("--json", action="store_true", help="as a JSON list")
     fmt.add_argument("--markdown", action="store_true", help="as docs/model.md's tables")
+    add_profile_arg(params)
     params.set_defaults(func=cmd_params)
 
     env = sub.add_parser("env", help="generate and measure buildings")

@@ -204,13 +204,31 @@ def load_map(path: str | os.PathLike[str]) -> str:
     return parse_map(read_map_text(path), str(path))
 
 
+def _words_for_nonfinite(value: Any) -> Any:
+    """Model values with inf, -inf and nan as the words the core reads ("inf"): JSON has no
+    such numbers, and the core checks each against its parameter's domain, naming the key."""
+    if isinstance(value, dict):
+        return {k: _words_for_nonfinite(v) for k, v in value.items()}
+    if isinstance(value, float) and not math.isfinite(value):
+        return "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    return value
+
+
 def _trial_json(config: dict[str, Any]) -> str:
-    """A trial config as the core's JSON, with the limits in force (NaN and inf refused)."""
+    """A trial config as the core's JSON, with the limits in force (NaN and inf refused,
+    except as model values, which the core checks by key)."""
+    if isinstance(config.get("model"), dict):
+        config = {**config, "model": _words_for_nonfinite(config["model"])}
     try:
         return json.dumps({**config, "limits": _core_payload_limits()}, allow_nan=False)
     except ValueError:
         bad = [k for k, v in config.items() if isinstance(v, float) and not math.isfinite(v)]
         raise UserError(f"{', '.join(bad) or 'config'}: not a finite number") from None
+
+
+def profiles() -> list[dict[str, Any]]:
+    """Every profile: name, description and values, each with the paper's words."""
+    return json.loads(_core.profiles())
 
 
 def run_trial(config: dict[str, Any]) -> dict[str, Any]:

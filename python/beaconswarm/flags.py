@@ -129,10 +129,30 @@ def default_ilp() -> float:
 
 
 def add_set_arg(p: argparse.ArgumentParser) -> None:
-    """`--set model.SECTION.NAME=VALUE`, repeatable: a model parameter's value."""
+    """`--set model.SECTION.NAME=VALUE`, repeatable: a model parameter's value; and
+    `--profile NAME`, the named set of values the `--set` values are laid over."""
     p.add_argument("--set", action="append", metavar="KEY=VALUE", dest="set",
                    help="a model parameter, e.g. model.radio.range_m=5 (repeatable; "
                         "`beaconswarm params` lists them)")
+    add_profile_arg(p)
+
+
+def add_profile_arg(p: argparse.ArgumentParser) -> None:
+    """`--profile NAME`: a named set of model values (`beaconswarm params --profile NAME`)."""
+    p.add_argument("--profile", type=profile_arg, metavar="NAME",
+                   help="a named set of model values under the --set ones: paper (the "
+                        "paper's rules as written) or default; `beaconswarm params "
+                        "--profile paper` shows it")
+
+
+def profile_arg(text: str) -> str:
+    """An argparse type: the name of a profile the core has."""
+    from beaconswarm import core
+
+    names = [p["name"] for p in core.profiles()]
+    if text not in names:
+        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, got {text!r}")
+    return text
 
 
 def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
@@ -144,9 +164,14 @@ def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
     return model
 
 
-def with_model(config: dict[str, Any], model: dict[str, Any]) -> dict[str, Any]:
-    """`config` with the model overrides, if there are any (no key when none)."""
-    return {**config, "model": model} if model else config
+def with_model(config: dict[str, Any], model: dict[str, Any],
+               profile: str | None = None) -> dict[str, Any]:
+    """`config` with the model overrides and the profile, where there are any (no key when
+    none: such configs are those of earlier versions)."""
+    out = {**config, "model": model} if model else dict(config)
+    if profile not in (None, "default"):
+        out["profile"] = profile
+    return out
 
 
 def add_trial_args(p: argparse.ArgumentParser) -> None:

@@ -110,9 +110,11 @@ def check_model(model: dict[str, Any], what: str = "--set") -> None:
     """Refuse model values the core would refuse, naming the key path."""
     if not model:
         return
+    from beaconswarm import core
+
     config = {"map": "###\n#B#\n###\n", "model": model}
     try:
-        _core.check_trial(json.dumps(config, allow_nan=False))
+        _core.check_trial(core._trial_json(config))
     except ValueError as e:
         raise UserError(f"{what}: {str(e).removeprefix('bad trial config: ')}") from None
 
@@ -137,6 +139,30 @@ def markdown() -> str:
         lines.append(f"| `{name}` | {_cell(p.default)} | {p.unit} | {p.allowed} | {p.source} "
                      f"| {meaning} |")
     return "\n".join([DOCS_BEGIN, *lines, "", DOCS_END])
+
+
+def profile_text(name: str, how: str = "text") -> str:
+    """Profile `name` for people (`text`), as a Markdown table or as JSON."""
+    from beaconswarm import core
+
+    profile = next(p for p in core.profiles() if p["name"] == name)
+    if how == "json":
+        return json.dumps(profile, indent=2)
+    known = by_key()
+    rows = [(v["key"], _cell(v["value"]), _cell(known[v["key"]].default), v["paper"])
+            for v in profile["values"]]
+    if how == "markdown":
+        lines = ["| parameter | paper profile | default | the paper's words |",
+                 "| --- | --- | --- | --- |"]
+        lines += [f"| `{k}` | {p} | {d} | {w.replace('|', chr(92) + '|')} |"
+                  for k, p, d, w in rows]
+        return "\n".join(lines)
+    head = f"profile {name}: {profile['description']}"
+    if not rows:
+        return head + " (no values: the defaults)"
+    widths = [max(len(r[i]) for r in rows) for i in range(3)]
+    body = [f"{k:<{widths[0]}}  {p:>{widths[1]}}  (default {d})  {w}" for k, p, d, w in rows]
+    return "\n".join([head, *body])
 
 
 def text_table() -> str:

@@ -6,8 +6,10 @@ from typing import Any
 
 END_REASONS = {
     "complete": "complete at {t:.1f} s: every part of the floor was seen",
-    "finished": "swarm spent at {t:.1f} s: every robot was placed and the beacon network "
+    "finished": "search over at {t:.1f} s: no frontier was left and the beacon network "
                 "could change no more",
+    "exhausted": "swarm spent at {t:.1f} s: frontiers still wanted beacons, but every robot "
+                 "was placed or landed and no beacon could detach",
     "time_cap": "time cap at {t:.1f} s: the search was still going when the simulated-time "
                 "cap stopped it",
 }

@@ -27,7 +27,7 @@ BEACON_MODES = ("ceiling", "hover", "land")
 TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "groups"}
 GROUP_KEYS = {
     "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
-    "trials", "time_cap_s", "description", "size", "model", "algorithm",
+    "trials", "time_cap_s", "description", "size", "model", "algorithm", "profile",
 }
 SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
              "obstacle_count", "grid")
@@ -65,6 +65,7 @@ class Condition:
     size: tuple[tuple[str, int], ...] = ()
     model: study_model.Assignment = ()
     algorithm: str | None = None
+    profile: str | None = None
 
     @property
     def level(self) -> str:
@@ -82,8 +83,8 @@ class Condition:
         """A canonical string of what is simulated (not the labels); seeds hash it.
 
         `paired` leaves out what conditions compared paired differ in: the beacon mode, the
-        model values and the algorithm. Model values and algorithm come last and only when
-        given, so the keys of conditions without them are those of earlier versions.
+        model values, the algorithm and the profile. Those come last and only when given,
+        so the keys of conditions without them are those of earlier versions.
         """
         if self.map_text is not None:
             digest = hashlib.blake2b(self.map_text.encode(), digest_size=8).hexdigest()
@@ -102,6 +103,8 @@ class Condition:
             parts += study_model.spec_parts(self.model)
             if self.algorithm is not None:
                 parts.append(f"algorithm={self.algorithm}")
+            if self.profile is not None:
+                parts.append(f"profile={self.profile}")
         return ";".join(parts)
 
     def seed_spec(self) -> str:
@@ -294,8 +297,10 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
     ilps = check.ilps(table["ilp_s"], f"{where}ilp_s")
     algorithm = (study_model.algorithm(table["algorithm"], check.fail, f"{where}algorithm")
                  if "algorithm" in table else None)
+    profile = (study_model.profile(table["profile"], check.fail, f"{where}profile")
+               if "profile" in table else None)
     models = study_model.assignments(table.get("model", {}), check.fail, f"{where}model")
-    return [Condition(ilp_s=ilp, model=values, algorithm=algorithm, **common)
+    return [Condition(ilp_s=ilp, model=values, algorithm=algorithm, profile=profile, **common)
             for values, ilp in itertools.product(models, ilps)]
 
 

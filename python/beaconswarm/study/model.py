@@ -52,7 +52,8 @@ def spec_parts(assignment: Assignment) -> list[str]:
 
 
 def parse_spec(key: str) -> tuple[dict[str, Any], str | None]:
-    """The model values and algorithm recorded in a condition's key (or spec)."""
+    """The model values and algorithm recorded in a condition's key (or spec); a profile
+    counts among the values, as `profile`."""
     spec = key.split("|", 1)[-1]
     values: dict[str, Any] = {}
     algorithm = None
@@ -62,6 +63,8 @@ def parse_spec(key: str) -> tuple[dict[str, Any], str | None]:
             values[name.removeprefix("model.")] = json.loads(text)
         elif name == "algorithm":
             algorithm = text
+        elif name == "profile":
+            values["profile"] = text
     return values, algorithm
 
 
@@ -92,6 +95,16 @@ def algorithm(value: Any, fail: Fail, key: str) -> str | None:
     if not isinstance(value, str) or value not in names:
         raise fail(key, f"expected one of {', '.join(names)}, got {value!r}")
     return None if value == defaults["algorithm"] else value
+
+
+def profile(value: Any, fail: Fail, key: str) -> str | None:
+    """A profile's name (`beaconswarm params --profile`); None for the defaults."""
+    from beaconswarm import core
+
+    names = [p["name"] for p in core.profiles()]
+    if not isinstance(value, str) or value not in names:
+        raise fail(key, f"expected one of {', '.join(names)}, got {value!r}")
+    return None if value == "default" else value
 
 
 def assignments(table: Any, fail: Fail, where: str) -> list[Assignment]:
@@ -157,7 +170,8 @@ def _value(path: str, value: Any, fail: Fail, key: str) -> Any:
     if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if isinstance(value, float) and not math.isfinite(value):
-        raise fail(key, f"expected a finite number, got {value!r}")
+        # JSON has no such numbers: the core reads the word and checks the parameter allows it.
+        value = "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
     _check(((path, value),), fail, key, single=True)
     return value
 

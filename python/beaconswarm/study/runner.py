@@ -104,6 +104,8 @@ def trial_config(spec: TrialSpec) -> dict[str, Any]:
         config["model"] = study_model.nested(cond.model)
     if cond.algorithm is not None:
         config["algorithm"] = cond.algorithm
+    if cond.profile is not None:
+        config["profile"] = cond.profile
     return config
 
 
