@@ -7,9 +7,11 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import os
 import statistics
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
@@ -259,6 +261,26 @@ class TrialResult:
         if self.replay is None:
             raise ValueError("this trial has no replay: run it with replay_hz > 0")
         return replay_arrays(self.replay)
+
+    def to_video(self, path: str | os.PathLike[str], **options: Any) -> Path:
+        """Write the replay as an mp4 or a GIF (options: pictures.write_video's); the path."""
+        from beaconswarm.pictures import write_video
+
+        return write_video(self._track(), path, **options)
+
+    def to_snapshot(self, path: str | os.PathLike[str], t: float, **options: Any) -> Path:
+        """Draw the trial at time t into an SVG, PDF or PNG (options: SceneStyle's); the path."""
+        from beaconswarm.pictures import SceneStyle, save_snapshot
+
+        return save_snapshot(self._track(), t, path, SceneStyle(**options))
+
+    def _track(self) -> Any:
+        """The replay as a pictures Track (the config must have set `replay_hz`)."""
+        from beaconswarm.pictures import Track
+
+        if self.replay is None:
+            raise ValueError("this trial has no replay: run it with replay_hz > 0")
+        return Track.from_replay(self.replay)
 
     def row(self) -> dict[str, Any]:
         """The scalar metrics as one flat row (energy as energy_*_j, faults as FAULT_COLUMNS)."""

@@ -86,8 +86,11 @@ def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
     core.check_limit(robots, "robots", "--robots")
     if args.time_cap is not None:
         core.check_limit(args.time_cap, "time_cap_s", "--time-cap")
-    if args.replay_hz is not None and not args.replay:
-        raise UserError("--replay-hz does not apply without --replay")
+    from beaconswarm.pictures.cli import check_picture_args, wants_pictures
+
+    if args.replay_hz is not None and not (args.replay or wants_pictures(args)):
+        raise UserError("--replay-hz does not apply without --replay, --video or --snapshot")
+    check_picture_args(args)
     if args.replay_hz is not None and args.replay_hz > 10:
         raise UserError(f"--replay-hz: {args.replay_hz:g} is above 10 frames per second")
     if args.replay:
@@ -97,6 +100,7 @@ def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     """Runs one search and prints its metrics."""
     from beaconswarm import core
+    from beaconswarm.pictures.cli import wants_pictures
     from beaconswarm.report_text import print_metrics
 
     model = model_overrides(args)
@@ -110,7 +114,7 @@ def cmd_run(args: argparse.Namespace) -> int:
         "ilp_s": args.ilp if args.ilp is not None else default_ilp(),
         "seed": args.seed,
         "beacon_mode": args.beacon_mode,
-        "replay_hz": (args.replay_hz or 4.0) if args.replay else 0,
+        "replay_hz": (args.replay_hz or 4.0) if args.replay or wants_pictures(args) else 0,
     }
     if args.time_cap is not None:
         config["time_cap_s"] = args.time_cap
@@ -119,6 +123,7 @@ def cmd_run(args: argparse.Namespace) -> int:
     result = core.run_trial(with_model(config, model))
     if args.replay:
         _write_replay(result, args.replay, "--replay")
+    pictures = _pictures(result, args)
     result.pop("replay", None)
     if args.json:
         print(json.dumps(result))
@@ -126,15 +131,24 @@ def cmd_run(args: argparse.Namespace) -> int:
         print_metrics(result)
         if args.replay:
             print(f"replay: {args.replay}")
+        for path in pictures:
+            print(f"wrote {path}")
     return 0
 
 
+def _pictures(result: dict[str, Any], args: argparse.Namespace) -> list[str]:
+    """The video and snapshot of `run --video / --snapshot` (beaconswarm.pictures)."""
+    from beaconswarm.pictures.cli import export_result, wants_pictures
+
+    return [str(p) for p in export_result(result, args)] if wants_pictures(args) else []
+
+
 def _write_replay(result: dict[str, Any], path: str, flag: str) -> None:
-    """Writes the trial's replay as a self-contained HTML viewer."""
-    from beaconswarm.viewer import write_replay_html
+    """Writes the trial's replay: the HTML viewer, or JSON for a .json path."""
+    from beaconswarm.pictures.replay_file import write_replay
 
     output_path(path, flag)
-    write_replay_html(result, path)
+    write_replay(result, path, flag)
 
 
 def cmd_demo(args: argparse.Namespace) -> int:
@@ -226,10 +240,14 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--time-cap", type=positive_float,
                      help="simulated seconds before giving up")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
-    run.add_argument("--replay", help="write a replay viewer (HTML) here")
+    run.add_argument("--replay", help="write a replay viewer (HTML) here, or JSON (FILE.json)")
     run.add_argument("--replay-hz", type=positive_float,
                      help="replay frames per second (with --replay; default 4, at most 10)")
+    from beaconswarm.pictures.cli import add_picture_args, add_replay_parser
+
+    add_picture_args(run, "also write the trial as a video: .mp4 or .gif")
     run.set_defaults(func=cmd_run)
+    add_replay_parser(sub)
 
     _add_study(sub)
     _add_bench(sub)

@@ -153,3 +153,52 @@ def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
         "energy": _deltas((f["energy_j"] for f in frames), 10),
         "flying": _deltas((f["flying"] for f in frames), 1),
     }
+
+
+def _undelta(values: Sequence[int], scale: float) -> list[float]:
+    """Undo _deltas: running sums divided by scale."""
+    out: list[float] = []
+    total = 0
+    for value in values:
+        total += value
+        out.append(total / scale)
+    return out
+
+
+def _expand_frames(c: dict[str, Any]) -> list[dict[str, Any]]:
+    """The per-robot columns of every frame from the compact position and state changes."""
+    robots = int(c["robots"])
+    pos = [[0, 0, 0] for _ in range(robots)]
+    st = [[0, -1, 0, 0] for _ in range(robots)]
+    frames = []
+    for p, q in zip(c["pos"], c["st"], strict=True):
+        for j in range(0, len(p), 4):
+            for axis in range(3):
+                pos[p[j]][axis] += p[j + 1 + axis]
+        for j in range(0, len(q), 5):
+            st[q[j]] = list(q[j + 1 : j + 5])
+        frame: dict[str, Any] = {key: [r[a] / 100 for r in pos] for a, key in enumerate("xyz")}
+        for a, key in enumerate(("state", "dir", "fwd", "rev")):
+            frame[key] = [r[a] for r in st]
+        frames.append(frame)
+    return frames
+
+
+def expand_replay(c: dict[str, Any]) -> dict[str, Any]:
+    """The core replay (docs/core-api.md) back from its compact encoding (the viewer's page)."""
+    if c.get("v") != FORMAT_VERSION:
+        raise ValueError(f"compact replay version {c.get('v')!r} is not supported (expected 1)")
+    frames = _expand_frames(c)
+    scalars = {"t": _undelta(c["t"], 1000), "coverage": _undelta(c["coverage"], 1e5),
+               "collisions": _undelta(c["collisions"], 1), "energy_j": _undelta(c["energy"], 10),
+               "flying": _undelta(c["flying"], 1)}
+    for k, frame in enumerate(frames):
+        frame["cov_new"] = [int(v) for v in _undelta(c["cov"][k], 1)]
+        for key, values in scalars.items():
+            frame[key] = values[k]
+        frame["collisions"], frame["flying"] = int(frame["collisions"]), int(frame["flying"])
+    replay = {"version": FORMAT_VERSION, "hz": float(c["hz"]), "cell_m": float(c["cell_m"]),
+              "camera_radius_m": float(c.get("camera_m", 3.5)), "map": list(c["map"]),
+              "coverage_grid": dict(c["grid"]), "robots": int(c["robots"]), "frames": frames}
+    validate_replay(replay)
+    return replay

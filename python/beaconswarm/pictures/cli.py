@@ -1,0 +1,145 @@
+"""The command line of pictures: `replay export` and the picture flags of `run`."""
+
+from __future__ import annotations
+
+import argparse
+import math
+from pathlib import Path
+from typing import Any
+
+from beaconswarm.errors import UserError, output_path
+from beaconswarm.pictures.scene import SceneStyle, Track, check_snapshot_path, save_snapshot
+from beaconswarm.pictures.video import check_video_path, parse_size, write_video
+
+REPLAY_HELP = ("a replay file: the viewer's HTML page (run --replay FILE.html, demo) or JSON "
+               "(run --replay FILE.json)")
+
+
+def _size_arg(text: str) -> tuple[int, int]:
+    """An argparse type: WIDTHxHEIGHT in pixels."""
+    try:
+        return parse_size(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def _number(text: str, low: float, what: str) -> float:
+    """A finite number of at least `low`, or an argparse error."""
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not math.isfinite(value) or value < low:
+        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+    return value
+
+
+def _positive(text: str) -> float:
+    """An argparse type: a finite number above 0."""
+    value = _number(text, 0.0, "a finite number above 0")
+    if value == 0:
+        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {text!r}")
+    return value
+
+
+def _seconds(text: str) -> float:
+    """An argparse type: seconds, 0 or more."""
+    return _number(text, 0.0, "seconds, 0 or more")
+
+
+def snapshot_time(text: str) -> float:
+    """An argparse type: `t=SECONDS` (or SECONDS), or `t=end` (infinity: the last frame)."""
+    value = text[2:] if text.startswith("t=") else text
+    if value == "end":
+        return math.inf
+    try:
+        return _seconds(value)
+    except argparse.ArgumentTypeError:
+        raise argparse.ArgumentTypeError(f"expected t=SECONDS or t=end, got {text!r}") from None
+
+
+def add_picture_args(p: argparse.ArgumentParser, video_help: str) -> None:
+    """The flags of videos and snapshots (`run`, `replay export`)."""
+    g = p.add_argument_group("pictures (docs/viewer.md)")
+    g.add_argument("--video", metavar="FILE", help=video_help)
+    g.add_argument("--snapshot", type=snapshot_time, metavar="t=SECONDS",
+                   help="draw the trial at this time (or t=end) into --out")
+    g.add_argument("--out", metavar="FIG", help="the snapshot's file: .svg or .pdf (vector), .png")
+    g.add_argument("--fps", type=_positive, help="video frames per second (mp4 20, GIF 10)")
+    g.add_argument("--speed", type=_positive, default=10.0,
+                   help="simulated seconds per video second (default 10)")
+    g.add_argument("--size", type=_size_arg, metavar="WxH",
+                   help="video size in pixels (mp4 1280x720, GIF 640x360)")
+    g.add_argument("--trail", type=_seconds, default=5.0, metavar="SECONDS",
+                   help="each explorer's last SECONDS drawn as a fading line (0: none; default 5)")
+    g.add_argument("--hops", choices=("none", "fwd", "rev"), default="fwd",
+                   help="the beacons' hop-counts shown: forwards (default), reverse or none")
+    g.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def wants_pictures(args: argparse.Namespace) -> bool:
+    """Whether the flags ask for a video or a snapshot."""
+    return bool(args.video) or args.snapshot is not None
+
+
+def check_picture_args(args: argparse.Namespace) -> None:
+    """Refuse picture flags that do not fit together, before any work is done."""
+    if args.snapshot is None and args.out is not None:
+        raise UserError("--out applies with --snapshot (the snapshot's file)")
+    if args.snapshot is not None:
+        if args.out is None:
+            raise UserError("--snapshot needs --out FIG (.svg, .pdf or .png)")
+        check_snapshot_path(args.out, "--out")
+        output_path(args.out, "--out")
+    if args.video:
+        output_path(args.video, "--video")
+        check_video_path(args.video, "--video")
+
+
+def style_of(args: argparse.Namespace) -> SceneStyle:
+    """The scene style the flags ask for."""
+    return SceneStyle(trail_s=args.trail, hops=args.hops)
+
+
+def export_pictures(track: Track, args: argparse.Namespace) -> list[Path]:
+    """Write the video and the snapshot the flags ask for; the paths written."""
+    written = []
+    if args.snapshot is not None:
+        t = track.end if math.isinf(args.snapshot) else args.snapshot
+        if t > track.end + 1e-9:
+            raise UserError(f"--snapshot t={t:g}: after the trial's end ({track.end:.1f} s)")
+        written.append(save_snapshot(track, t, args.out, style_of(args)))
+    if args.video:
+        written.append(write_video(track, args.video, fps=args.fps, speed=args.speed,
+                                   size=args.size, style=style_of(args),
+                                   progress=False if args.quiet else None))
+    return written
+
+
+def export_result(result: dict[str, Any], args: argparse.Namespace) -> list[Path]:
+    """The pictures of a trial result that has a replay (`run --video ...`)."""
+    return export_pictures(Track.from_replay(result["replay"], result), args)
+
+
+def cmd_replay_export(args: argparse.Namespace) -> int:
+    """Turns a replay file into a video and/or a snapshot."""
+    from beaconswarm.pictures.replay_file import load_replay
+
+    if not wants_pictures(args):
+        raise UserError("replay export: give --video FILE and/or --snapshot t=SECONDS --out FIG")
+    check_picture_args(args)
+    replay, summary = load_replay(args.replay)
+    for path in export_pictures(Track.from_replay(replay, summary), args):
+        print(f"wrote {path}")
+    return 0
+
+
+def add_replay_parser(sub: Any) -> None:
+    """`replay export REPLAY --video FILE | --snapshot t=T --out FIG`."""
+    replay = sub.add_parser("replay", help="videos and figures of a replay file")
+    commands = replay.add_subparsers(dest="replay_command", metavar="COMMAND", required=True)
+    export = commands.add_parser("export", help="a replay as a video (mp4, GIF) or a snapshot")
+    export.add_argument("replay", metavar="REPLAY", help=REPLAY_HELP)
+    add_picture_args(export, "write the replay as a video: .mp4 (needs ffmpeg: "
+                     "pip install 'beaconswarm[video]') or .gif")
+    export.set_defaults(func=cmd_replay_export)
