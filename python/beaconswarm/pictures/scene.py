@@ -17,7 +17,6 @@ import matplotlib
 
 matplotlib.use("Agg")
 import numpy as np  # noqa: E402
-from matplotlib import patheffects  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
@@ -42,6 +41,8 @@ STATE_COLORS = (COLORS["waiting"], COLORS["explorer"], COLORS["beacon"],
 VECTOR_SUFFIXES = (".svg", ".pdf")
 SNAPSHOT_SUFFIXES = (*VECTOR_SUFFIXES, ".png")
 Hops = Literal["none", "fwd", "rev"]
+# A light box behind a hop-count (a stroke would turn the text into a path in SVG and PDF).
+LABEL_BOX = {"boxstyle": "round,pad=0.12", "facecolor": (1, 1, 1, 0.75), "edgecolor": "none"}
 
 
 @dataclass(frozen=True)
@@ -324,8 +325,7 @@ class Scene:
         while len(self._labels) < len(shown):
             self._labels.append(self.ax.text(0, 0, "", fontsize=size, color=COLORS["label"],
                                              fontweight="bold", zorder=5, clip_on=True,
-                                             path_effects=[patheffects.withStroke(
-                                                 linewidth=2, foreground="white")]))
+                                             bbox=LABEL_BOX))
         offset = 0.22 * self.track.cell_m
         for label, i in zip(self._labels, shown, strict=False):
             label.set_position((pos[i, 0] + offset, pos[i, 1] - offset))
@@ -390,9 +390,18 @@ def save_snapshot(track: Track, t: float, path: str | os.PathLike[str],
     """Write the trial at time t as SVG or PDF (vector) or PNG, and return the path."""
     out = check_snapshot_path(path, flag)
     fig = snapshot_figure(track, t, style)
-    with writing(out, flag):
+    save_figure(fig, out, flag)
+    return out
+
+
+# Text stays text in vector files (editable, searchable): SVG <text>, PDF TrueType fonts.
+VECTOR_TEXT = {"svg.fonttype": "none", "pdf.fonttype": 42}
+
+
+def save_figure(fig: Figure, out: Path, flag: str) -> None:
+    """Save a figure by its suffix, creating parent folders; UserError naming the flag."""
+    with writing(out, flag), matplotlib.rc_context(VECTOR_TEXT):
         if out.parent != Path(""):
             out.parent.mkdir(parents=True, exist_ok=True)
         fig.savefig(out, bbox_inches="tight", pad_inches=0.05,
                     metadata={"Date": None} if out.suffix.lower() == ".svg" else None)
-    return out
