@@ -768,3 +768,143 @@ def test_screenshot_for_people(browser, demo_html, demo_result):
     finally:
         p.context.close()
     assert SCREENSHOT.stat().st_size > 20_000
+
+
+# ---------------------------------------------------------------- trails, the 3-D view, PNG
+
+VIEW_3D = 'input[name=view][value="3d"]'
+SCREENSHOT_3D = REPO / "docs" / "images" / "viewer-3d.png"
+
+
+def _blue_excess(page: Page, x: float, y: float) -> int:
+    """How much bluer than red a canvas pixel is (an explorer's trail is blue)."""
+    r, _, b, _ = page.pixel(x, y)
+    return b - r
+
+
+def test_trails_draw_each_explorers_recent_path(page, fixture_result):
+    frames = fixture_result["replay"]["frames"]
+    state = page.seek(5.0)
+    assert state["show"]["trails"] is True and state["trailSegments"] > 0
+    flying = {r["i"] for r in state["robots"] if r["state"] == 1}
+    assert flying == {1, 2}
+    x, y = page.page.evaluate("([x, y]) => window.beaconswarmViewer.project(x, y, 0)",
+                              [frames[12]["x"][1], frames[12]["y"][1]])  # robot 1, 2 s ago
+    assert all(math.hypot(r["px"] - x, r["py"] - y) > r["r"] + 3 for r in state["robots"])
+    with_trail = _blue_excess(page, x, y)
+    page.page.uncheck("#show-trails")
+    off = page.state()
+    assert off["trailSegments"] == 0 and off["show"]["trails"] is False
+    assert with_trail > _blue_excess(page, x, y) + 40
+    page.page.check("#show-trails")
+    assert page.seek(1.0)["trailSegments"] > 0  # robot 1 flies from t = 0
+    assert page.seek(20.0)["trailSegments"] > 0 and page.errors == []
+
+
+def test_the_3d_view_draws_heights(page, fixture_result):
+    top = {r["i"]: (r["px"], r["py"]) for r in page.seek(12.0)["robots"]}
+    page.page.check(VIEW_3D)
+    state = page.state()
+    assert state["view"] == "3d" and state["ceiling"] == 3 and state["zScale"] >= 1
+    assert_robots_match(state, fixture_result["replay"]["frames"][48])
+    lifts = []
+    for r in state["robots"]:
+        px, py = page.page.evaluate("a => window.beaconswarmViewer.project(...a)",
+                                    [r["x"], r["y"], r["z"]])
+        assert abs(r["px"] - px) < 0.01 and abs(r["py"] - py) < 0.01
+        gx, gy = page.page.evaluate("a => window.beaconswarmViewer.project(...a)",
+                                    [r["x"], r["y"], 0])
+        assert abs(r["gx"] - gx) < 0.01 and abs(r["gy"] - gy) < 0.01
+        assert r["gx"] == pytest.approx(r["px"], abs=0.01)  # straight up on the screen
+        lifts.append((r["z"], r["gy"] - r["py"]))
+    per_m = [lift / z for z, lift in lifts]
+    assert max(per_m) == pytest.approx(min(per_m), rel=1e-6) and per_m[0] > 5  # px per metre up
+    assert {1, 2} <= painted_states(page, state)
+    assert any((r["px"], r["py"]) != top[r["i"]] for r in state["robots"])
+    assert page.errors == []
+
+
+def test_the_3d_view_shows_the_climb(page):
+    page.page.check(VIEW_3D)
+    lifts = []
+    for t in (9.0, 9.5, 10.0, 10.5, 11.0):  # robot 4 takes off at 9 s and climbs for 2 s
+        r = next(r for r in page.seek(t)["robots"] if r["i"] == 4)
+        lifts.append(r["gy"] - r["py"])
+    assert lifts == sorted(lifts) and lifts[-1] > lifts[0] + 20
+    ceiling = next(r for r in page.state()["robots"] if r["i"] == 1)  # a ceiling beacon
+    assert ceiling["gy"] - ceiling["py"] > lifts[-1]
+
+
+def test_the_3d_view_names_a_hovered_robot_and_returns_to_the_top(page):
+    state = page.seek(16.0)
+    page.page.check(VIEW_3D)
+    robot = next(r for r in page.state()["robots"] if r["i"] == 2)
+    box = page.page.locator("#view").bounding_box()
+    page.page.mouse.move(box["x"] + robot["px"], box["y"] + robot["py"])
+    assert page.page.inner_text("#tip").startswith("robot 2 · beacon · (22.5, 4.5, 2.8) m")
+    page.page.check("input[name=view][value=top]")
+    back = page.state()
+    assert back["view"] == "top"
+    assert [(r["px"], r["py"]) for r in back["robots"]] == [
+        (r["px"], r["py"]) for r in state["robots"]]
+
+
+def _png_size(data: bytes) -> tuple[int, int]:
+    """A PNG's width and height, from its header."""
+    assert data[:8] == b"\x89PNG\r\n\x1a\n"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def test_the_png_button_saves_the_view_as_drawn(page):
+    page.seek(12.0)
+    page.page.check(VIEW_3D)
+    with page.page.expect_download() as download:
+        page.page.click("#save-png")
+    saved = download.value
+    assert saved.suggested_filename == "beaconswarm-t12.0s-3d.png"
+    size = page.page.evaluate("[document.getElementById('view').width, "
+                              "document.getElementById('view').height]")
+    assert _png_size(Path(saved.path()).read_bytes()) == tuple(size)
+    assert page.errors == [] and all(u.startswith(("file:", "blob:")) for u in page.requests)
+
+
+def test_screenshot_of_the_3d_view(browser, demo_html, demo_result):
+    p = Page(browser, demo_html, viewport=(1400, 860))
+    try:
+        p.page.check("input[name=hops][value=fwd]")
+        p.page.check(VIEW_3D)
+        state = p.seek(0.45 * demo_result["sim_time_s"])
+        assert state["view"] == "3d" and {1, 2} <= {r["state"] for r in state["robots"]}
+        p.page.screenshot(path=str(SCREENSHOT_3D))
+        assert p.errors == []
+    finally:
+        p.context.close()
+    assert SCREENSHOT_3D.stat().st_size > 20_000
+
+
+SCREENSHOT_SNAPSHOT = REPO / "docs" / "images" / "snapshot.png"
+
+
+def test_a_vector_snapshot_opens_in_the_browser(browser, tmp_path, demo_result):
+    from beaconswarm.pictures import Track, save_snapshot
+
+    track = Track.from_replay(demo_result["replay"], demo_result)
+    t = 0.45 * demo_result["sim_time_s"]
+    svg = save_snapshot(track, t, tmp_path / "snapshot.svg")
+    context = browser.new_context(viewport={"width": 900, "height": 1200}, device_scale_factor=1)
+    try:
+        page = context.new_page()
+        errors: list[str] = []
+        page.on("pageerror", lambda e: errors.append(str(e)))
+        page.goto(svg.resolve().as_uri())
+        texts = [x.strip() for x in page.locator("text").all_text_contents()]
+        assert any(text.startswith(f"t = {t:.1f} s") for text in texts)
+        k = track.frame_at(t)
+        hops = sorted(int(track.arrays.fwd[k][i]) for i in range(track.arrays.fwd.shape[1])
+                      if track.arrays.state[k][i] in (2, 3) and track.arrays.fwd[k][i] > 0)
+        assert sorted(int(x) for x in texts if x.isdigit()) == hops
+        page.locator("svg").screenshot(path=str(SCREENSHOT_SNAPSHOT))
+        assert errors == []
+    finally:
+        context.close()
+    assert SCREENSHOT_SNAPSHOT.stat().st_size > 20_000

@@ -148,8 +148,8 @@ class Track:
         """A line about the swarm at time t: time, coverage, robots flying, beacons."""
         a, k = self.arrays, self.frame_at(t)
         beacons = int(np.isin(a.state[k], (BEACON, REDEPLOYING)).sum())
-        return (f"t = {t:.1f} s   coverage {100 * a.coverage[k]:.1f} %   "
-                f"{int(a.flying[k])} flying   {beacons} beacons")
+        return (f"t = {t:.1f} s · coverage {100 * a.coverage[k]:.1f} % · "
+                f"{int(a.flying[k])} flying · {beacons} beacons")
 
 
 def _runs(line: str, wall: bool) -> list[tuple[int, int]]:

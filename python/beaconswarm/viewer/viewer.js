@@ -29,6 +29,11 @@
   };
   var STATE_COLORS = [COLORS.waiting, COLORS.explorer, COLORS.beacon, COLORS.redeploying,
                       COLORS.failed];
+  var TRAIL_S = 5, TRAIL_BUCKETS = 8; /* an explorer's trail: its last 5 s, fading in 8 steps */
+  var VIEW3D = { azimuth: 25 * Math.PI / 180, elevation: 42 * Math.PI / 180 };
+  var COLORS3D = { wallTop: "#6b7280", wallSide: "rgba(43, 48, 59, 0.28)",
+                   wallEdge: "rgba(20, 24, 32, 0.55)", drop: "rgba(31, 36, 48, 0.45)",
+                   shadow: "rgba(31, 36, 48, 0.22)" };
 
   /* ---------- decoding ---------- */
 
@@ -114,13 +119,15 @@
     play: el("play"), speed: el("speed"), slider: el("slider"), clock: el("clock"),
     time: el("p-time"), coverage: el("p-coverage"), collisions: el("p-collisions"),
     flying: el("p-flying"), failed: el("p-failed"), energy: el("p-energy"),
-    showCoverage: el("show-coverage"), showCameras: el("show-cameras"), showArrows: el("show-arrows")
+    showCoverage: el("show-coverage"), showCameras: el("show-cameras"), showArrows: el("show-arrows"),
+    showTrails: el("show-trails"), savePng: el("save-png")
   };
   var tStart = R.times[0], tEnd = R.times[R.n - 1];
   var st = {
-    t: tStart, playing: false, speed: 8, hops: "none", lastTs: null,
-    geom: null, drawn: [], panel: {}, covFrame: -1, covCount: 0
+    t: tStart, playing: false, speed: 8, hops: "none", view: "top", lastTs: null,
+    geom: null, drawn: [], panel: {}, covFrame: -1, covCount: 0, trailSegments: 0
   };
+  var CEILING_M = ceilingHeight();
   var layers = { floor: null, walls: null };
   var covCanvas = document.createElement("canvas");
   covCanvas.width = R.grid.cols; covCanvas.height = R.grid.rows;
@@ -143,16 +150,143 @@
     var dpr = window.devicePixelRatio || 1;
     var w = Math.max(view.clientWidth, 50), h = Math.max(view.clientHeight, 50);
     view.width = Math.round(w * dpr); view.height = Math.round(h * dpr);
+    if (st.view === "3d") {
+      st.geom = geometry3d(dpr, w, h);
+      layers.floor = buildLayer(drawFloor3d);
+      layers.walls = buildLayer(drawWalls3d);
+      return;
+    }
     var box = viewBox(), pad = 12;
     var wm = (box[2] - box[0]) * R.cell, hm = (box[3] - box[1]) * R.cell;
     var scale = Math.min((w - 2 * pad) / wm, (h - 2 * pad) / hm);
-    st.geom = {
-      dpr: dpr, w: w, h: h, scale: scale,
+    var g = {
+      dpr: dpr, w: w, h: h, scale: scale, zScale: 1,
       ox: (w - wm * scale) / 2 - box[0] * R.cell * scale,
-      oy: (h - hm * scale) / 2 - box[1] * R.cell * scale
+      oy: (h - hm * scale) / 2 - box[1] * R.cell * scale,
+      dirs: DIRS.map(function (v) { return [v[0], v[1], 1]; })
     };
+    g.project = function (x, y) { return [g.ox + x * g.scale, g.oy + y * g.scale]; };
+    st.geom = g;
     layers.floor = buildLayer(drawFloor);
     layers.walls = buildLayer(drawWalls);
+  }
+
+  /* ---------- the 3-D view: an oblique projection, north-west corner away from the viewer ---------- */
+
+  function ceilingHeight() {
+    /* the model's default ceiling (3 m), higher if some robot flies higher (the replay has no ceiling) */
+    var Z = R.robots.Z, top = 0;
+    for (var j = 0; j < Z.length; j++) if (Z[j] > top) top = Z[j];
+    return Math.max(3, Math.ceil((top / 100 + 0.25) * 2) / 2);
+  }
+
+  function rawProject(x, y, z) {
+    /* metres to unscaled screen units: turn by the azimuth, tilt by the elevation */
+    var a = VIEW3D.azimuth, e = VIEW3D.elevation;
+    var u = x * Math.cos(a) - y * Math.sin(a), v = x * Math.sin(a) + y * Math.cos(a);
+    return [u, v * Math.sin(e) - z * Math.cos(e)];
+  }
+
+  function geometry3d(dpr, w, h) {
+    var box = viewBox(), pad = 16, c = R.cell;
+    var span = Math.max(box[2] - box[0], box[3] - box[1]) * c;
+    var zScale = Math.max(1, Math.round(0.12 * span / CEILING_M)); /* heights exaggerated on big maps */
+    var lo = [Infinity, Infinity], hi = [-Infinity, -Infinity];
+    [box[0], box[2]].forEach(function (cx) {
+      [box[1], box[3]].forEach(function (cy) {
+        [0, CEILING_M * zScale].forEach(function (z) {
+          var p = rawProject(cx * c, cy * c, z);
+          lo = [Math.min(lo[0], p[0]), Math.min(lo[1], p[1])];
+          hi = [Math.max(hi[0], p[0]), Math.max(hi[1], p[1])];
+        });
+      });
+    });
+    var scale = Math.min((w - 2 * pad) / (hi[0] - lo[0]), (h - 2 * pad - 14) / (hi[1] - lo[1]));
+    var g = { dpr: dpr, w: w, h: h, scale: scale, zScale: zScale,
+              ox: (w - (hi[0] - lo[0]) * scale) / 2 - lo[0] * scale,
+              oy: (h + 14 - (hi[1] - lo[1]) * scale) / 2 - lo[1] * scale };
+    g.project = function (x, y, z) {
+      var p = rawProject(x, y, (z || 0) * zScale);
+      return [g.ox + p[0] * scale, g.oy + p[1] * scale];
+    };
+    g.dirs = DIRS.map(function (v) {
+      var p0 = g.project(0, 0, 0), p1 = g.project(v[0], v[1], 0);
+      var dx = p1[0] - p0[0], dy = p1[1] - p0[1], n = Math.hypot(dx, dy);
+      return [dx / n, dy / n, n / scale];
+    });
+    return g;
+  }
+
+  function floorTransform(c, g, z) {
+    /* draw in metres on the horizontal plane at height z */
+    var a = VIEW3D.azimuth, e = VIEW3D.elevation, s = g.scale, d = g.dpr;
+    var lift = g.oy - (z || 0) * g.zScale * Math.cos(e) * s;
+    c.setTransform(d * s * Math.cos(a), d * s * Math.sin(e) * Math.sin(a),
+                   -d * s * Math.sin(a), d * s * Math.sin(e) * Math.cos(a), d * g.ox, d * lift);
+  }
+
+  function drawFloor3d(c, g) {
+    floorTransform(c, g, 0);
+    eachCell(function (ch, col, row) {
+      if (ch === "#") return; /* walls stand on it: drawWalls3d */
+      c.fillStyle = ch === "B" ? COLORS.baseCell : COLORS.floor;
+      c.fillRect(col * R.cell, row * R.cell, R.cell + 0.02, R.cell + 0.02);
+    });
+    c.strokeStyle = COLORS.grid; c.lineWidth = 1 / g.scale;
+    eachCell(function (ch, col, row) {
+      if (ch !== "#") c.strokeRect(col * R.cell, row * R.cell, R.cell, R.cell);
+    });
+  }
+
+  function isWall(col, row) {
+    /* outside the map counts as wall */
+    var line = R.map[row];
+    return line === undefined || col < 0 || col >= line.length || line.charAt(col) === "#";
+  }
+
+  function bordersFloor(col, row) {
+    /* a wall cell next to open floor (the 3-D view leaves out solid rock) */
+    for (var dr = -1; dr <= 1; dr++) {
+      for (var dc = -1; dc <= 1; dc++) if (!isWall(col + dc, row + dr)) return true;
+    }
+    return false;
+  }
+
+  function wallFaces(col, row) {
+    /* the faces of a wall cell that face the viewer and border open floor: [x0, y0, x1, y1] in cells */
+    var faces = [], sides = [[0, 1, [col, row + 1, col + 1, row + 1]], [1, 0, [col + 1, row, col + 1, row + 1]],
+                             [-1, 0, [col, row, col, row + 1]], [0, -1, [col, row, col + 1, row]]];
+    sides.forEach(function (sd) {
+      var toward = rawProject(sd[0], sd[1], 0)[1] - rawProject(0, 0, 0)[1];
+      if (toward > 0 && !isWall(col + sd[0], row + sd[1])) faces.push(sd[2]);
+    });
+    return faces;
+  }
+
+  function drawWalls3d(c, g) {
+    /* wall blocks up to the ceiling, far ones first: translucent sides, dark tops */
+    var cells = [], d = g.dpr;
+    eachCell(function (ch, col, row) {
+      if (ch === "#" && bordersFloor(col, row)) cells.push([rawProject((col + 0.5) * R.cell, (row + 0.5) * R.cell, 0)[1], col, row]);
+    });
+    cells.sort(function (p, q) { return p[0] - q[0]; });
+    cells.forEach(function (cell) {
+      var col = cell[1], row = cell[2];
+      c.setTransform(d, 0, 0, d, 0, 0);
+      wallFaces(col, row).forEach(function (f) {
+        var a = g.project(f[0] * R.cell, f[1] * R.cell, 0), b = g.project(f[2] * R.cell, f[3] * R.cell, 0);
+        var b2 = g.project(f[2] * R.cell, f[3] * R.cell, CEILING_M), a2 = g.project(f[0] * R.cell, f[1] * R.cell, CEILING_M);
+        c.beginPath(); c.moveTo(a[0], a[1]); c.lineTo(b[0], b[1]); c.lineTo(b2[0], b2[1]); c.lineTo(a2[0], a2[1]);
+        c.closePath(); c.fillStyle = COLORS3D.wallSide; c.fill();
+        c.lineWidth = 0.6; c.strokeStyle = COLORS3D.wallEdge; c.stroke();
+      });
+      floorTransform(c, g, CEILING_M);
+      c.fillStyle = COLORS3D.wallTop;
+      c.fillRect(col * R.cell, row * R.cell, R.cell + 0.02, R.cell + 0.02);
+    });
+    c.setTransform(d, 0, 0, d, 0, 0);
+    c.fillStyle = COLORS.label; c.font = "11px system-ui, sans-serif"; c.textBaseline = "top";
+    c.fillText("3-D view: ceiling " + CEILING_M + " m" + (g.zScale > 1 ? ", heights \u00d7" + g.zScale : ""), 8, 6);
   }
 
   function viewBox() {
@@ -250,7 +384,13 @@
   function drawCoverage(g) {
     var res = R.grid.res_m * g.scale;
     ctx.imageSmoothingEnabled = false;
-    ctx.drawImage(covCanvas, g.ox, g.oy, R.grid.cols * res, R.grid.rows * res);
+    if (st.view === "3d") {
+      floorTransform(ctx, g, 0);
+      ctx.drawImage(covCanvas, 0, 0, R.grid.cols * R.grid.res_m, R.grid.rows * R.grid.res_m);
+      ctx.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+    } else {
+      ctx.drawImage(covCanvas, g.ox, g.oy, R.grid.cols * res, R.grid.rows * res);
+    }
     ctx.imageSmoothingEnabled = true;
   }
 
@@ -291,21 +431,65 @@
 
   function place(robots, g) {
     for (var j = 0; j < robots.length; j++) {
-      var r = robots[j];
-      r.px = g.ox + r.x * g.scale;
-      r.py = g.oy + r.y * g.scale;
+      var r = robots[j], p = g.project(r.x, r.y, r.z);
+      r.px = p[0]; r.py = p[1];
+      if (st.view === "3d") { var q = g.project(r.x, r.y, 0); r.gx = q[0]; r.gy = q[1]; }
       r.r = radiusPx(r, g);
       r.label = r.state === FAILED ? 0 : st.hops === "fwd" ? r.fwd : st.hops === "rev" ? r.rev : 0;
     }
   }
 
   function drawCameras(robots, g) {
-    ctx.fillStyle = COLORS.camera; ctx.strokeStyle = COLORS.cameraEdge; ctx.lineWidth = 1;
+    var flat = st.view === "3d"; /* in 3-D the discs lie on the floor */
+    if (flat) floorTransform(ctx, g, 0);
+    ctx.fillStyle = COLORS.camera; ctx.strokeStyle = COLORS.cameraEdge;
+    ctx.lineWidth = flat ? 1 / g.scale : 1;
     robots.forEach(function (r) {
       if (!isCeiling(r)) return;
-      ctx.beginPath(); ctx.arc(r.px, r.py, R.cameraM * g.scale, 0, 2 * Math.PI);
+      ctx.beginPath();
+      if (flat) ctx.arc(r.x, r.y, R.cameraM, 0, 2 * Math.PI);
+      else ctx.arc(r.px, r.py, R.cameraM * g.scale, 0, 2 * Math.PI);
       ctx.fill(); ctx.stroke();
     });
+    if (flat) ctx.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+  }
+
+  function drawHeights(robots) {
+    /* 3-D: each airborne robot's shadow on the floor and a line down to it */
+    robots.forEach(function (r) {
+      if (r.z < 0.3) return;
+      ctx.beginPath(); ctx.ellipse(r.gx, r.gy, r.r * 0.8, r.r * 0.45, 0, 0, 2 * Math.PI);
+      ctx.fillStyle = COLORS3D.shadow; ctx.fill();
+      ctx.beginPath(); ctx.moveTo(r.gx, r.gy); ctx.lineTo(r.px, r.py);
+      ctx.lineWidth = 1; ctx.strokeStyle = COLORS3D.drop; ctx.stroke();
+    });
+  }
+
+  function drawTrails(robots, g, k) {
+    /* each explorer's last TRAIL_S seconds, one stroke per age bucket, older ones fainter */
+    var rb = R.robots, N = R.R, k0 = frameAt(st.t - TRAIL_S), paths = [], count = 0;
+    for (var b = 0; b < TRAIL_BUCKETS; b++) paths.push(new Path2D());
+    robots.forEach(function (r) {
+      if (r.state !== 1) return;
+      var prev = null;
+      for (var f = k0; f <= k + 1; f++) {
+        var now = f > k, age = now ? 0 : st.t - R.times[f];
+        var p = now ? [r.px, r.py] : g.project(rb.X[f * N + r.i] / 100, rb.Y[f * N + r.i] / 100, rb.Z[f * N + r.i] / 100);
+        if (prev !== null && age < TRAIL_S) {
+          var bucket = Math.min(TRAIL_BUCKETS - 1, Math.floor(age / TRAIL_S * TRAIL_BUCKETS));
+          paths[bucket].moveTo(prev[0], prev[1]); paths[bucket].lineTo(p[0], p[1]);
+          count++;
+        }
+        prev = p;
+      }
+    });
+    ctx.lineWidth = 2; ctx.lineCap = "round"; ctx.strokeStyle = COLORS.explorer;
+    paths.forEach(function (path, bucket) {
+      ctx.globalAlpha = 0.85 * (1 - (bucket + 0.5) / TRAIL_BUCKETS);
+      ctx.stroke(path);
+    });
+    ctx.globalAlpha = 1; ctx.lineCap = "butt";
+    st.trailSegments = count;
   }
 
   function disc(r, fill, edge, width) {
@@ -342,8 +526,8 @@
   }
 
   function drawArrow(r, g) {
-    var v = DIRS[r.dir];
-    var len = Math.max(0.42 * R.cell * g.scale, r.r + 8);
+    var v = g.dirs[r.dir];
+    var len = Math.max(0.42 * R.cell * g.scale * v[2], r.r + 8);
     var x0 = r.px + v[0] * r.r, y0 = r.py + v[1] * r.r;
     var x1 = r.px + v[0] * len, y1 = r.py + v[1] * len, hd = Math.max(4, 0.12 * len);
     ctx.beginPath(); ctx.moveTo(x0, y0); ctx.lineTo(x1, y1); ctx.stroke();
@@ -471,14 +655,32 @@
     ctx.setTransform(1, 0, 0, 1, 0, 0);
     ctx.drawImage(layers.walls, 0, 0);
     ctx.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
-    /* ceiling beacons with their arrows and labels first; robots on the ground and flyers on top */
-    drawRobots(robots, [2, 3]);
-    if (ui.showArrows.checked) drawArrows(robots, g);
-    drawLabels(robots);
-    drawFailed(robots);
-    drawRobots(robots, [0, 1]);
+    st.trailSegments = 0;
+    if (ui.showTrails.checked) drawTrails(robots, g, k);
+    if (st.view === "3d") {
+      drawHeights(robots);
+      drawRobots3d(robots, g);
+    } else {
+      /* ceiling beacons with their arrows and labels first; robots on the ground and flyers on top */
+      drawRobots(robots, [2, 3]);
+      if (ui.showArrows.checked) drawArrows(robots, g);
+      drawLabels(robots);
+      drawFailed(robots);
+      drawRobots(robots, [0, 1]);
+    }
     st.drawn = robots; st.frame = k;
     updatePanel(k);
+  }
+
+  function drawRobots3d(robots, g) {
+    /* far robots first (the painter's order), each with its arrow and label */
+    var order = robots.slice().sort(function (p, q) { return p.gy - q.gy || p.z - q.z; });
+    order.forEach(function (r) {
+      if (r.state === FAILED) { drawFailed([r]); return; }
+      drawRobots([r], [r.state]);
+      if (ui.showArrows.checked && r.dir >= 0 && r.dir < 4) drawArrows([r], g);
+    });
+    drawLabels(robots);
   }
 
   function setPlaying(on) {
@@ -561,6 +763,24 @@
     tip.hidden = false;
   }
 
+  function setView(name) {
+    st.view = name === "3d" ? "3d" : "top";
+    computeGeometry();
+    render();
+    return snapshot();
+  }
+
+  function savePng() {
+    /* the view as drawn, as a download named after the time */
+    view.toBlob(function (blob) {
+      var a = document.createElement("a");
+      a.href = URL.createObjectURL(blob);
+      a.download = "beaconswarm-t" + st.t.toFixed(1) + "s-" + st.view + ".png";
+      document.body.appendChild(a); a.click(); a.remove();
+      setTimeout(function () { URL.revokeObjectURL(a.href); }, 1000);
+    }, "image/png");
+  }
+
   function bindControls() {
     view.addEventListener("mousemove", onHover);
     view.addEventListener("mouseleave", function () { el("tip").hidden = true; });
@@ -570,9 +790,13 @@
     ui.speed.value = String(defaultSpeed());
     st.speed = Number(ui.speed.value);
     ui.speed.addEventListener("change", function () { st.speed = Number(ui.speed.value); });
-    [ui.showCoverage, ui.showCameras, ui.showArrows].forEach(function (box) {
+    [ui.showCoverage, ui.showCameras, ui.showArrows, ui.showTrails].forEach(function (box) {
       box.addEventListener("change", render);
     });
+    Array.prototype.forEach.call(document.querySelectorAll("input[name=view]"), function (radio) {
+      radio.addEventListener("change", function () { setView(radio.value); });
+    });
+    ui.savePng.addEventListener("click", savePng);
     Array.prototype.forEach.call(document.querySelectorAll("input[name=hops]"), function (radio) {
       radio.addEventListener("change", function () { st.hops = radio.value; render(); });
     });
@@ -668,7 +892,8 @@
       coverage: R.coverage[k], collisions: R.collisions[k], energy_j: R.energy[k],
       flying: R.flying[k], failed: failedAt(k), coverageCellsDrawn: st.covCount,
       show: { coverage: ui.showCoverage.checked, cameras: ui.showCameras.checked,
-              arrows: ui.showArrows.checked },
+              arrows: ui.showArrows.checked, trails: ui.showTrails.checked },
+      view: st.view, ceiling: CEILING_M, zScale: st.geom.zScale, trailSegments: st.trailSegments,
       panel: JSON.parse(JSON.stringify(st.panel)),
       robots: st.drawn.map(function (r) { return Object.assign({}, r); })
     };
@@ -694,6 +919,8 @@
       pause: function () { setPlaying(false); return snapshot(); },
       times: function () { return Array.prototype.slice.call(R.times); },
       coverageLayerCells: coverageLayerCells,
+      setView: setView,
+      project: function (x, y, z) { return st.geom.project(x, y, z); },
       colors: Object.freeze({ states: STATE_COLORS.slice(), names: STATE_NAMES.slice(),
                               failedCross: COLORS.failedCross })
     });
