@@ -368,21 +368,28 @@ def check_snapshot_path(path: str | os.PathLike[str], flag: str) -> Path:
     return out
 
 
-def snapshot_figure(track: Track, t: float, style: SceneStyle | None = None,
-                    width_in: float = 6.5) -> Figure:
-    """A figure of the trial at time t: the scene, a caption line and a legend."""
+def scene_row(track: Track, times: list[float], titles: list[str], style: SceneStyle | None = None,
+              panel_in: float = 6.5) -> Figure:
+    """A figure of the trial at several times side by side, a title over each, one legend."""
     style = style or SceneStyle()
     x0, y0, x1, y1 = track.view_box_m()
-    height = float(np.clip(width_in * (y1 - y0) / (x1 - x0), 2.5, 9.0)) + 0.9
-    fig = Figure(figsize=(width_in, height), dpi=150, layout="constrained")
-    ax = fig.add_subplot()
-    scene = Scene(ax, track, style)
-    ax.set_title(track.caption(t), fontsize=9, loc="left")
-    fig.legend(handles=legend_handles(style), loc="outside lower center", ncol=4, fontsize=7,
-               frameon=False)
+    height = float(np.clip(panel_in * (y1 - y0) / (x1 - x0), 2.0, 9.0)) + 0.9
+    fig = Figure(figsize=(panel_in * len(times), height), dpi=150, layout="constrained")
+    axes = fig.subplots(1, len(times), squeeze=False)[0]
+    scenes = [Scene(ax, track, style) for ax in axes]
+    for ax, title in zip(axes, titles, strict=True):
+        ax.set_title(title, fontsize=9, loc="left")
+    fig.legend(handles=legend_handles(style), loc="outside lower center",
+               ncol=min(8, 4 * len(times)), fontsize=7, frameon=False)
     fig.draw_without_rendering()  # the layout first: marker sizes follow the axes' scale
-    scene.show(t)
+    for scene, t in zip(scenes, times, strict=True):
+        scene.show(t)
     return fig
+
+
+def snapshot_figure(track: Track, t: float, style: SceneStyle | None = None) -> Figure:
+    """A figure of the trial at time t: the scene, a caption line and a legend."""
+    return scene_row(track, [t], [track.caption(t)], style)
 
 
 def save_snapshot(track: Track, t: float, path: str | os.PathLike[str],

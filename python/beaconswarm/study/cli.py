@@ -68,6 +68,9 @@ def _add_report(commands: argparse._SubParsersAction) -> None:
     report.add_argument("--out", metavar="DIR",
                         help="output directory (default: FILE-report beside the database)")
     report.add_argument("--json", action="store_true", help="print the report as JSON")
+    from beaconswarm.study.sequence import add_sequence_args
+
+    add_sequence_args(report)
     report.set_defaults(func=cmd_report)
 
 
@@ -143,8 +146,12 @@ def cmd_report(args: argparse.Namespace) -> int:
     db = Path(args.db)
     out = Path(args.out) if args.out else db.with_name(db.stem + "-report")
     output_path(out, "--out", directory=True)
+    from beaconswarm.study.sequence import report_sequence
+
     with Store(db) as store, writing(out, "--out"):
+        sequence = report_sequence(store, args, out)  # first: a bad --trial stops before work
         report = build_report(store, out)
+    report.files += sequence
     if args.json:
         print(json.dumps(jsonable(asdict(report)), indent=2, allow_nan=False))
     else:
