@@ -908,3 +908,46 @@ def test_a_vector_snapshot_opens_in_the_browser(browser, tmp_path, demo_result):
     finally:
         context.close()
     assert SCREENSHOT_SNAPSHOT.stat().st_size > 20_000
+
+
+@pytest.fixture(scope="module")
+def swarm_2000(tmp_path_factory) -> tuple[Path, dict]:
+    """A short trial of 2,000 robots, all flying (the benchmark's workload), as a page."""
+    from beaconswarm import core
+
+    text = core.generate_map("open", 2, open_width=20, open_height=20)
+    result = core.run_trial({"map": text, "robots": 2000, "seed": 2, "replay_hz": 2.0,
+                             "time_cap_s": 20.0, "model": {"launch": {"policy": "bench_scatter"}}})
+    return write_replay_html(result, tmp_path_factory.mktemp("big") / "big.html"), result
+
+
+def test_a_2000_robot_replay_plays_in_both_views(browser, swarm_2000):
+    html_path, result = swarm_2000
+    frames = result["replay"]["frames"]
+    p = Page(browser, html_path)
+    try:
+        for view in ("top", "3d"):
+            p.page.evaluate("v => window.beaconswarmViewer.setView(v)", view)
+            assert p.page.is_checked(f'input[name=view][value="{view}"]')
+            state = p.seek(frames[20]["t"])
+            assert state["view"] == view and len(state["robots"]) == 2001
+            assert_robots_match(state, frames[20])
+            assert state["trailSegments"] > 1000
+        p.seek(0.0)
+        p.page.click("#play")
+        p.page.wait_for_timeout(500)
+        assert p.state()["t"] > 0.0 and p.errors == []
+    finally:
+        p.context.close()
+
+
+def test_a_2000_robot_replay_exports(swarm_2000, tmp_path):
+    html_path, result = swarm_2000
+    done = _cli("replay", "export", str(html_path), "--video", str(tmp_path / "big.gif"),
+                "--size", "320x240", "--speed", "10")
+    assert done.returncode == 0, done.stderr
+    from PIL import Image
+
+    with Image.open(tmp_path / "big.gif") as gif:
+        assert gif.size == (320, 240) and gif.n_frames == 1 + math.ceil(
+            result["sim_time_s"] / 1.0 - 1e-9)

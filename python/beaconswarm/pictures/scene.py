@@ -22,6 +22,7 @@ from matplotlib.collections import LineCollection, PolyCollection  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
 from matplotlib.lines import Line2D  # noqa: E402
 from matplotlib.patches import Patch  # noqa: E402
+from matplotlib.path import Path as MplPath  # noqa: E402
 
 from beaconswarm.api import replay_arrays  # noqa: E402
 from beaconswarm.errors import UserError, writing  # noqa: E402
@@ -38,6 +39,8 @@ COLORS = {
 }
 STATE_COLORS = (COLORS["waiting"], COLORS["explorer"], COLORS["beacon"],
                 COLORS["redeploying"], COLORS["failed"])
+STATE_RGBA = matplotlib.colors.to_rgba_array(STATE_COLORS)
+EDGE_RGBA = matplotlib.colors.to_rgba_array(["white", COLORS["base_ring"]])  # others, the base
 VECTOR_SUFFIXES = (".svg", ".pdf")
 SNAPSHOT_SUFFIXES = (*VECTOR_SUFFIXES, ".png")
 Hops = Literal["none", "fwd", "rev"]
@@ -177,16 +180,21 @@ def _cell_rects(track: Track, wall: bool) -> list[np.ndarray]:
             for row, line in enumerate(track.map) for col, n in _runs(line, wall)]
 
 
-def _arrow_polygons(centres: np.ndarray, dirs: np.ndarray, start: float,
-                    length: float) -> np.ndarray:
-    """Arrow polygons (n, 7, 2) from centres along the unit directions, in metres."""
+ARROW_START, ARROW_END = 0.2, 0.42  # an arrow from the beacon, in cells
+
+
+def arrow_marker(direction: int) -> Path:
+    """A marker of a desired-direction arrow: from ARROW_START to ARROW_END (in cells) away
+    from the marker's centre, the beacon, towards N, E, S or W (y down, as on the map)."""
+    length, start = ARROW_END, ARROW_START
     head, half, shaft = 0.32 * length, 0.16 * length, 0.045 * length
     along = np.array([start, length - head, length - head, length, length - head,
-                      length - head, start])
-    across = np.array([shaft, shaft, half, 0.0, -half, -shaft, -shaft])
-    perp = np.stack([-dirs[:, 1], dirs[:, 0]], axis=1)
-    return (centres[:, None, :] + along[None, :, None] * dirs[:, None, :]
-            + across[None, :, None] * perp[:, None, :])
+                      length - head, start, start])
+    across = np.array([shaft, shaft, half, 0.0, -half, -shaft, -shaft, shaft])
+    (dx, dy), (px, py) = DIRS[direction], (-DIRS[direction][1], DIRS[direction][0])
+    # marker coordinates grow upwards: flip the map's southward y
+    verts = np.stack([along * dx + across * px, -(along * dy + across * py)], axis=1)
+    return MplPath(verts, closed=True)
 
 
 class Scene:
@@ -203,12 +211,12 @@ class Scene:
         self._cover_img = ax.imshow(self._cover, extent=(0, w_m, h_m, 0), zorder=1.5,
                                     interpolation="nearest", visible=self.style.coverage)
         self._trails = LineCollection([], linewidths=1.4, zorder=2.5, capstyle="round")
-        self._arrows = PolyCollection([], facecolors=[COLORS["arrow"]], linewidths=0, zorder=4)
+        self._arrows = [ax.scatter([], [], marker=arrow_marker(d), c=[COLORS["arrow"]],
+                                   linewidths=0, zorder=4) for d in range(4)]
         self._ceiling = ax.scatter([], [], zorder=3, linewidths=1.0)
         self._others = ax.scatter([], [], zorder=6, linewidths=0.8)
         self._crosses = ax.scatter([], [], marker="x", c=COLORS["failed_cross"], zorder=6.5)
         ax.add_collection(self._trails)
-        ax.add_collection(self._arrows)
         self._labels: list[Any] = []
 
     def _setup_axes(self) -> None:
@@ -273,7 +281,7 @@ class Scene:
         self._crosses.set_sizes(np.full(len(failed), (1.1 * self._radii_pt(
             np.array([FAILED]), ppm)[0]) ** 2))
         self._crosses.set_linewidths(np.full(len(failed), 1.2))
-        self._show_arrows(k, ceiling, pos)
+        self._show_arrows(k, ceiling, pos, ppm)
         self._show_labels(k, ceiling, pos, ppm)
 
     def _show_coverage(self, k: int) -> None:
@@ -290,7 +298,7 @@ class Scene:
         """Each explorer's recent path, fading with age."""
         seconds = self.style.trail_s
         segments, ages = self.track.trails(t, seconds)
-        colours = np.tile(matplotlib.colors.to_rgba(COLORS["explorer"]), (len(ages), 1))
+        colours = np.tile(STATE_RGBA[EXPLORER], (len(ages), 1))
         if len(ages):
             colours[:, 3] = np.clip(0.85 * (1 - ages / seconds), 0.0, 1.0)
         self._trails.set_segments(segments)
@@ -302,18 +310,19 @@ class Scene:
         index = index.astype(np.int64)
         artist.set_offsets(pos[index, :2] if len(index) else np.zeros((0, 2)))
         artist.set_sizes((2 * self._radii_pt(states[index], ppm)) ** 2)
-        artist.set_facecolors([STATE_COLORS[s] for s in states[index]])
+        artist.set_facecolors(STATE_RGBA[states[index]])
         base = (index == 0) & np.isin(states[index], (BEACON, REDEPLOYING))
-        artist.set_edgecolors([COLORS["base_ring"] if b else "white" for b in base])
+        artist.set_edgecolors(EDGE_RGBA[base.astype(np.int64)])
         artist.set_linewidths(np.where(base, 1.8, 0.7))
 
-    def _show_arrows(self, k: int, ceiling: np.ndarray, pos: np.ndarray) -> None:
-        """Each beacon's desired direction as an arrow."""
-        dirs = self.track.arrays.dir[k][ceiling].astype(np.int64)
-        ok = (dirs >= 0) & (dirs < 4) & self.style.arrows
-        cell = self.track.cell_m
-        polygons = _arrow_polygons(pos[ceiling[ok], :2], DIRS[dirs[ok]], 0.2 * cell, 0.42 * cell)
-        self._arrows.set_verts(list(polygons))
+    def _show_arrows(self, k: int, ceiling: np.ndarray, pos: np.ndarray, ppm: float) -> None:
+        """Each beacon's desired direction as an arrow (one scatter of markers per direction)."""
+        dirs = self.track.arrays.dir[k][ceiling]
+        size = (2 * ARROW_END * self.track.cell_m * ppm) ** 2  # the marker spans 2 ARROW_END
+        for d, artist in enumerate(self._arrows):
+            at = ceiling[dirs == d] if self.style.arrows else ceiling[:0]
+            artist.set_offsets(pos[at, :2] if len(at) else np.zeros((0, 2)))
+            artist.set_sizes(np.full(len(at), size))
 
     def _show_labels(self, k: int, ceiling: np.ndarray, pos: np.ndarray, ppm: float) -> None:
         """Hop-counts beside the beacons (forwards or reverse), from a pool of text artists."""

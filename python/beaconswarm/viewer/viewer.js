@@ -473,7 +473,7 @@
       if (r.state !== 1) return;
       var prev = null;
       for (var f = k0; f <= k + 1; f++) {
-        var now = f > k, age = now ? 0 : st.t - R.times[f];
+        var now = f > k, age = now ? 0 : Math.max(0, st.t - R.times[f]); /* frame k may be 1e-9 s ahead */
         var p = now ? [r.px, r.py] : g.project(rb.X[f * N + r.i] / 100, rb.Y[f * N + r.i] / 100, rb.Z[f * N + r.i] / 100);
         if (prev !== null && age < TRAIL_S) {
           var bucket = Math.min(TRAIL_BUCKETS - 1, Math.floor(age / TRAIL_S * TRAIL_BUCKETS));
@@ -765,6 +765,7 @@
 
   function setView(name) {
     st.view = name === "3d" ? "3d" : "top";
+    document.querySelector("input[name=view][value='" + st.view + "']").checked = true;
     computeGeometry();
     render();
     return snapshot();
