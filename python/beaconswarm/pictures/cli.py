@@ -5,22 +5,29 @@ from __future__ import annotations
 import argparse
 import math
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from beaconswarm.errors import UserError, output_path
-from beaconswarm.pictures.scene import SceneStyle, Track, check_snapshot_path, save_snapshot
-from beaconswarm.pictures.video import check_video_path, parse_size, write_video
 
+if TYPE_CHECKING:  # matplotlib loads only when a picture is drawn
+    from beaconswarm.pictures.scene import SceneStyle, Track
+
+MAX_PIXELS = 3840 * 2160
 REPLAY_HELP = ("a replay file: the viewer's HTML page (run --replay FILE.html, demo) or JSON "
                "(run --replay FILE.json)")
 
 
-def _size_arg(text: str) -> tuple[int, int]:
-    """An argparse type: WIDTHxHEIGHT in pixels."""
-    try:
-        return parse_size(text)
-    except ValueError as exc:
-        raise argparse.ArgumentTypeError(str(exc)) from None
+def size_arg(text: str) -> tuple[int, int]:
+    """An argparse type: a video size 'WIDTHxHEIGHT' in pixels."""
+    parts = text.lower().split("x")
+    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+        raise argparse.ArgumentTypeError(
+            f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720, got {text!r}")
+    width, height = (int(p) for p in parts)
+    if width < 64 or height < 64 or width * height > MAX_PIXELS:
+        raise argparse.ArgumentTypeError(
+            f"expected a size from 64x64 up to 3840x2160 pixels, got {text!r}")
+    return width, height
 
 
 def _number(text: str, low: float, what: str) -> float:
@@ -68,7 +75,7 @@ def add_picture_args(p: argparse.ArgumentParser, video_help: str) -> None:
     g.add_argument("--fps", type=_positive, help="video frames per second (mp4 20, GIF 10)")
     g.add_argument("--speed", type=_positive, default=10.0,
                    help="simulated seconds per video second (default 10)")
-    g.add_argument("--size", type=_size_arg, metavar="WxH",
+    g.add_argument("--size", type=size_arg, metavar="WxH",
                    help="video size in pixels (mp4 1280x720, GIF 640x360)")
     g.add_argument("--trail", type=_seconds, default=5.0, metavar="SECONDS",
                    help="each explorer's last SECONDS drawn as a fading line (0: none; default 5)")
@@ -84,6 +91,9 @@ def wants_pictures(args: argparse.Namespace) -> bool:
 
 def check_picture_args(args: argparse.Namespace) -> None:
     """Refuse picture flags that do not fit together, before any work is done."""
+    from beaconswarm.pictures.scene import check_snapshot_path
+    from beaconswarm.pictures.video import check_video_path
+
     if args.snapshot is None and args.out is not None:
         raise UserError("--out applies with --snapshot (the snapshot's file)")
     if args.snapshot is not None:
@@ -98,11 +108,16 @@ def check_picture_args(args: argparse.Namespace) -> None:
 
 def style_of(args: argparse.Namespace) -> SceneStyle:
     """The scene style the flags ask for."""
+    from beaconswarm.pictures.scene import SceneStyle
+
     return SceneStyle(trail_s=args.trail, hops=args.hops)
 
 
 def export_pictures(track: Track, args: argparse.Namespace) -> list[Path]:
     """Write the video and the snapshot the flags ask for; the paths written."""
+    from beaconswarm.pictures.scene import save_snapshot
+    from beaconswarm.pictures.video import write_video
+
     written = []
     if args.snapshot is not None:
         t = track.end if math.isinf(args.snapshot) else args.snapshot
@@ -118,12 +133,15 @@ def export_pictures(track: Track, args: argparse.Namespace) -> list[Path]:
 
 def export_result(result: dict[str, Any], args: argparse.Namespace) -> list[Path]:
     """The pictures of a trial result that has a replay (`run --video ...`)."""
+    from beaconswarm.pictures.scene import Track
+
     return export_pictures(Track.from_replay(result["replay"], result), args)
 
 
 def cmd_replay_export(args: argparse.Namespace) -> int:
     """Turns a replay file into a video and/or a snapshot."""
     from beaconswarm.pictures.replay_file import load_replay
+    from beaconswarm.pictures.scene import Track
 
     if not wants_pictures(args):
         raise UserError("replay export: give --video FILE and/or --snapshot t=SECONDS --out FIG")

@@ -34,7 +34,6 @@ class VideoFormat:
 
 FORMATS = {".mp4": VideoFormat(fps=20.0, size=(1280, 720)),
            ".gif": VideoFormat(fps=10.0, size=(640, 360))}
-MAX_PIXELS = 3840 * 2160
 
 
 def video_format(path: str | os.PathLike[str], flag: str) -> VideoFormat:
@@ -61,17 +60,6 @@ def check_video_path(path: str | os.PathLike[str], flag: str) -> None:
     video_format(path, flag)
     if Path(path).suffix.lower() == ".mp4":
         ffmpeg_exe(path, flag)
-
-
-def parse_size(text: str) -> tuple[int, int]:
-    """An argparse-style size 'WIDTHxHEIGHT' in pixels (ValueError if it is not one)."""
-    parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
-        raise ValueError(f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720, got {text!r}")
-    width, height = (int(p) for p in parts)
-    if width < 64 or height < 64 or width * height > MAX_PIXELS:
-        raise ValueError(f"expected a size from 64x64 up to 3840x2160 pixels, got {text!r}")
-    return width, height
 
 
 def frame_times(start: float, end: float, fps: float, speed: float) -> np.ndarray:

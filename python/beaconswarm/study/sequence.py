@@ -11,13 +11,14 @@ import argparse
 import math
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 from beaconswarm.errors import UserError
-from beaconswarm.pictures.scene import SceneStyle, Track, save_figure, scene_row
-from beaconswarm.study.config import Condition, parse_study
-from beaconswarm.study.runner import TrialSpec, trial_config
-from beaconswarm.study.store import Store
+
+if TYPE_CHECKING:  # loaded when a figure is asked for: the command line starts without them
+    from beaconswarm.pictures.scene import SceneStyle, Track
+    from beaconswarm.study.config import Condition
+    from beaconswarm.study.store import Store
 
 DEFAULT_PANELS = 5
 MAX_PANELS = 8
@@ -84,6 +85,8 @@ def find_trial(store: Store, text: str) -> dict[str, Any]:
 
 def stored_condition(store: Store, row: dict[str, Any]) -> Condition:
     """The trial's condition, from the study file the store keeps."""
+    from beaconswarm.study.config import parse_study
+
     text, source = store.get_meta("study_toml"), store.get_meta("study_file")
     if text is None or source is None:
         raise UserError(f"{store.path}: keeps no study file (written by an older version): "
@@ -99,6 +102,7 @@ def stored_condition(store: Store, row: dict[str, Any]) -> Condition:
 def rerun(store: Store, row: dict[str, Any]) -> tuple[dict[str, Any], str | None]:
     """The stored trial run again with a replay, and a note if its metrics differ."""
     from beaconswarm import core
+    from beaconswarm.study.runner import TrialSpec, trial_config
 
     spec = TrialSpec(stored_condition(store, row), int(row["trial_index"]), int(row["seed"]))
     result = core.run_trial({**trial_config(spec), "replay_hz": REPLAY_HZ})
@@ -118,6 +122,8 @@ def default_times(end: float, panels: int = DEFAULT_PANELS) -> list[float]:
 def sequence_figure(track: Track, times: list[float], heading: str,
                     style: SceneStyle | None = None) -> Any:
     """The snapshots of a trial at `times` side by side, under a heading."""
+    from beaconswarm.pictures.scene import scene_row
+
     titles = [f"t = {t:.0f} s · {100 * track.arrays.coverage[track.frame_at(t)]:.0f} % seen"
               for t in times]
     fig = scene_row(track, times, titles, style, panel_in=2.6)
@@ -135,6 +141,8 @@ def _heading(row: dict[str, Any], result: dict[str, Any]) -> str:
 def write_sequence(store: Store, trial: str, out: Path,
                    times: list[float] | None = None) -> Sequence:
     """Re-run the trial `trial` names and write its sequence figure (PNG and PDF) into `out`."""
+    from beaconswarm.pictures.scene import Track, save_figure
+
     row = find_trial(store, trial)
     result, note = rerun(store, row)
     track = Track.from_replay(result["replay"], result)
