@@ -242,7 +242,8 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     run.add_argument("--replay", help="write a replay viewer (HTML) here, or JSON (FILE.json)")
     run.add_argument("--replay-hz", type=positive_float,
-                     help="replay frames per second (with --replay; default 4, at most 10)")
+                     help="replay frames per second (with --replay, --video, --snapshot; "
+                          "default 4, at most 10)")
     from beaconswarm.pictures.cli import add_picture_args, add_replay_parser
 
     add_picture_args(run, "also write the trial as a video: .mp4 or .gif")
