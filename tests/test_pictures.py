@@ -8,6 +8,7 @@ import os
 import re
 import subprocess
 import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -195,18 +196,23 @@ def read_mp4(path: Path) -> tuple[tuple[int, int], float, int]:
 
     frames = imageio_ffmpeg.read_frames(str(path))
     meta = next(frames)
-    return tuple(meta["size"]), meta["fps"], sum(1 for _ in frames)
+    frames.close()
+    count, _ = imageio_ffmpeg.count_frames_and_secs(str(path))
+    return tuple(meta["size"]), meta["fps"], count
 
 
-def test_run_writes_a_playable_mp4(tmp_path):
-    done = cli("run", "mixed", "--seed", "7", "--video", "out/demo.mp4", "--speed", "40",
-               "--size", "480x320", cwd=tmp_path)
+def test_run_writes_a_playable_mp4_in_under_a_minute(tmp_path):
+    start = time.perf_counter()
+    done = cli("run", "mixed", "--seed", "7", "--video", "out/demo.mp4", cwd=tmp_path)
+    took = time.perf_counter() - start
     assert done.returncode == 0, done.stderr
     assert "wrote out/demo.mp4" in done.stdout
     metrics = json.loads(cli("run", "mixed", "--seed", "7", "--json", cwd=tmp_path).stdout)
+    assert metrics["sim_time_s"] > 300  # a trial of some 400 s, at the default 10x
     size, fps, count = read_mp4(tmp_path / "out" / "demo.mp4")
-    assert size == (480, 320) and fps == 20
-    assert count == len(frame_times(0.0, metrics["sim_time_s"], 20, 40))
+    assert size == (1280, 720) and fps == 20
+    assert count == len(frame_times(0.0, metrics["sim_time_s"], 20, 10))
+    assert took < 60, f"the mp4 took {took:.0f} s"
 
 
 def test_an_mp4_from_python_has_the_asked_size_and_rate(tmp_path, small):
