@@ -9,6 +9,7 @@ from __future__ import annotations
 import json
 import os
 import re
+from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
@@ -82,7 +83,7 @@ def _json(text: str, path: Path) -> Any:
                         f"column {exc.colno})") from None
 
 
-def _checked(read: Any, path: Path) -> Any:
+def _checked(read: Callable[[], Any], path: Path) -> Any:
     """Run `read`; a replay that breaks the contract becomes a UserError naming the file."""
     try:
         return read()

@@ -201,6 +201,7 @@ class Scene:
     """A trial from above in one matplotlib axes; `show(t)` moves it to time t."""
 
     def __init__(self, ax: Axes, track: Track, style: SceneStyle | None = None) -> None:
+        """Draw the building into `ax` and make the artists that `show` moves."""
         self.ax, self.track, self.style = ax, track, style or SceneStyle()
         self._covered = -2
         self._setup_axes()
@@ -348,6 +349,7 @@ class Scene:
 def legend_handles(style: SceneStyle) -> list[Any]:
     """The legend of a scene: robot states, arrows, trails, the seen floor."""
     def dot(colour: str, size: float, edge: str = "white") -> Line2D:
+        """A legend dot of a robot state's colour."""
         return Line2D([], [], marker="o", ls="", markersize=size, markerfacecolor=colour,
                       markeredgecolor=edge)
 

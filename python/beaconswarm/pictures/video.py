@@ -74,6 +74,7 @@ class FrameRenderer:
     """Draws a track at given times into RGBA pixel arrays of a fixed size."""
 
     def __init__(self, track: Track, size: tuple[int, int], style: SceneStyle) -> None:
+        """A figure of `size` pixels with the scene and a caption line above it."""
         width, height = (2 * (v // 2) for v in size)  # H.264 in yuv420p wants even sides
         self.size = (width, height)
         self.fig = Figure(figsize=(width / DPI, height / DPI), dpi=DPI)
@@ -114,10 +115,12 @@ def _gif_sink(path: Path, fps: float) -> tuple[Callable[[np.ndarray], None], Cal
     frames: list[Any] = []
 
     def add(frame: np.ndarray) -> None:
+        """Keep one frame, quantised to a palette."""
         frames.append(_rgb(frame).quantize(colors=255, method=Image.Quantize.FASTOCTREE,
                                            dither=Image.Dither.NONE))
 
     def close() -> None:
+        """Write the frames kept."""
         if frames:
             frames[0].save(path, save_all=True, append_images=frames[1:], loop=0,
                            duration=round(1000 / fps), optimize=False)
