@@ -223,11 +223,15 @@ fn the_replay_shows_every_square_the_result_counts() {
 #[test]
 fn a_ring_longer_than_the_chain_is_searched_from_its_other_side() {
     // Appendix A: "Cycles longer than can be covered by the swarm will result in the
-    // beacon network redeploying and searching from the opposite direction."
+    // beacon network redeploying and searching from the opposite direction." None of the
+    // paper's rules makes a chain that ran out of robots redeploy: it needs patience
+    // (beacon rule 13, an extension off by default).
     for (name, seed) in [("ring-40", 6000011), ("ring-34", 7)] {
         for ilp in [6.0, 24.0] {
             let what = format!("{name} ILP {ilp}");
-            let a = audit_trial(config(&fixture(name), 20, ilp, seed));
+            let mut patient = config(&fixture(name), 20, ilp, seed);
+            patient.model.beacon.frontier_patience_ilps = 10.0;
+            let a = audit_trial(patient);
             assert_sound(&what, &a);
             assert_eq!(a.trial.end_reason, EndReason::Complete, "{what}");
             assert!(
@@ -236,9 +240,12 @@ fn a_ring_longer_than_the_chain_is_searched_from_its_other_side() {
             );
             assert!(a.trial.redeployments > 0, "{what}");
         }
-        let mut patient_for_ever = config(&fixture(name), 20, 6.0, seed);
-        patient_for_ever.model.beacon.frontier_patience_ilps = f64::INFINITY;
-        let r = run_trial(patient_for_ever);
+        let r = run_trial(config(&fixture(name), 20, 6.0, seed));
+        assert_eq!(
+            r.end_reason,
+            EndReason::Exhausted,
+            "{name}: the paper's rules"
+        );
         assert!(
             r.coverage < 0.8,
             "{name}: without giving up, one side only ({})",

@@ -38,10 +38,10 @@ fn a_short_corridor_gets_a_beacon_on_every_cell() {
 }
 
 #[test]
-fn a_long_corridor_gets_a_single_chain_and_finishes() {
+fn a_long_corridor_gets_a_single_chain_and_ends_exhausted() {
     for seed in SEEDS {
         let r = run_trial(config(&straight(60), 20, seed));
-        assert_eq!(r.end_reason, EndReason::Finished, "seed {seed}");
+        assert_eq!(r.end_reason, EndReason::Exhausted, "seed {seed}");
         assert_eq!(r.beacons.len(), 21, "every robot is a beacon");
         let mut xs: Vec<f64> = r.beacons.iter().map(|b| b.x).collect();
         xs.sort_by(f64::total_cmp);

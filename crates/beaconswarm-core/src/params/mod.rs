@@ -210,12 +210,18 @@ section! {
             Choice("return_to_base, land_here"),
             "what an explorer does when its guide says the search is over: land_here, or \
              return_to_base (follow the beacons home and land once the base is its guide)";
-        give_way: bool = true, "", "assumed (paper 3.4.1: false)", Choice("true, false"),
-            "an explorer farther from its goal gives way to a nearer one (false: all avoid \
-             all alike, and two explorers that head for one place both fly there)";
+        give_way: bool = false, "", "paper 3.4.1 (every explorer avoids every other)",
+            Choice("true, false"),
+            "an explorer farther from its goal always gives way to a nearer one (issue 9's \
+             rule; false: all avoid all alike, the paper, until a standoff's timeout)";
+        give_way_after_s: f64 = 10.0, "s", "assumed (explorer.lost_land_s; paper: inf)",
+            NonNegativeOrInf,
+            "with give_way false, an explorer held near its place this long without \
+             attaching takes the way all the same (it stops avoiding explorers farther from \
+             their goal): its own clock breaks a symmetric standoff (\"inf\": never)";
         hold_radius_m: f64 = 1.0, "m", "assumed (the avoidance range)", NonNegative,
             "within this of its place and not attaching, an explorer counts as holding \
-             (the flight-time breakdown only; it changes nothing)";
+             (the flight-time breakdown, and the clock of give_way_after_s)";
     }
 }
 

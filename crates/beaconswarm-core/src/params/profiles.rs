@@ -42,6 +42,11 @@ fn paper() -> Vec<(&'static str, Value, &'static str)> {
             "3.4.1: C points away from the closest detected obstacle (every explorer alike)",
         ),
         (
+            "explorer.give_way_after_s",
+            json!("inf"),
+            "3.4.1: no rule breaks a standoff of two explorers that avoid each other",
+        ),
+        (
             "explorer.attach_rule",
             json!("total_away"),
             "3.4.1: |T| <= epsilon, which occurs when D ~ -N and |C| -> 0; smallest \

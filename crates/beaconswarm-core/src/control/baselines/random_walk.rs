@@ -93,7 +93,7 @@ impl Algorithm for RandomWalk {
             w.heading = self.turn(rng, obs, w.heading);
         }
         let c = explorer::wall_avoidance(obs, &self.avoid)
-            + explorer::robot_avoidance(obs, 127, &self.avoid);
+            + explorer::robot_avoidance(obs, 127, self.avoid.give_way, &self.avoid);
         Explore::Fly {
             t: w.heading * self.p.speed_m + c,
             msg: Message::EXPLORER,

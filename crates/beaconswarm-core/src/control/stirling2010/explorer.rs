@@ -41,6 +41,9 @@ pub struct ExplorerParams {
     /// An explorer farther from its goal gives way to a nearer one (false: every
     /// explorer avoids every other, so two that head for one place both fly there).
     pub give_way: bool,
+    /// Without giving way, an explorer held near its place this long takes the way (s;
+    /// infinite: never, every explorer avoids every other alike for ever).
+    pub give_way_after_s: f64,
     /// When to attach (`params::AttachRule`).
     pub attach_rule: AttachRule,
     /// Keep a guide that sends the explorer to a free place until it attaches there.
@@ -71,6 +74,8 @@ pub struct ExplorerMemory {
     /// The guide's last message, and for how long it has not been heard (s).
     guide_msg: Message,
     unheard_s: f64,
+    /// Seconds the explorer has held near its place without attaching.
+    held_s: f64,
 }
 
 impl Default for ExplorerMemory {
@@ -84,6 +89,7 @@ impl Default for ExplorerMemory {
             activity: Activity::Travel,
             guide_msg: Message::default(),
             unheard_s: 0.0,
+            held_s: 0.0,
         }
     }
 }
@@ -120,16 +126,16 @@ pub fn wall_avoidance(obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Vec2 {
     c
 }
 
-/// The robot part of C: away from robots flying near. An explorer nearer its goal
-/// than another has way: the farther one avoids, the nearer does not, so explorers
-/// converging on one empty place cannot hold each other off for ever.
-pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, p: &ExplorerParams) -> Vec2 {
+/// The robot part of C: away from robots flying near. With `way`, an explorer nearer
+/// its goal than another has way: the farther one avoids, the nearer does not, so
+/// explorers converging on one empty place cannot hold each other off for ever.
+pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, way: bool, p: &ExplorerParams) -> Vec2 {
     let mut c = Vec2::default();
     for r in obs.heard {
         let dist = r.rel.norm();
         let s = dist - 2.0 * p.body_radius_m;
-        let gives_way = p.give_way && !r.msg.beacon && r.msg.goal_cm > goal_cm;
-        if !gives_way && r.dz.abs() < p.avoid_dz_m && s < p.avoid_range_m && dist > 1e-6 {
+        let has_way = way && !r.msg.beacon && r.msg.goal_cm > goal_cm;
+        if !has_way && r.dz.abs() < p.avoid_dz_m && s < p.avoid_range_m && dist > 1e-6 {
             c += r.rel * (-push(s, p) / dist);
         }
     }
@@ -147,7 +153,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         mem.activity = Activity::Lost;
         mem.source = u32::MAX;
         mem.committed = false;
-        let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p);
+        let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p.give_way, p);
         return if mem.lost_s > p.lost_land_s {
             ExplorerAction::Land
         } else {
@@ -174,13 +180,21 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     mem.committed = !place_taken(obs.heard, beacon.source, l, p);
     mem.dir = beacon.msg.dir;
     let walls = wall_avoidance(obs, p);
-    let robots = robot_avoidance(obs, goal_cm(l.norm()), p);
+    // Without giving way, an explorer held near its place for `give_way_after_s` takes
+    // the way all the same (its own clock breaks a symmetric standoff).
+    let way = p.give_way || mem.held_s + 1e-9 >= p.give_way_after_s;
+    let robots = robot_avoidance(obs, goal_cm(l.norm()), way, p);
     let t = l + walls + robots;
     let settled = !over && settles(l, walls, robots, n, p);
     mem.activity = if !settled && l.norm() < p.hold_radius_m {
         Activity::Hold
     } else {
         Activity::Travel
+    };
+    mem.held_s = if mem.activity == Activity::Hold {
+        mem.held_s + obs.dt
+    } else {
+        0.0
     };
     if settled {
         return ExplorerAction::Attach {

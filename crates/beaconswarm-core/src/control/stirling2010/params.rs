@@ -54,6 +54,7 @@ impl ExplorerParams {
             place_taken_m: e.place_taken_m,
             hold_radius_m: e.hold_radius_m,
             give_way: e.give_way,
+            give_way_after_s: e.give_way_after_s,
             attach_rule: e.attach_rule,
             guide_commit: e.guide_commit,
             climb_station: e.climb_station,
