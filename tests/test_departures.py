@@ -122,7 +122,7 @@ def test_the_departure_census_pairs_variants_with_the_default(cli, tmp_path):
             for t in trials if t.variant == "default"]
     copy = departures.census_rows(trials + same)[-1]
     assert copy.variant == "copy" and copy.coverage_diff == 0.0
-    text = "\n".join(departures.markdown(rows))
+    text = "\n".join(departures.markdown(departures.describe(rows)))
     assert "### corridor (ILP 4 -> 12 s)" in text and "| paper |" in text
     assert departures.write_csv(rows, tmp_path)[0].endswith("departures.csv")
 

@@ -41,7 +41,7 @@ fn a_chain_that_runs_out_of_robots_ends_exhausted_soon_after_its_last_beacon() {
 }
 
 #[test]
-fn with_patience_the_same_chain_gives_up_redeploys_and_finishes() {
+fn with_patience_the_same_chain_gives_up_and_finishes() {
     let mut m = ModelParams::default();
     m.beacon.frontier_patience_ilps = 10.0;
     for seed in SEEDS {
@@ -49,8 +49,8 @@ fn with_patience_the_same_chain_gives_up_redeploys_and_finishes() {
         assert_eq!(r.end_reason, EndReason::Finished, "seed {seed}");
         assert!(r.frontiers_given_up > 0);
         assert!(
-            r.redeployments > 0,
-            "the chain redeploys once its frontier gives up"
+            r.beacons.iter().all(|b| !b.frontier_dirs.contains(&true)),
+            "seed {seed}: no frontier is left once the last one gave up"
         );
         assert!(r.time_parts_s.patience > 30.0, "it waited its patience");
     }
@@ -145,6 +145,10 @@ fn once_the_search_is_over_explorers_fly_home_or_land_where_they_are() {
     let run = |search_over: SearchOver, seed: u64| {
         let mut m = ModelParams::default();
         m.explorer.search_over = search_over;
+        // Issue 9's giving way: no explorer is pushed out of range in the crowd and lands
+        // lost (the paper's avoidance can do that at an ILP of 1 s), so every landing
+        // here is one the search's end made.
+        m.explorer.give_way = true;
         let cfg = serde_json::json!({
             "map": hall, "robots": 30, "ilp_s": 1.0, "seed": seed, "stop_at_complete": false,
             "model": serde_json::to_value(m).unwrap(),

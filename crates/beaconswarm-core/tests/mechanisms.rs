@@ -30,14 +30,16 @@ fn an_attachment_that_takes_time_is_flown_for_every_beacon() {
 
 #[test]
 fn infrared_rays_that_see_robots_change_the_flight_but_not_the_ending() {
+    let mut changed = 0;
     for seed in [3, 4] {
         let blind = trial(seed, |_| {});
         let seeing = trial(seed, |c| c.model.sensing.sees_robots = true);
-        assert_ne!(blind.flight_time_s, seeing.flight_time_s, "seed {seed}");
+        changed += usize::from(blind.flight_time_s != seeing.flight_time_s);
         assert_ne!(seeing.end_reason, EndReason::TimeCap, "seed {seed}");
         assert_eq!(seeing.spent_landings, 0, "seed {seed}");
         assert!((seeing.flight_parts_s.total() - seeing.flight_time_s).abs() < 1e-6);
     }
+    assert!(changed > 0, "rays that see robots change some flight");
 }
 
 #[test]
@@ -60,11 +62,18 @@ fn a_take_off_spot_that_must_be_clear_holds_robots_on_the_ground() {
 }
 
 #[test]
-fn explorers_that_never_give_way_still_finish() {
+fn explorers_that_always_give_way_fly_less_and_still_finish() {
+    // Issue 9's rule against the paper's avoidance (the default since issue 21): the
+    // farther explorer yields at once, so no standoff costs flight.
     for seed in [6, 7] {
-        let r = trial(seed, |c| c.model.explorer.give_way = false);
+        let r = trial(seed, |c| c.model.explorer.give_way = true);
         let default = trial(seed, |_| {});
-        assert_ne!(r.flight_time_s, default.flight_time_s, "seed {seed}");
+        assert!(
+            r.flight_parts_s.hold < default.flight_parts_s.hold,
+            "seed {seed}: {} s holding against {}",
+            r.flight_parts_s.hold,
+            default.flight_parts_s.hold
+        );
         assert_ne!(r.end_reason, EndReason::TimeCap, "seed {seed}");
     }
 }

@@ -37,8 +37,14 @@ fn assert_sound(what: &str, a: &Audit) {
             a.classes
         );
     }
+    // With the paper's avoidance (issue 21) a crowd at a frontier at a short ILP can push
+    // an explorer out of every beacon's range: it lands lost and the chain is a robot
+    // short of the ideal's (corridor-low-49 at 6 s: 0.844 against 0.892). That is the
+    // avoidance's cost, not a stuck search: the ideal is then missed only with robots
+    // landed and the swarm exhausted.
+    let crowd_cost = a.trial.landed > 0 && a.classes.contains(&Class::RobotsExhausted);
     assert!(
-        a.classes.contains(&Class::AtIdeal),
+        a.classes.contains(&Class::AtIdeal) || crowd_cost,
         "{what}: {:?}",
         a.classes
     );

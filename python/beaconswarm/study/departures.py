@@ -128,7 +128,7 @@ def census_rows(trials: list[Trial], seed: int = 21) -> list[Row]:
     for t in trials:
         by.setdefault((t.env, t.variant), []).append(t)
     rows = []
-    envs = list(dict.fromkeys(t.env for t in trials))
+    envs = sorted(dict.fromkeys(t.env for t in trials), key=_env_order)
     for env in envs:
         found = [v for (e, v) in by if e == env]
         variants = sorted(found, key=lambda v: (v != BASELINE, found.index(v)))
@@ -136,6 +136,16 @@ def census_rows(trials: list[Trial], seed: int = 21) -> list[Row]:
         for variant in variants:
             rows.append(_row(env, variant, by[(env, variant)], baseline, rng))
     return rows
+
+
+KIND_ORDER = {"corridor": 0, "open": 1, "mixed": 2}
+LEVEL_ORDER = {"low": 0, "medium": 1, "high": 2}
+
+
+def _env_order(env: str) -> tuple[int, int, str]:
+    """Environments in the paper's order: corridors, open spaces, mixed; low to high."""
+    kind, _, level = env.partition("-")
+    return KIND_ORDER.get(kind, 3), LEVEL_ORDER.get(level, 3), env
 
 
 def _row(env: str, variant: str, ts: list[Trial], baseline: list[Trial],
@@ -181,7 +191,7 @@ def write_csv(rows: list[Row], out: Path) -> list[str]:
     return [str(path)]
 
 
-def _pct(change: tuple[float, float, float]) -> str:
+def _pct(change: tuple[float, float, float] | list[float]) -> str:
     """A change as `-23 % [-28, -18]`."""
     point, low, high = change
     if math.isnan(point):
@@ -197,8 +207,8 @@ def _diff(value: float | None, ci: float | None, scale: float = 1.0) -> str:
     return text + (f" ± {ci * scale:.3f}" if ci is not None and not math.isnan(ci) else "")
 
 
-def markdown(rows: list[Row]) -> list[str]:
-    """The census as Markdown: one table per environment, a row per variant."""
+def markdown(rows: list[dict[str, Any]]) -> list[str]:
+    """The census (rows as `describe` gives them) as Markdown: a table per environment."""
     if not rows:
         return []
     lines = ["## Departures from the paper", "",
@@ -209,21 +219,22 @@ def markdown(rows: list[Row]) -> list[str]:
              "relative change of the mean [95 % bootstrap interval]. Livelocks: trials with a "
              "spent battery / more than 50 collisions / the time cap. Rows in "
              "`departures.csv`.", ""]
-    for env in dict.fromkeys(r.env for r in rows):
-        part = [r for r in rows if r.env == env]
-        s, lg = part[0].short_ilp_s, part[0].long_ilp_s
+    for env in dict.fromkeys(r["env"] for r in rows):
+        part = [r for r in rows if r["env"] == env]
+        s, lg = part[0]["short_ilp_s"], part[0]["long_ilp_s"]
         lines += [f"### {env} (ILP {s:g} -> {lg:g} s)", "",
                   "| variant | trials | coverage | vs default | complete | vs default | "
                   "flight | collisions | coverage time | energy | livelocks |",
                   "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
         for r in part:
+            c = r["changes"]
             lines.append(
-                f"| {r.variant} | {r.trials} | {r.coverage:.3f} | "
-                f"{_diff(r.coverage_diff, r.coverage_diff_ci)} | {r.complete:.2f} | "
-                f"{_diff(r.complete_diff, None)} | {_pct(r.changes['flight_time_s'])} | "
-                f"{_pct(r.changes['collisions'])} | {_pct(r.changes['coverage_time_s'])} | "
-                f"{_pct(r.changes['energy_total_j'])} | "
-                f"{r.spent} / {r.over_50_collisions} / {r.time_caps} |")
+                f"| {r['variant']} | {r['trials']} | {r['coverage']:.3f} | "
+                f"{_diff(r['coverage_diff'], r['coverage_diff_ci'])} | {r['complete']:.2f} | "
+                f"{_diff(r['complete_diff'], None)} | {_pct(c['flight_time_s'])} | "
+                f"{_pct(c['collisions'])} | {_pct(c['coverage_time_s'])} | "
+                f"{_pct(c['energy_total_j'])} | "
+                f"{r['spent']} / {r['over_50_collisions']} / {r['time_caps']} |")
         lines.append("")
     return lines
 

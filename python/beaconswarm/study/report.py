@@ -72,6 +72,7 @@ class Report:
     factors: list[dict[str, Any]] = field(default_factory=list)
     comparisons: list[dict[str, Any]] = field(default_factory=list)
     failures: list[dict[str, Any]] = field(default_factory=list)
+    departures: list[dict[str, Any]] = field(default_factory=list)
     files: list[str] = field(default_factory=list)
     skipped: list[str] = field(default_factory=list)
 
@@ -419,7 +420,7 @@ def records(summary: pd.DataFrame) -> list[dict[str, Any]]:
 
 def build_report(store: Store, out: Path) -> Report:
     """Compute the report and write its files (CSV, Parquet, figures, summary.md) to `out`."""
-    from beaconswarm.study import compare, factors, failures, figures, summary_md
+    from beaconswarm.study import compare, departures, factors, failures, figures, summary_md
 
     frame = trials_frame(store)
     summary = condition_summary(frame)
@@ -439,6 +440,9 @@ def build_report(store: Store, out: Path) -> Report:
     report.failures = [failures.describe(f) for f in swept_faults]
     report.skipped += [f"failure figure for {f.family}: no finished trials"
                        for f in swept_faults if not len(f.rows)]
+    census = departures.census_trials(store.rows())
+    census_rows = departures.census_rows(census) if departures.is_census(census) else []
+    report.departures = departures.describe(census_rows)
     out.mkdir(parents=True, exist_ok=True)
     report.files += write_tables(frame, summary, out, report.skipped)
     report.files += factors.write_csv(swept, out)
@@ -448,6 +452,7 @@ def build_report(store: Store, out: Path) -> Report:
     report.files += [compare.figure(c, out) for c in compared]
     report.files += failures.write_csv(swept_faults, out)
     report.files += [failures.figure(f, out) for f in swept_faults if len(f.rows)]
+    report.files += departures.write_csv(census_rows, out)
     report.files.append(summary_md.write(report, out / "summary.md"))
     return report
 

@@ -6,6 +6,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from beaconswarm.study import departures
+
 if TYPE_CHECKING:
     from beaconswarm.study.report import Report
 
@@ -176,6 +178,7 @@ def write(report: Report, path: Path) -> str:
     lines += factor_sections(report)
     lines += comparison_sections(report)
     lines += failure_sections(report)
+    lines += departures.markdown(report.departures)
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]
