@@ -28,7 +28,7 @@ def test_run_json_has_the_contract_fields(cli):
     assert REQUIRED <= m.keys()
     assert set(m["energy_j"]) >= {"flight", "beacon", "ground", "total"}
     assert 0.0 < m["coverage"] <= 1.0
-    assert m["end_reason"] in {"complete", "finished", "time_cap"}
+    assert m["end_reason"] in {"complete", "finished", "exhausted", "time_cap"}
     assert m["robots"] == 20 and m["ilp_s"] == 6.0 and m["seed"] == 3
     assert m["complete"] == (m["coverage"] == 1.0)
 

@@ -52,6 +52,9 @@ def check_trial(config_json: str) -> None:
 def model_reference() -> str:
     """Every model parameter (key, default, unit, source, allowed, meaning), as JSON."""
 
+def profiles() -> str:
+    """Every profile (name, description, values with the paper's words), as JSON."""
+
 def trial_defaults() -> str:
     """The top-level defaults of a trial config and the registered algorithms, as JSON."""
 

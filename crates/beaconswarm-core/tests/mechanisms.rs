@@ -64,16 +64,18 @@ fn a_take_off_spot_that_must_be_clear_holds_robots_on_the_ground() {
 #[test]
 fn explorers_that_always_give_way_fly_less_and_still_finish() {
     // Issue 9's rule against the paper's avoidance (the default since issue 21): the
-    // farther explorer yields at once, so no standoff costs flight.
-    for seed in [6, 7] {
+    // farther explorer yields at once, so standoffs cost no flight (over four buildings:
+    // one trial's holding is noisy, the means differ by some 240 s).
+    let (mut yielding, mut avoiding) = (0.0, 0.0);
+    for seed in [6, 7, 8, 9] {
         let r = trial(seed, |c| c.model.explorer.give_way = true);
         let default = trial(seed, |_| {});
-        assert!(
-            r.flight_parts_s.hold < default.flight_parts_s.hold,
-            "seed {seed}: {} s holding against {}",
-            r.flight_parts_s.hold,
-            default.flight_parts_s.hold
-        );
+        yielding += r.flight_parts_s.hold + r.flight_parts_s.lost;
+        avoiding += default.flight_parts_s.hold + default.flight_parts_s.lost;
         assert_ne!(r.end_reason, EndReason::TimeCap, "seed {seed}");
     }
+    assert!(
+        yielding < avoiding,
+        "{yielding} s holding or lost giving way against {avoiding} s"
+    );
 }

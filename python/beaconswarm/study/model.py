@@ -169,9 +169,11 @@ def _value(path: str, value: Any, fail: Fail, key: str) -> Any:
         raise fail(key, f"expected a single value, got {value!r}")
     if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
-    if isinstance(value, float) and not math.isfinite(value):
-        # JSON has no such numbers: the core reads the word and checks the parameter allows it.
-        value = "nan" if math.isnan(value) else ("inf" if value > 0 else "-inf")
+    if isinstance(value, float) and math.isnan(value):
+        raise fail(key, f"expected a finite number, got {value!r}")
+    if isinstance(value, float) and math.isinf(value):
+        # JSON has no such number: the core reads the word and checks the parameter allows it.
+        value = "inf" if value > 0 else "-inf"
     _check(((path, value),), fail, key, single=True)
     return value
 
