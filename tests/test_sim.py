@@ -93,7 +93,7 @@ def test_observations_are_what_the_controller_received():
 def test_bad_input_is_refused_clearly():
     with pytest.raises(UserError, match="robots"):
         bs.Sim({"map": small("corridor", 1).map, "robots": 0})
-    with pytest.raises(UserError, match="not registered"):
+    with pytest.raises(UserError, match="algorithm: expected one of .*stirling2010"):
         bs.Sim(small("corridor", 1, algorithm="nope"))
     sim = bs.Sim(small("corridor", 1))
     with pytest.raises(ValueError, match="not over"):

@@ -8,14 +8,16 @@ from __future__ import annotations
 import dataclasses
 import math
 import statistics
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
 
-from beaconswarm import core
-from beaconswarm.params import nested, trial_defaults
+from beaconswarm import checks, core
+from beaconswarm.endings import EndReason
+from beaconswarm.errors import UserError
+from beaconswarm.params import algorithm_model, nested, trial_defaults
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -26,7 +28,11 @@ _DEFAULTS = trial_defaults()
 
 @dataclass(frozen=True)
 class TrialConfig:
-    """What one trial is asked to do; `run()` runs it. Defaults are the core's."""
+    """What one trial is asked to do; `run()` runs it. Defaults are the core's.
+
+    Every field is checked when the config is made (`checks.FieldError` naming the field or
+    the key path in `model`); the core checks the rest when it runs (or on `check()`). A
+    field left None is left out of the core's config (the core's default applies)."""
 
     map: str
     robots: int = int(_DEFAULTS["robots"])
@@ -41,27 +47,60 @@ class TrialConfig:
     # {"radio": {"range_m": 5.0}} (`beaconswarm params` lists them).
     model: Mapping[str, Mapping[str, Any]] = field(default_factory=dict)
 
+    def __post_init__(self) -> None:
+        """Check (and normalise: NumPy scalars, plain dicts) every field."""
+        checked = {
+            "robots": checks.whole(self.robots, "robots"),
+            "ilp_s": checks.number(self.ilp_s, "ilp_s"),
+            "seed": core.check_seed(checks.whole(self.seed, "seed", low=0), "seed"),
+            "beacon_mode": checks.choice(self.beacon_mode, checks.BEACON_MODES, "beacon_mode"),
+            "time_cap_s": checks.number(self.time_cap_s, "time_cap_s"),
+            "replay_hz": checks.number(self.replay_hz, "replay_hz", high=checks.MAX_REPLAY_HZ,
+                                       low_ok=True),
+            "algorithm": checks.choice(self.algorithm, _DEFAULTS["algorithms"], "algorithm"),
+            "model": checks.model_values(self.model),
+        }
+        if not isinstance(self.map, str):
+            raise checks.FieldError("map", f"expected map text, got {type(self.map).__name__}")
+        if not isinstance(self.stop_at_complete, bool):
+            raise checks.FieldError("stop_at_complete",
+                                    f"expected true or false, got {self.stop_at_complete!r}")
+        checks.within(checked["robots"], "robots", "robots")
+        checks.within(checked["time_cap_s"], "time_cap_s", "time_cap_s")
+        for name, value in checked.items():
+            object.__setattr__(self, name, value)
+
     @classmethod
-    def generated(cls, kind: str, seed: int, complexity: str = "medium",
-                  obstacles: str = "medium", **fields: Any) -> TrialConfig:
-        """A trial on a generated building of `kind`, the building's seed also the trial's."""
+    def generated(cls, kind: str, seed: int, complexity: str | None = None,
+                  obstacles: str | None = None, **fields: Any) -> TrialConfig:
+        """A trial on a generated building of `kind`, the building's seed also the trial's.
+
+        Size keys (`corridor_cells`, `rooms`, ..., `generator`) go to the generator; one
+        that does not apply to the kind is refused, as on the command line."""
         size = {k: fields.pop(k) for k in list(fields) if k in _SIZE_KEYS}
-        text = core.generate_map(kind, seed, complexity, obstacles, **size)
-        return cls(map=text, seed=seed, **fields)
+        return cls(map=generated_map(kind, seed, complexity, obstacles, **size), seed=seed,
+                   **fields)
 
     def set(self, **values: Any) -> TrialConfig:
         """A copy with model parameters changed: `cfg.set(radio__range_m=5.0)`."""
         pairs = [(f"model.{key.replace('__', '.')}", v, f"{key}={v!r}")
                  for key, v in values.items()]
+        return self.with_model(nested(pairs, "set"))
+
+    def with_model(self, values: Mapping[str, Mapping[str, Any]]) -> TrialConfig:
+        """A copy with these model values over the config's own (nested by section)."""
         model = {s: dict(v) for s, v in self.model.items()}
-        for section, entries in nested(pairs, "set").items():
+        for section, entries in values.items():
             model.setdefault(section, {}).update(entries)
         return dataclasses.replace(self, model=model)
 
     def to_dict(self) -> dict[str, Any]:
-        """The config as the core's JSON object (empty `model` left out)."""
-        out = dataclasses.asdict(self)
-        out["model"] = {s: dict(v) for s, v in self.model.items()}
+        """The config as the core's JSON object: fields left None and an empty `model` are
+        left out; the algorithm's own model defaults (`params.ALGORITHM_MODEL`) lie under
+        the config's model values."""
+        out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
+               if getattr(self, f.name) is not None}
+        out["model"] = algorithm_model(self.algorithm, self.model)
         if not out["model"]:
             del out["model"]
         return out
@@ -75,8 +114,18 @@ class TrialConfig:
         return TrialResult.from_dict(core.run_trial(self.to_dict()))
 
 
-_SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
-              "obstacle_count", "grid", "generator")
+_SIZE_KEYS = (*checks.SIZE_KEYS, "generator")
+
+
+def generated_map(kind: str, seed: int, complexity: str | None = None,
+                  obstacles: str | None = None, name: Callable[[str], str] = str,
+                  **size: Any) -> str:
+    """A generated building's map text; a setting that does not apply to `kind`, or is
+    beyond the limits, is refused (UserError naming it by `name`)."""
+    core.check_seed(checks.whole(seed, name("seed"), low=0), name("seed"))
+    complexity, obstacles, sizes = checks.building_settings(kind, complexity, obstacles,
+                                                            size, name)
+    return core.generate_map(kind, seed, complexity, obstacles, **sizes)
 
 
 @dataclass(frozen=True)
@@ -156,15 +205,22 @@ class Faults:
         """Robots that failed, beacons and explorers."""
         return self.beacon_failures + self.explorer_failures
 
+    @property
+    def repair_s_median(self) -> float:
+        """The median time from a failure to its replacement attached (NaN: no repair).
+
+        The one median of repair time: the command line's and `results_frame`'s."""
+        times = self.repair_times_s
+        return statistics.median(times) if times else math.nan
+
     def row(self, robots: int) -> dict[str, float | int]:
         """The faults as flat columns (FAULT_COLUMNS); `robots` is the swarm size."""
-        times = self.repair_times_s
         return {"beacon_failures": self.beacon_failures,
                 "explorer_failures": self.explorer_failures, "failures": self.failures,
                 "failed_share": self.failures / robots if robots else math.nan,
                 "detections": self.detections, "false_detections": self.false_detections,
                 "repairs": self.repairs,
-                "repair_s_median": statistics.median(times) if times else math.nan,
+                "repair_s_median": self.repair_s_median,
                 "disconnected_s": self.disconnected_s}
 
 
@@ -214,7 +270,7 @@ class TrialResult:
     coverage_cells: float
     complete_cells: bool
     coverage_time_s: float
-    end_reason: Literal["complete", "finished", "time_cap"]
+    end_reason: EndReason
     flight_time_s: float
     collisions: int
     energy_j: Energy
@@ -280,6 +336,19 @@ def results_frame(results: Iterable[TrialResult | Mapping[str, Any]]) -> pd.Data
 
 
 def run_trials(configs: Sequence[TrialConfig], threads: int = 0) -> list[TrialResult]:
-    """Run many trials in parallel in the core; results in input order."""
-    out = core.run_trials([c.to_dict() for c in configs], threads)
+    """Run many trials in parallel in the core; results in input order.
+
+    A config the core would refuse is named by its index (`configs[3]: ...`) before any
+    trial runs; a trial that fails while running raises `core.TrialsError`, whose
+    `results` keep every other trial's TrialResult (None where one failed)."""
+    dicts = []
+    for i, config in enumerate(configs):
+        if not isinstance(config, TrialConfig):
+            raise UserError(f"configs[{i}]: expected a TrialConfig, got {type(config).__name__}")
+        dicts.append(config.to_dict())
+    try:
+        out = core.run_trials(dicts, threads)
+    except core.TrialsError as exc:
+        exc.results = [None if r is None else TrialResult.from_dict(r) for r in exc.results]
+        raise
     return [TrialResult.from_dict(d) for d in out]

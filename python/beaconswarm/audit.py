@@ -111,17 +111,11 @@ def _run_with_progress(plan: list[tuple[dict[str, Any], dict[str, Any]]]) -> lis
 
 def _trial_config(args: argparse.Namespace, text: str, robots: int, ilp: float | None,
                   seed: int) -> dict:
-    """A trial config from the audit's flags (`--set` values included)."""
-    from beaconswarm.flags import default_ilp, model_overrides, with_model
+    """A trial config from the audit's flags, built as the typed API builds it."""
+    from beaconswarm.flags import config, default_ilp
 
-    config = {
-        "map": text,
-        "robots": robots,
-        "ilp_s": ilp if ilp is not None else default_ilp(),
-        "seed": seed,
-        "beacon_mode": args.beacon_mode,
-    }
-    return with_model(config, model_overrides(args))
+    ilp_s = ilp if ilp is not None else (args.ilp_s or default_ilp())
+    return config(args, text, robots, robots=robots, ilp_s=ilp_s, seed=seed).to_dict()
 
 
 def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
@@ -143,30 +137,23 @@ def _paper_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str
 
 def _robots(args: argparse.Namespace, kind: str) -> int:
     """`--robots`, or the paper's swarm size for the building."""
-    from beaconswarm import core
-    from beaconswarm.flags import level_args
-    from beaconswarm.params import default_robots
+    from beaconswarm.flags import paper_robots
 
-    robots = args.robots or default_robots(kind, level_args(args)[1])
-    core.check_limit(robots, "robots", "--robots")
-    return robots
+    return paper_robots(args, kind)
 
 
 def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """`--samples` seeds of the building the flags describe."""
-    from beaconswarm import core
-    from beaconswarm.flags import check_building_flags, level_args, size_params
+    from beaconswarm.flags import generate, level_args
 
     args.kind = args.kind or "mixed"
-    check_building_flags(args)
     complexity, obstacles = level_args(args)
     level = obstacles if args.kind == "open" else complexity
     robots = _robots(args, args.kind)
     plan = []
     for k in range(args.samples):
         seed = args.seed + k
-        text = core.generate_map(args.kind, seed, complexity, obstacles, **size_params(args))
-        cfg = _trial_config(args, text, robots, args.ilp, seed)
+        cfg = _trial_config(args, generate(args, seed), robots, None, seed)
         plan.append(({"kind": args.kind, "level": level}, cfg))
     return plan
 
@@ -178,7 +165,7 @@ def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, 
     text, kind = run_map(args)
     complexity, obstacles = level_args(args)
     level = "" if kind == "map" else (obstacles if kind == "open" else complexity)
-    cfg = _trial_config(args, text, _robots(args, kind), args.ilp, args.seed)
+    cfg = _trial_config(args, text, _robots(args, kind), None, args.seed)
     return [({"kind": kind, "level": level}, cfg)]
 
 
@@ -200,21 +187,26 @@ def _groups(records: list[dict[str, Any]], paper: bool) -> dict[str, list[dict[s
     return groups
 
 
+TABLE_KEY = ("coverage, ideal, reach: mean coverage of the trials, of the rules' ideal world "
+             "and the map's reach bound; near ideal: share of trials within 2 points of "
+             "their ideal; most collisions: the most in one trial (docs/audit.md)")
+
+
 def format_table(groups: dict[str, list[dict[str, Any]]]) -> str:
     """The summary table for people: one line per group, class counts where non-zero."""
     lines = [
-        f"{'condition':<16}{'n':>6}{'coverage':>10}{'ideal':>8}{'reach':>8}{'<=2pt':>8}"
-        f"{'max coll':>9}  classes"
+        f"{'condition':<16}{'n':>6}{'coverage':>10}{'ideal':>8}{'reach':>8}{'near ideal':>11}"
+        f"{'most collisions':>16}  classes"
     ]
     for name, recs in groups.items():
         s = summarise(recs)
         cls = ", ".join(f"{c} {n}" for c, n in s["classes"].items() if n)
         lines.append(
             f"{name:<16}{s['trials']:>6}{s['coverage_mean']:>10.4f}{s['ideal_mean']:>8.4f}"
-            f"{s['reach_bound_mean']:>8.4f}{s['within_slack_share']:>8.1%}"
-            f"{s['max_collisions']:>9}  {cls}"
+            f"{s['reach_bound_mean']:>8.4f}{s['within_slack_share']:>11.1%}"
+            f"{s['max_collisions']:>16}  {cls}"
         )
-    return "\n".join(lines)
+    return "\n".join(lines + [TABLE_KEY])
 
 
 def format_one(r: dict[str, Any]) -> str:
@@ -256,7 +248,7 @@ def add_audit_parser(sub: Any) -> None:
     from beaconswarm.flags import add_trial_args, positive_int
 
     p = sub.add_parser("audit", help="why a trial did not complete: the rules' ideal and classes")
-    add_trial_args(p)
+    add_trial_args(p, "audit")
     p.add_argument("--samples", type=positive_int, help="audit this many seeds from --seed")
     p.add_argument(
         "--paper", action="store_true", help="every condition of the paper's study (with --samples)"

@@ -18,17 +18,15 @@ from beaconswarm.flags import (
     add_building_args,
     add_set_arg,
     add_trial_args,
-    check_building_flags,
+    config,
     default_ilp,
     generate,
-    level_args,
-    model_overrides,
+    paper_robots,
     positive_float,
     positive_int,
     run_map,
     seed_arg,
     size_params,
-    with_model,
 )
 from beaconswarm.params import default_robots
 
@@ -53,24 +51,29 @@ def cmd_env_generate(args: argparse.Namespace) -> int:
     if args.output:
         with writing(args.output, "-o"):
             Path(args.output).write_text(text, encoding="utf-8")
+        print(f"map: {args.output} ({args.kind}, seed {args.seed}, "
+              f"{sum(text.count(c) for c in '.B')} floor cells)")
     else:
         sys.stdout.write(text)
     if args.png:
         with writing(args.png, "--png"):
             render_png(text, args.png, title=f"{args.kind} (seed {args.seed})")
+        if args.output:
+            print(f"picture: {args.png}")
     return 0
 
 
 def cmd_env_stats(args: argparse.Namespace) -> int:
     """Prints statistics over many generated buildings."""
     from beaconswarm import core
+    from beaconswarm.checks import building_settings
+    from beaconswarm.flags import FLAG_OF
 
-    check_building_flags(args)
+    complexity, obstacles, size = building_settings(args.kind, args.complexity, args.obstacles,
+                                                    size_params(args), FLAG_OF.__getitem__)
     core.check_limit(args.samples, "samples", "--samples")
-    size = {**size_params(args), "robots": args.robots}
-    stats = core.map_stats(
-        args.kind, args.samples, args.seed, *level_args(args), **size
-    )
+    stats = core.map_stats(args.kind, args.samples, args.seed, complexity, obstacles,
+                           **size, robots=args.robots)
     if args.json:
         print(json.dumps(stats, indent=2))
     else:
@@ -79,17 +82,10 @@ def cmd_env_stats(args: argparse.Namespace) -> int:
     return 0
 
 
-def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
-    """Refuse run flags beyond the limits or that do not apply."""
-    from beaconswarm import core
-
-    core.check_limit(robots, "robots", "--robots")
-    if args.time_cap is not None:
-        core.check_limit(args.time_cap, "time_cap_s", "--time-cap")
+def _check_replay_flags(args: argparse.Namespace) -> None:
+    """Refuse replay flags that do not apply, and an output path that cannot be written."""
     if args.replay_hz is not None and not args.replay:
         raise UserError("--replay-hz does not apply without --replay")
-    if args.replay_hz is not None and args.replay_hz > 10:
-        raise UserError(f"--replay-hz: {args.replay_hz:g} is above 10 frames per second")
     if args.replay:
         output_path(args.replay, "--replay")
 
@@ -97,31 +93,18 @@ def _check_run_flags(args: argparse.Namespace, robots: int) -> None:
 def cmd_run(args: argparse.Namespace) -> int:
     """Runs one search and prints its metrics."""
     from beaconswarm import core
-    from beaconswarm.report_text import print_metrics
+    from beaconswarm.report_text import print_metrics, tidy
 
-    model = model_overrides(args)
     text, kind = run_map(args)
-    obstacles = args.obstacles or "medium"
-    robots = args.robots if args.robots is not None else default_robots(kind, obstacles)
-    _check_run_flags(args, robots)
-    config = {
-        "map": text,
-        "robots": robots,
-        "ilp_s": args.ilp if args.ilp is not None else default_ilp(),
-        "seed": args.seed,
-        "beacon_mode": args.beacon_mode,
-        "replay_hz": (args.replay_hz or 4.0) if args.replay else 0,
-    }
-    if args.time_cap is not None:
-        config["time_cap_s"] = args.time_cap
-    if args.algorithm is not None:
-        config["algorithm"] = args.algorithm
-    result = core.run_trial(with_model(config, model))
+    _check_replay_flags(args)
+    cfg = config(args, text, paper_robots(args, kind),
+                 replay_hz=(args.replay_hz or 4.0) if args.replay else 0.0)
+    result = core.run_trial(cfg.to_dict())
     if args.replay:
         _write_replay(result, args.replay, "--replay")
     result.pop("replay", None)
     if args.json:
-        print(json.dumps(result))
+        print(json.dumps(tidy(result)))
     else:
         print_metrics(result)
         if args.replay:
@@ -140,9 +123,8 @@ def _write_replay(result: dict[str, Any], path: str, flag: str) -> None:
 def cmd_demo(args: argparse.Namespace) -> int:
     """The main job: one mixed-building search on defaults, its metrics and a replay."""
     from beaconswarm import core
-    from beaconswarm.report_text import print_metrics
+    from beaconswarm.report_text import print_metrics, tidy
 
-    model = model_overrides(args)
     out = output_path(args.out, "--out", directory=True)
     with writing(out, "--out"):
         out.mkdir(parents=True, exist_ok=True)
@@ -151,13 +133,13 @@ def cmd_demo(args: argparse.Namespace) -> int:
         (out / "map.txt").write_text(text, encoding="utf-8")
     print("A mixed building (rooms and corridors), the base beacon at B:")
     print(text)
-    config = {"map": text, "robots": default_robots("mixed", "medium"), "ilp_s": default_ilp(),
-              "seed": args.seed, "replay_hz": 4.0}
-    result = core.run_trial(with_model(config, model))
+    cfg = config(args, text, default_robots("mixed", "medium"), ilp_s=default_ilp(),
+                 replay_hz=4.0)
+    result = core.run_trial(cfg.to_dict())
     _write_replay(result, str(out / "replay.html"), "--out")
     result.pop("replay", None)
     with writing(out / "metrics.json", "--out"):
-        (out / "metrics.json").write_text(json.dumps(result, indent=2), encoding="utf-8")
+        (out / "metrics.json").write_text(json.dumps(tidy(result), indent=2), encoding="utf-8")
     print_metrics(result)
     print(f"\nreplay: {out / 'replay.html'} (open it in a browser)")
     return 0
@@ -211,20 +193,16 @@ def build_parser() -> argparse.ArgumentParser:
     gen.set_defaults(func=cmd_env_generate)
     stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
     add_building_args(stats, seed_help="seed of the first building (the next ones: +1, +2...)")
-    stats.add_argument("--samples", type=positive_int, default=1000)
+    stats.add_argument("--samples", type=positive_int, default=1000,
+                       help="buildings to measure (default 1000)")
     stats.add_argument(
         "--robots", type=positive_int, help="swarm size N of reach_share (default: the paper's)"
     )
-    stats.add_argument("--json", action="store_true")
+    stats.add_argument("--json", action="store_true", help="print the statistics as JSON")
     stats.set_defaults(func=cmd_env_stats)
 
     run = sub.add_parser("run", help="one search trial")
-    add_trial_args(run)
-    run.add_argument("--algorithm", metavar="NAME",
-                     help="the controller pair (default stirling2010, the paper's; "
-                          "also random_walk, potential_field: docs/model.md)")
-    run.add_argument("--time-cap", type=positive_float,
-                     help="simulated seconds before giving up")
+    add_trial_args(run, "run")
     run.add_argument("--json", action="store_true", help="print the metrics as one JSON object")
     run.add_argument("--replay", help="write a replay viewer (HTML) here")
     run.add_argument("--replay-hz", type=positive_float,

@@ -205,12 +205,34 @@ def load_map(path: str | os.PathLike[str]) -> str:
 
 
 def _trial_json(config: dict[str, Any]) -> str:
-    """A trial config as the core's JSON, with the limits in force (NaN and inf refused)."""
+    """A trial config as the core's JSON, with the limits in force (NaN and inf refused,
+    naming the key path)."""
     try:
         return json.dumps({**config, "limits": _core_payload_limits()}, allow_nan=False)
     except ValueError:
-        bad = [k for k, v in config.items() if isinstance(v, float) and not math.isfinite(v)]
-        raise UserError(f"{', '.join(bad) or 'config'}: not a finite number") from None
+        raise UserError(f"{_non_finite_key(config) or 'config'}: not a finite number"
+                        ) from None
+    except TypeError as exc:
+        raise UserError(f"config: a value is not JSON data ({exc})") from None
+    except RecursionError:
+        raise UserError("config: nested too deeply") from None
+
+
+def _non_finite_key(value: Any, path: str = "") -> str | None:
+    """The key path of the first NaN or infinity in a config, or None."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return path or None
+    if isinstance(value, dict):
+        for key, inner in value.items():
+            found = _non_finite_key(inner, f"{path}.{key}" if path else str(key))
+            if found:
+                return found
+    if isinstance(value, (list, tuple)):
+        for i, inner in enumerate(value):
+            found = _non_finite_key(inner, f"{path}[{i}]")
+            if found:
+                return found
+    return None
 
 
 def run_trial(config: dict[str, Any]) -> dict[str, Any]:
@@ -223,8 +245,25 @@ def check_trial(config: dict[str, Any]) -> None:
     _call(_core.check_trial, _trial_json(config))
 
 
+class TrialsError(UserError):
+    """Some trials of a batch failed; `results` keeps every other one (None where one failed)."""
+
+    def __init__(self, errors: dict[int, str], results: list[dict[str, Any] | None]) -> None:
+        self.errors = errors
+        self.results = results
+        first = min(errors)
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        kept = len(results) - len(errors)
+        super().__init__(f"configs[{first}]: {errors[first]}{more}; the other {kept} "
+                         "results are kept in this error's `results`")
+
+
 def run_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
-    """Runs many trials in parallel in the core; results in input order."""
+    """Runs many trials in parallel in the core; results in input order.
+
+    A config the core refuses is named by its index before any trial runs; a trial that
+    fails while running raises TrialsError, which keeps every other result.
+    """
     return _batch(_core.run_trials, configs, threads)
 
 
@@ -235,5 +274,17 @@ def audit_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[s
 
 def _batch(func: Any, configs: list[dict[str, Any]], threads: int) -> list[dict[str, Any]]:
     """`func` of the core over many trial configs, in parallel; outputs in input order."""
-    out = _call(func, [_trial_json(c) for c in configs], threads)
-    return [json.loads(s) for s in out]
+    texts = []
+    for i, config in enumerate(configs):
+        try:
+            text = _trial_json(config)
+            _call(_core.check_trial, text)
+        except UserError as exc:
+            raise UserError(f"configs[{i}]: {exc}") from None
+        texts.append(text)
+    outcomes = _call(func, texts, threads)
+    errors = {i: _limit_hint(out) for i, (ok, out) in enumerate(outcomes) if not ok}
+    results = [json.loads(out) if ok else None for ok, out in outcomes]
+    if errors:
+        raise TrialsError(errors, results)
+    return results  # type: ignore[return-value]

@@ -8,8 +8,10 @@ from contextlib import contextmanager
 from pathlib import Path
 
 
-class UserError(Exception):
-    """A mistake in the user's input (file, flag, value); reported in one line, exit status 2."""
+class UserError(ValueError):
+    """A mistake in the user's input (file, flag, value); reported in one line, exit status 2.
+
+    A ValueError, so that code catching the bad values of earlier versions still does."""
 
 
 def os_reason(exc: OSError) -> str:

@@ -1,17 +1,27 @@
-"""The command line's shared flags: argument types, the building and trial flags,
-`--set`, and the paper's defaults (`cli.py` and `audit.py` both use them)."""
+"""The command line's trial flags, declared once, and how they become a `TrialConfig`.
+
+The commands (`cli.py`, `audit.py`) do not check values themselves: they build the typed
+`TrialConfig` of the Python API (api.py), whose checks (checks.py) and the core's are the
+only validation path; a refused field is worded as the flag that set it.
+
+A new top-level key of the trial config is one field of `TrialConfig` and one line of
+TRIAL_FLAGS here (the flag, the field, the commands that take it, its argparse options).
+"""
 
 from __future__ import annotations
 
 import argparse
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from dataclasses import dataclass, field
 from typing import Any
 
 from beaconswarm.errors import UserError
 
 SEED_HELP = "seed of the building and of the trial (sensor noise, launches)"
-
+SET_HELP = ("a model parameter, e.g. model.radio.range_m=5 (repeatable, each key once; "
+            "`beaconswarm params` lists them)")
 # The size flags: (flag and its older spelling, key in Python and study files, help).
 SIZE_FLAGS = (
     (("--corridor-cells", "--cells"), "corridor_cells", "corridor cells (corridor: 40, mixed: 22)"),
@@ -22,14 +32,10 @@ SIZE_FLAGS = (
     (("--obstacle-count",), "obstacle_count", "obstacles in an open space (5, 7, 10)"),
     (("--grid",), "grid", "side of the grid corridors grow in (default: sized to the cells)"),
 )
-# Which building flags apply to which kind.
-APPLIES = {
-    "corridor": {"complexity", "corridor_cells", "grid", "generator"},
-    "mixed": {"complexity", "corridor_cells", "rooms", "room_side", "grid", "generator"},
-    "open": {"obstacles", "open_width", "open_height", "obstacle_count"},
-}
 FLAG_OF = {key: flags[0] for flags, key, _ in SIZE_FLAGS} | {
-    "complexity": "--complexity", "obstacles": "--obstacles", "generator": "--generator"}
+    "complexity": "--complexity", "obstacles": "--obstacles", "generator": "--generator",
+    "kind": "KIND", "seed": "--seed"}
+EXTERNAL = "stirling2010_external"  # its explorers are steered from Python (Sim) only
 
 
 def _typed(text: str, convert: Callable[[str], Any], ok: Callable[[Any], bool],
@@ -59,80 +65,68 @@ def positive_float(text: str) -> float:
     return _typed(text, float, lambda v: math.isfinite(v) and v > 0, "a finite number above 0")
 
 
-def add_building_args(p: argparse.ArgumentParser, kind_required: bool = True,
-                       seed_help: str = "the building's seed") -> None:
-    """Flags that choose a generated building: kind, level, seed and sizes."""
-    p.add_argument(
-        "kind", choices=["corridor", "open", "mixed"], nargs=None if kind_required else "?"
-    )
-    p.add_argument(
-        "--complexity",
-        choices=["low", "medium", "high"],
-        help="corridor branching (corridor and mixed buildings; default medium)",
-    )
-    p.add_argument(
-        "--obstacles",
-        choices=["low", "medium", "high"],
-        help="obstacle density (open spaces; default medium)",
-    )
-    p.add_argument("--seed", type=seed_arg, default=1, metavar="N",
-                   help=seed_help + "; an integer from 0 to 2^64 - 1 (default 1)")
-    p.add_argument(
-        "--generator",
-        choices=["compact", "tree"],
-        help="corridor generator (default compact; tree: the first one; docs/model.md)",
-    )
-    size = p.add_argument_group("size (defaults: the paper's)")
-    for flags, key, text in SIZE_FLAGS:
-        size.add_argument(*flags, dest=key, type=positive_int, metavar="N", help=text)
-
-
-def building_given(args: argparse.Namespace) -> list[str]:
-    """The building flags given on the command line (as keys)."""
-    keys = ["complexity", "obstacles", "generator", *(key for _, key, _ in SIZE_FLAGS)]
-    return [k for k in keys if getattr(args, k, None) is not None]
-
-
-def check_building_flags(args: argparse.Namespace) -> None:
-    """Refuse building flags that do not apply to the kind, and sizes above the limits."""
-    from beaconswarm import core
-
-    for key in building_given(args):
-        if key not in APPLIES[args.kind]:
-            raise UserError(f"{FLAG_OF[key]} does not apply to {args.kind} buildings")
-    core.check_sizes(size_params(args), FLAG_OF.__getitem__)
-
-
-def size_params(args: argparse.Namespace) -> dict[str, Any]:
-    """The size flags as the Python size parameters."""
-    return {key: getattr(args, key) for _, key, _ in SIZE_FLAGS} | {"generator": args.generator}
-
-
-def level_args(args: argparse.Namespace) -> tuple[str, str]:
-    """Complexity and obstacle density, the defaults filled in."""
-    return args.complexity or "medium", args.obstacles or "medium"
-
-
-def generate(args: argparse.Namespace) -> str:
-    """The building the flags describe, as map text."""
-    from beaconswarm import core
-
-    check_building_flags(args)
-    return core.generate_map(args.kind, args.seed, *level_args(args), **size_params(args))
-
-
-def default_ilp() -> float:
-    """The core's default inter-launch period (s)."""
+def algorithm_arg(text: str) -> str:
+    """An argparse type: a registered algorithm the command line can run on its own."""
     from beaconswarm.params import trial_defaults
 
-    return float(trial_defaults()["ilp_s"])
+    if text == EXTERNAL:
+        raise argparse.ArgumentTypeError(
+            f"{EXTERNAL}'s explorers are steered from Python (beaconswarm.Sim, "
+            "docs/core-api.md); on the command line nothing would steer them")
+    names = [n for n in trial_defaults()["algorithms"] if n != EXTERNAL]
+    if text not in names:
+        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, got {text!r}")
+    return text
+
+
+@dataclass(frozen=True)
+class TrialFlag:
+    """One flag that sets one top-level field of the trial config."""
+
+    flag: str
+    field: str  # the TrialConfig field (and the core's key)
+    commands: tuple[str, ...]  # the commands that take it
+    options: dict[str, Any] = field(default_factory=dict)  # argparse's
+
+
+TRIAL_FLAGS = (
+    TrialFlag("--ilp", "ilp_s", ("run", "audit"),
+              {"type": positive_float, "help": "inter-launch period, s (default 6)"}),
+    TrialFlag("--robots", "robots", ("run", "audit"),
+              {"type": positive_int, "help": "robots (default: the paper's for the building)"}),
+    TrialFlag("--beacon-mode", "beacon_mode", ("run", "audit"),
+              {"choices": ["ceiling", "hover", "land"],
+               "help": "where beacons wait: attached to the ceiling (the paper's, default), "
+                       "hovering, or landed on the floor"}),
+    TrialFlag("--algorithm", "algorithm", ("run",),
+              {"type": algorithm_arg, "metavar": "NAME",
+               "help": "the controller pair: stirling2010 (the paper's, default), "
+                       "random_walk, potential_field (docs/model.md, Baselines); "
+                       f"{EXTERNAL} is for Python's beaconswarm.Sim only"}),
+    TrialFlag("--time-cap", "time_cap_s", ("run",),
+              {"type": positive_float, "help": "simulated seconds before giving up"}),
+)
+FIELD_FLAG = {f.field: f.flag for f in TRIAL_FLAGS} | {
+    "seed": "--seed", "replay_hz": "--replay-hz", "map": "--map"}
+
+
+def add_trial_flags(p: argparse.ArgumentParser, command: str) -> None:
+    """The TRIAL_FLAGS that `command` takes, and `--set`."""
+    for f in TRIAL_FLAGS:
+        if command in f.commands:
+            p.add_argument(f.flag, dest=f.field, **f.options)
+    add_set_arg(p)
+
+
+def trial_fields(args: argparse.Namespace) -> dict[str, Any]:
+    """The trial fields the flags gave (those left out keep the config's defaults)."""
+    return {f.field: getattr(args, f.field) for f in TRIAL_FLAGS
+            if getattr(args, f.field, None) is not None}
 
 
 def add_set_arg(p: argparse.ArgumentParser) -> None:
     """`--set model.SECTION.NAME=VALUE`, repeatable: a model parameter's value."""
-    p.add_argument("--set", action="append", metavar="KEY=VALUE", dest="set",
-                   help="a model parameter, e.g. model.radio.range_m=5 (repeatable; "
-                        "`beaconswarm params` lists them)")
+    p.add_argument("--set", action="append", metavar="KEY=VALUE", dest="set", help=SET_HELP)
 
 
 def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
@@ -144,20 +138,86 @@ def model_overrides(args: argparse.Namespace) -> dict[str, Any]:
     return model
 
 
-def with_model(config: dict[str, Any], model: dict[str, Any]) -> dict[str, Any]:
-    """`config` with the model overrides, if there are any (no key when none)."""
-    return {**config, "model": model} if model else config
+@contextmanager
+def as_flags() -> Iterator[None]:
+    """A field the typed config refuses, worded as the flag that set it."""
+    from beaconswarm.checks import FieldError
+
+    try:
+        yield
+    except FieldError as exc:
+        flag = FIELD_FLAG.get(exc.key, "--set " + exc.key if exc.key.startswith("model")
+                              else exc.key)
+        raise UserError(f"{flag}: {exc.problem}") from None
 
 
-def add_trial_args(p: argparse.ArgumentParser) -> None:
-    """The flags of one trial (`run`, `audit`): the building or a map, ILP, robots, beacons."""
+def config(args: argparse.Namespace, text: str, swarm: int, **fields: Any) -> Any:
+    """The TrialConfig of the flags on the map `text`: `swarm` robots unless `--robots`
+    says otherwise, the flags' fields, then `fields` over them."""
+    from beaconswarm.api import TrialConfig
+
+    model = model_overrides(args)
+    with as_flags():
+        return TrialConfig(map=text, **{"robots": swarm, "seed": args.seed,
+                                        **trial_fields(args), **fields}).with_model(model)
+
+
+def add_building_args(p: argparse.ArgumentParser, kind_required: bool = True,
+                      seed_help: str = "the building's seed") -> None:
+    """Flags that choose a generated building: kind, level, seed and sizes."""
+    p.add_argument(
+        "kind", choices=["corridor", "open", "mixed"], nargs=None if kind_required else "?"
+    )
+    p.add_argument("--complexity", choices=["low", "medium", "high"],
+                   help="corridor branching (corridor and mixed buildings; default medium)")
+    p.add_argument("--obstacles", choices=["low", "medium", "high"],
+                   help="obstacle density (open spaces; default medium)")
+    p.add_argument("--seed", type=seed_arg, default=1, metavar="N",
+                   help=seed_help + "; an integer from 0 to 2^64 - 1 (default 1)")
+    p.add_argument("--generator", choices=["compact", "tree"],
+                   help="corridor generator (default compact; tree: the first one; "
+                        "docs/model.md)")
+    size = p.add_argument_group("size (defaults: the paper's)")
+    for flags, key, text in SIZE_FLAGS:
+        size.add_argument(*flags, dest=key, type=positive_int, metavar="N", help=text)
+
+
+def building_given(args: argparse.Namespace) -> list[str]:
+    """The building flags given on the command line (as keys)."""
+    keys = ["complexity", "obstacles", "generator", *(key for _, key, _ in SIZE_FLAGS)]
+    return [k for k in keys if getattr(args, k, None) is not None]
+
+
+def size_params(args: argparse.Namespace) -> dict[str, Any]:
+    """The size flags (and the generator) as the Python size parameters."""
+    return {key: getattr(args, key) for _, key, _ in SIZE_FLAGS} | {"generator": args.generator}
+
+
+def level_args(args: argparse.Namespace) -> tuple[str, str]:
+    """Complexity and obstacle density, the defaults filled in."""
+    return args.complexity or "medium", args.obstacles or "medium"
+
+
+def generate(args: argparse.Namespace, seed: int | None = None) -> str:
+    """The building the flags describe, as map text (checked by the typed API)."""
+    from beaconswarm.api import generated_map
+
+    return generated_map(args.kind, args.seed if seed is None else seed, args.complexity,
+                         args.obstacles, name=FLAG_OF.__getitem__, **size_params(args))
+
+
+def default_ilp() -> float:
+    """The core's default inter-launch period (s)."""
+    from beaconswarm.params import trial_defaults
+
+    return float(trial_defaults()["ilp_s"])
+
+
+def add_trial_args(p: argparse.ArgumentParser, command: str) -> None:
+    """The flags of one trial (`run`, `audit`): the building or a map, and TRIAL_FLAGS."""
     add_building_args(p, kind_required=False, seed_help=SEED_HELP)
     p.add_argument("--map", help="a map file instead of a generated building")
-    p.add_argument("--ilp", type=positive_float, help="inter-launch period, s (default 6)")
-    p.add_argument("--robots", type=positive_int,
-                   help="robots (default: the paper's for the building)")
-    p.add_argument("--beacon-mode", choices=["ceiling", "hover", "land"], default="ceiling")
-    add_set_arg(p)
+    add_trial_flags(p, command)
 
 
 def run_map(args: argparse.Namespace) -> tuple[str, str]:
@@ -174,3 +234,10 @@ def run_map(args: argparse.Namespace) -> tuple[str, str]:
         flag = args.kind or FLAG_OF[given[0]]
         raise UserError(f"{flag} does not apply with --map (the map file is the building)")
     return core.load_map(args.map), "map"
+
+
+def paper_robots(args: argparse.Namespace, kind: str) -> int:
+    """`--robots`, or the paper's swarm for the building (open spaces: by obstacle density)."""
+    from beaconswarm.params import default_robots
+
+    return args.robots if args.robots is not None else default_robots(kind, level_args(args)[1])

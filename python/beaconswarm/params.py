@@ -50,6 +50,23 @@ def trial_defaults() -> dict[str, Any]:
 OPEN_ROBOTS = {"low": 15, "medium": 18, "high": 20}
 
 
+# What an algorithm's trials must measure to be measured as its study measures them: model
+# values that go with the algorithm, under the config's own. The potential-field baseline
+# places no beacons, so the beacons' cameras (the paper's coverage) would see next to
+# nothing: its coverage counts every robot's camera (docs/model.md, "Baselines").
+ALGORITHM_MODEL: dict[str, dict[str, dict[str, Any]]] = {
+    "potential_field": {"coverage": {"cameras": "all"}},
+}
+
+
+def algorithm_model(algorithm: str | None, model: Any) -> dict[str, dict[str, Any]]:
+    """`model` (nested by section) over the algorithm's own defaults (ALGORITHM_MODEL)."""
+    out = {s: dict(v) for s, v in ALGORITHM_MODEL.get(algorithm or "", {}).items()}
+    for section, entries in (model or {}).items():
+        out.setdefault(section, {}).update(entries)
+    return out
+
+
 def default_robots(kind: str, obstacles: str = "medium") -> int:
     """The paper's swarm size: the core's default (20) in corridor and mixed buildings and
     on map files; 15/18/20 in open spaces of low/medium/high obstacle density (paper 3.5)."""
@@ -102,6 +119,8 @@ def nested(pairs: list[tuple[str, Any, str]], flag: str) -> dict[str, dict[str, 
             raise UserError(f"{flag} {written}: no parameter {key} ({_nearby(key)}; "
                             "`beaconswarm params` lists them)")
         _, section, name = key.split(".")
+        if name in model.get(section, {}):
+            raise UserError(f"{flag} {written}: {key} is given twice (once is enough)")
         model.setdefault(section, {})[name] = value
     return model
 

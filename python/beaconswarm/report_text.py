@@ -4,13 +4,8 @@ from __future__ import annotations
 
 from typing import Any
 
-END_REASONS = {
-    "complete": "complete at {t:.1f} s: every part of the floor was seen",
-    "finished": "swarm spent at {t:.1f} s: every robot was placed and the beacon network "
-                "could change no more",
-    "time_cap": "time cap at {t:.1f} s: the search was still going when the simulated-time "
-                "cap stopped it",
-}
+from beaconswarm.api import Faults
+from beaconswarm.endings import END_REASONS
 
 
 def end_text(m: dict[str, Any]) -> str:
@@ -46,8 +41,8 @@ def faults_text(m: dict[str, Any]) -> str | None:
     f = m.get("faults")
     if not f or not (f["beacon_failures"] or f["explorer_failures"] or f["detections"]):
         return None
-    times = sorted(f["repair_times_s"])
-    median = f", median {times[len(times) // 2]:.1f} s after the failure" if times else ""
+    repair = Faults.from_dict(f).repair_s_median
+    median = f", median {repair:.1f} s after the failure" if f["repair_times_s"] else ""
     return (f"{f['beacon_failures']} beacons and {f['explorer_failures']} explorers failed; "
             f"{f['detections']} silences declared ({f['false_detections']} false); "
             f"{f['repairs']} places refilled{median}; network cut off from the base for "
@@ -74,3 +69,19 @@ def print_metrics(m: dict[str, Any]) -> None:
         rows.append(("failures", faults))
     for key, value in rows:
         print(f"{key:>12}: {value}")
+
+
+SIGNIFICANT = 12  # digits of the floats the command line prints: no float-sum noise
+
+
+def tidy(value: Any) -> Any:
+    """A result with its floats to 12 significant digits (502.8, not 502.80000000000234).
+
+    Only what the command line prints; the Python API keeps the core's exact values."""
+    if isinstance(value, float):
+        return float(f"{value:.{SIGNIFICANT}g}")
+    if isinstance(value, dict):
+        return {k: tidy(v) for k, v in value.items()}
+    if isinstance(value, list):
+        return [tidy(v) for v in value]
+    return value

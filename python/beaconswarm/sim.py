@@ -19,12 +19,14 @@ import numpy as np
 
 from beaconswarm import _core, core
 from beaconswarm.api import Energy, TrialConfig, TrialResult
+from beaconswarm.errors import UserError
 
 # The codes of `SimState.life`, in order.
 LIFE_STATES = ("waiting", "taking_off", "flying", "attaching", "beacon", "detaching",
                "landing", "landed", "failed")
 FLYING = LIFE_STATES.index("flying")
 EXTERNAL = "stirling2010_external"  # the algorithm whose explorers take actions
+MAX_TICKS = 2**64 - 1  # the most ticks one `step` call hands the core (it takes a u64)
 
 
 @dataclass(frozen=True)
@@ -103,10 +105,14 @@ class Sim:
         self._result: TrialResult | None = None
 
     def step(self, n: int = 1) -> int:
-        """Runs up to `n` control ticks, fewer if the trial ends; returns how many ran."""
+        """Runs up to `n` control ticks, fewer if the trial ends; returns how many ran.
+
+        Any count is taken (a trial always ends: its time cap), so a huge one runs it out."""
+        if isinstance(n, np.integer):
+            n = int(n)
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise ValueError(f"n: expected a whole number of ticks >= 0, got {n!r}")
-        return self._sim.step(n)
+            raise UserError(f"n: expected a whole number of ticks >= 0, got {n!r}")
+        return self._sim.step(min(n, MAX_TICKS))
 
     @property
     def time(self) -> float:
@@ -120,7 +126,7 @@ class Sim:
 
     @property
     def end_reason(self) -> str | None:
-        """Why the trial ended ("complete", "finished" or "time_cap"), None while it runs."""
+        """Why the trial ended (one of `endings.END_REASONS`), None while it runs."""
         return self._sim.end_reason
 
     @property
@@ -132,7 +138,7 @@ class Sim:
         """The trial's result; the trial must be done (ValueError before)."""
         if self._result is None:
             if not self.done:
-                raise ValueError("the trial is not over yet: step it until `done`")
+                raise UserError("the trial is not over yet: step it until `done`")
             self._result = TrialResult.from_dict(json.loads(self._sim.result()))
         return self._result
 
@@ -172,14 +178,11 @@ class Sim:
     def set_actions(self, actions: Mapping[int, Any]) -> None:
         """Hands explorers their translation vectors T (m), `{robot: (tx, ty)}`, from the
         next tick on (until set again); only `stirling2010_external` takes them."""
-        items = []
-        for i, t in actions.items():
-            tx, ty = t
-            items.append((self._robot(i), float(tx), float(ty)))
+        items = [(self._robot(i), *_action(i, t)) for i, t in actions.items()]
         try:
-            self._sim.set_actions(items)
+            self._sim.set_actions(items)  # all or none: the core checks every one first
         except ValueError as e:
-            raise ValueError(str(e)) from None
+            raise UserError(str(e)) from None
 
     def fail(self, i: int) -> None:
         """Makes robot i fail now (a beacon, not the base, or a robot in the air): it
@@ -187,11 +190,20 @@ class Sim:
         try:
             self._sim.fail(self._robot(i))
         except ValueError as e:
-            raise ValueError(str(e)) from None
+            raise UserError(str(e)) from None
 
     def _robot(self, i: int) -> int:
         """`i` as a robot index (ValueError naming it if it is none)."""
         if type(i) is not int and (isinstance(i, bool) or not isinstance(i, np.integer)) \
                 or not 0 <= i < self._robots:
-            raise ValueError(f"robot {i!r}: robots are 0..{self._robots - 1}")
+            raise UserError(f"robot {i!r}: robots are 0..{self._robots - 1}")
         return int(i)
+
+
+def _action(i: Any, t: Any) -> tuple[float, float]:
+    """One action as (tx, ty) floats; UserError naming the robot if it is not two numbers."""
+    try:
+        tx, ty = t
+        return float(tx), float(ty)
+    except (TypeError, ValueError):
+        raise UserError(f"robot {i!r}'s action {t!r}: expected two numbers (tx, ty)") from None

@@ -60,11 +60,49 @@ fn run_trial(py: Python<'_>, config_json: &str) -> PyResult<String> {
     to_py(py.detach(|| api::run_trial(config_json)))
 }
 
-/// Runs many trials in parallel; results in input order.
+/// One outcome per job: `(true, output)`, or `(false, the error)` (a panic included).
+type Outcomes = Vec<(bool, String)>;
+
+/// `job` over every config on `threads` threads (0: all cores), in input order. Each
+/// config gets its own outcome, so one bad config (or a panic) loses no other result.
+fn each_in_parallel(
+    configs: &[String],
+    threads: usize,
+    job: fn(&str) -> Result<String, String>,
+) -> Result<Outcomes, String> {
+    use rayon::prelude::*;
+    let most = api::Limits::default().threads;
+    if threads > most {
+        return Err(format!(
+            "threads = {threads} is above the limit of {most} (limits.threads)"
+        ));
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()
+        .map_err(|e| e.to_string())?;
+    let one = |c: &String| match std::panic::catch_unwind(|| job(c)) {
+        Ok(Ok(out)) => (true, out),
+        Ok(Err(e)) => (false, e),
+        Err(panic) => (false, format!("the core panicked: {}", panic_text(&panic))),
+    };
+    Ok(pool.install(|| configs.par_iter().map(one).collect()))
+}
+
+/// A panic's message, where it has one.
+fn panic_text(panic: &Box<dyn std::any::Any + Send>) -> String {
+    panic
+        .downcast_ref::<&str>()
+        .map(|s| s.to_string())
+        .or_else(|| panic.downcast_ref::<String>().cloned())
+        .unwrap_or_else(|| "no message".into())
+}
+
+/// Runs many trials in parallel: per config, `(true, result)` or `(false, error)`.
 #[pyfunction]
 #[pyo3(signature = (config_jsons, threads=0))]
-fn run_trials(py: Python<'_>, config_jsons: Vec<String>, threads: usize) -> PyResult<Vec<String>> {
-    to_py(py.detach(|| api::run_trials(&config_jsons, threads)))
+fn run_trials(py: Python<'_>, config_jsons: Vec<String>, threads: usize) -> PyResult<Outcomes> {
+    to_py(py.detach(|| each_in_parallel(&config_jsons, threads, api::run_trial)))
 }
 
 /// Audits one trial: the trial, the rules' ideal, the reach bound and failure classes (JSON).
@@ -73,15 +111,11 @@ fn audit_trial(py: Python<'_>, config_json: &str) -> PyResult<String> {
     to_py(py.detach(|| api::audit_trial(config_json)))
 }
 
-/// Audits many trials in parallel; audits in input order.
+/// Audits many trials in parallel: per config, `(true, audit)` or `(false, error)`.
 #[pyfunction]
 #[pyo3(signature = (config_jsons, threads=0))]
-fn audit_trials(
-    py: Python<'_>,
-    config_jsons: Vec<String>,
-    threads: usize,
-) -> PyResult<Vec<String>> {
-    to_py(py.detach(|| api::audit_trials(&config_jsons, threads)))
+fn audit_trials(py: Python<'_>, config_jsons: Vec<String>, threads: usize) -> PyResult<Outcomes> {
+    to_py(py.detach(|| each_in_parallel(&config_jsons, threads, api::audit_trial)))
 }
 
 /// Checks a trial config without running it; raises what `run_trial` would.

@@ -1,6 +1,11 @@
 //! `Sim`: a trial stepped from Python (docs/core-api.md, "Sim"). The trial is
 //! `Send` and sits behind a mutex, so a `Sim` is an ordinary (sendable) pyclass
-//! that may move between Python threads; `step` releases the GIL.
+//! that may move between Python threads; `step` and `result` release the GIL.
+//!
+//! No thread ever waits for the mutex while it holds the GIL: a method that finds
+//! the trial busy (another thread stepping or finishing it, with the GIL released)
+//! waits with the GIL released too, so the busy thread can take the GIL back when
+//! it is done, and no two threads can wait for each other.
 
 use beaconswarm_core::api;
 use beaconswarm_core::geom::Vec2;
@@ -8,7 +13,7 @@ use beaconswarm_core::trial::{EndReason, Life, Role, Snapshot, Steppable};
 use pyo3::exceptions::PyValueError;
 use pyo3::prelude::*;
 use pyo3::types::PyDict;
-use std::sync::{Mutex, MutexGuard};
+use std::sync::{Mutex, MutexGuard, TryLockError};
 
 /// A trial running, or its result once it was finished (with its last state).
 enum Stepped {
@@ -49,8 +54,18 @@ fn life_code(l: Life) -> u8 {
 }
 
 impl Sim {
-    fn lock(&self) -> MutexGuard<'_, Stepped> {
-        self.inner.lock().unwrap_or_else(|e| e.into_inner())
+    /// The trial, locked; while another thread holds it, waits with the GIL released.
+    fn lock(&self, py: Python<'_>) -> MutexGuard<'_, Stepped> {
+        loop {
+            match self.inner.try_lock() {
+                Ok(guard) => return guard,
+                Err(TryLockError::Poisoned(e)) => return e.into_inner(),
+                Err(TryLockError::WouldBlock) => {
+                    // Wait until the holder lets go, without the GIL, then try again.
+                    py.detach(|| drop(self.inner.lock()));
+                }
+            }
+        }
     }
 
     fn running(guard: &mut Stepped) -> PyResult<&mut Box<dyn Steppable>> {
@@ -58,6 +73,17 @@ impl Sim {
             Stepped::Running(t) => Ok(t),
             Stepped::Done { .. } => Err(err("the trial is over and finished: make a new Sim")),
         }
+    }
+
+    /// The trial, still running: refused once it has ended (its result is then fixed).
+    fn live<'a>(guard: &'a mut Stepped, what: &str) -> PyResult<&'a mut Box<dyn Steppable>> {
+        let trial = Self::running(guard)?;
+        if trial.end_reason().is_some() {
+            return Err(err(format!(
+                "the trial is over: {what} would change its result; make a new Sim"
+            )));
+        }
+        Ok(trial)
     }
 }
 
@@ -76,7 +102,7 @@ impl Sim {
     #[pyo3(signature = (n=1))]
     fn step(&self, py: Python<'_>, n: u64) -> u64 {
         py.detach(|| {
-            let mut guard = self.lock();
+            let mut guard = self.inner.lock().unwrap_or_else(|e| e.into_inner());
             let Stepped::Running(trial) = &mut *guard else {
                 return 0;
             };
@@ -91,8 +117,8 @@ impl Sim {
 
     /// Whether the trial has ended.
     #[getter]
-    fn done(&self) -> bool {
-        match &*self.lock() {
+    fn done(&self, py: Python<'_>) -> bool {
+        match &*self.lock(py) {
             Stepped::Running(t) => t.end_reason().is_some(),
             Stepped::Done { .. } => true,
         }
@@ -100,8 +126,8 @@ impl Sim {
 
     /// Why the trial ended ("complete", "finished", "time_cap"), None while it runs.
     #[getter]
-    fn end_reason(&self) -> Option<String> {
-        let reason = match &*self.lock() {
+    fn end_reason(&self, py: Python<'_>) -> Option<String> {
+        let reason = match &*self.lock(py) {
             Stepped::Running(t) => t.end_reason()?,
             Stepped::Done { reason, .. } => *reason,
         };
@@ -112,8 +138,8 @@ impl Sim {
 
     /// Simulated seconds so far.
     #[getter]
-    fn time(&self) -> f64 {
-        match &*self.lock() {
+    fn time(&self, py: Python<'_>) -> f64 {
+        match &*self.lock(py) {
             Stepped::Running(t) => t.time(),
             Stepped::Done { last, .. } => last.t,
         }
@@ -121,8 +147,8 @@ impl Sim {
 
     /// Robots in the trial, the base beacon (robot 0) included.
     #[getter]
-    fn robots(&self) -> usize {
-        match &*self.lock() {
+    fn robots(&self, py: Python<'_>) -> usize {
+        match &*self.lock(py) {
             Stepped::Running(t) => t.len(),
             Stepped::Done { last, .. } => last.life.len(),
         }
@@ -130,7 +156,7 @@ impl Sim {
 
     /// The trial's result as JSON; the trial must be over.
     fn result(&self, py: Python<'_>) -> PyResult<String> {
-        let mut guard = self.lock();
+        let mut guard = self.lock(py);
         if let Stepped::Done { result, .. } = &*guard {
             return Ok(result.clone());
         }
@@ -161,7 +187,7 @@ impl Sim {
 
     /// The swarm now: flat lists the Python layer turns into arrays.
     fn state<'py>(&self, py: Python<'py>) -> PyResult<Bound<'py, PyDict>> {
-        let s = match &*self.lock() {
+        let s = match &*self.lock(py) {
             Stepped::Running(t) => t.snapshot(),
             Stepped::Done { last, .. } => (**last).clone(),
         };
@@ -190,7 +216,7 @@ impl Sim {
 
     /// What robot `i`'s controller received at the last tick, or None if it ran none.
     fn observation<'py>(&self, py: Python<'py>, i: usize) -> PyResult<Option<Bound<'py, PyDict>>> {
-        let mut guard = self.lock();
+        let mut guard = self.lock(py);
         let trial = Self::running(&mut guard)?;
         if i >= trial.len() {
             return Err(err(format!("robot {i}: robots are 0..{}", trial.len())));
@@ -231,10 +257,23 @@ impl Sim {
         Ok(Some(d))
     }
 
-    /// Hands explorers their translation vectors: `(robot, tx, ty)` each (m).
-    fn set_actions(&self, actions: Vec<(usize, f64, f64)>) -> PyResult<()> {
-        let mut guard = self.lock();
-        let trial = Self::running(&mut guard)?;
+    /// Hands explorers their translation vectors: `(robot, tx, ty)` each (m). All or
+    /// none: every action is checked before any is handed over.
+    fn set_actions(&self, py: Python<'_>, actions: Vec<(usize, f64, f64)>) -> PyResult<()> {
+        let mut guard = self.lock(py);
+        let trial = Self::live(&mut guard, "an action")?;
+        let robots = trial.len();
+        for &(i, x, y) in &actions {
+            if i == 0 || i >= robots {
+                return Err(err(format!(
+                    "robot {i} is not an explorer slot: robots are 1..={}",
+                    robots - 1
+                )));
+            }
+            if !(x.is_finite() && y.is_finite()) {
+                return Err(err(format!("robot {i}'s action ({x}, {y}) is not finite")));
+            }
+        }
         for (i, x, y) in actions {
             trial.set_action(i, Vec2::new(x, y)).map_err(err)?;
         }
@@ -242,8 +281,8 @@ impl Sim {
     }
 
     /// Robot `i` fails now: a beacon (not the base) or a robot in the air.
-    fn fail(&self, i: usize) -> PyResult<()> {
-        let mut guard = self.lock();
-        Self::running(&mut guard)?.fail(i).map_err(err)
+    fn fail(&self, py: Python<'_>, i: usize) -> PyResult<()> {
+        let mut guard = self.lock(py);
+        Self::live(&mut guard, "a failure")?.fail(i).map_err(err)
     }
 }

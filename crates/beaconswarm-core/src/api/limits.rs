@@ -18,7 +18,9 @@ pub struct Limits {
     pub map_cells: usize,
     /// Simulated seconds of a trial.
     pub time_cap_s: f64,
-    /// Replay frames times robots: what a replay holds in memory.
+    /// Replay frames times robots: what a replay holds in memory. Read into Python (the
+    /// result's JSON as lists) a robot-frame takes about 220 bytes, so the default
+    /// (10 million) is about 2.2 GB at its peak.
     pub replay_robot_frames: u64,
     /// Threads of `run_trials`.
     pub threads: usize,
@@ -37,7 +39,7 @@ impl Default for Limits {
             samples: 100_000,
             map_cells: 1_000_000,
             time_cap_s: 86_400.0,
-            replay_robot_frames: 50_000_000,
+            replay_robot_frames: 10_000_000,
             threads: 1_024,
             stats_cells: 200_000_000,
             open_cells: 10_000,
