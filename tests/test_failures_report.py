@@ -14,7 +14,7 @@ import pandas as pd
 import pytest
 
 from beaconswarm.api import FAULT_COLUMNS, FailedRobot, Faults, TrialConfig, results_frame
-from beaconswarm.study import report
+from beaconswarm.study import frame as study_frame
 from beaconswarm.study.config import load_study
 from beaconswarm.study.store import Store
 from test_study_unit import cli
@@ -152,7 +152,7 @@ def test_coverage_lost_is_paired_on_the_same_seeds(study_db, reported):
 
 def test_the_trial_frame_has_the_fault_columns(study_db):
     with Store(study_db) as store:
-        frame = report.trials_frame(store)
+        frame = study_frame.trials_frame(store)
     assert set(FAULT_COLUMNS) <= set(frame)
     assert (frame["failures"] == frame["beacon_failures"] + frame["explorer_failures"]).all()
     assert (frame["failed_share"] == frame["failures"] / frame["robots"]).all()
@@ -170,7 +170,7 @@ def test_a_store_of_trials_without_faults_still_loads_and_reports(study_db, tmp_
             del metrics["faults"]
             db.execute("UPDATE trials SET metrics = ? WHERE id = ?", (json.dumps(metrics), key))
     with Store(old) as store:
-        frame = report.trials_frame(store)
+        frame = study_frame.trials_frame(store)
     assert frame[list(FAULT_COLUMNS)].isna().all().all()
     out = tmp_path / "old-report"
     assert cli("study", "report", str(old), "--out", str(out)) == 0

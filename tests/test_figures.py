@@ -10,7 +10,8 @@ import pandas as pd
 import pytest
 
 from beaconswarm.cli import main
-from beaconswarm.study import figures, report
+from beaconswarm.study import figures, tables
+from beaconswarm.study import frame as study_frame
 from beaconswarm.study.store import Store
 
 TRIALS = 3
@@ -49,8 +50,8 @@ def study(tmp_path_factory) -> tuple[Path, pd.DataFrame, pd.DataFrame]:
     assert main(["study", "run", str(folder / "tiny.toml"), "--db", str(db), "--quiet"]) == 0
     assert main(["study", "report", str(db), "--out", str(folder / "report")]) == 0
     with Store(db) as store:
-        frame = report.trials_frame(store)
-    return folder / "report", frame, report.condition_summary(frame)
+        frame = study_frame.trials_frame(store)
+    return folder / "report", frame, tables.condition_summary(frame)
 
 
 @pytest.fixture(scope="module")

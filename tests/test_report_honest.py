@@ -11,7 +11,8 @@ import pandas as pd
 import pytest
 
 from beaconswarm.cli import main
-from beaconswarm.study import optimal, report
+from beaconswarm.study import frame as study_frame
+from beaconswarm.study import optimal, report, tables
 from beaconswarm.study.store import Store, TrialRecord
 
 LEVELS = ("high", "low", "medium")  # stored out of their natural order on purpose
@@ -41,7 +42,7 @@ def frame_of(path, records: list[TrialRecord]) -> pd.DataFrame:
     with Store(path, writer=True) as store:
         store.set_meta("study_name", "known")
         store.add_many(records)
-        return report.trials_frame(store)
+        return study_frame.trials_frame(store)
 
 
 def test_coverage_time_of_complete_trials_leaves_out_the_incomplete(tmp_path):
@@ -50,7 +51,7 @@ def test_coverage_time_of_complete_trials_leaves_out_the_incomplete(tmp_path):
     frame = frame_of(tmp_path / "s.sqlite", [
         record("corridor-low", "low", 6, i, metrics(t, complete=i < 3))
         for i, t in enumerate(times)])
-    row = report.condition_summary(frame).iloc[0]
+    row = tables.condition_summary(frame).iloc[0]
     assert (row.n_ok, row.n_complete, row.complete_share) == (10, 3, pytest.approx(0.3))
     assert row.coverage_time_complete_s_mean == pytest.approx(110)
     assert row.coverage_time_complete_s_se == pytest.approx(np.std([100, 110, 120], ddof=1)
@@ -63,7 +64,7 @@ def test_collisions_get_medians_and_quartiles_that_one_outlier_cannot_move(tmp_p
     frame = frame_of(tmp_path / "s.sqlite", [
         record("corridor-high", "high", 24, i, metrics(50, True, collisions=c))
         for i, c in enumerate(collisions)])
-    row = report.condition_summary(frame).iloc[0]
+    row = tables.condition_summary(frame).iloc[0]
     q1, median, q3 = np.percentile(collisions, [25, 50, 75])
     assert (row.collisions_q1, row.collisions_median, row.collisions_q3) == (q1, median, q3)
     assert row.collisions_median == 1 and row.collisions_mean > 1000
@@ -75,7 +76,7 @@ def test_flight_time_per_robot_divides_by_each_groups_swarm_size(tmp_path):
         record("open-low", "low", 3, 0, metrics(50, True, flight=300), robots=15, kind="open"),
         record("open-high", "high", 3, 0, metrics(50, True, flight=300), robots=20,
                kind="open")])
-    rows = report.condition_summary(frame).set_index("group_name")
+    rows = tables.condition_summary(frame).set_index("group_name")
     assert rows.at["open-low", "flight_time_per_robot_s_mean"] == pytest.approx(20)
     assert rows.at["open-high", "flight_time_per_robot_s_mean"] == pytest.approx(15)
 
@@ -85,7 +86,7 @@ def test_summary_md_in_natural_order_with_kilojoules_and_collision_quartiles(tmp
     frame = frame_of(db, [record(f"corridor-{level}", level, ilp, i, metrics(
         50, True, collisions=i, energy=150_000.0))
         for level in LEVELS for ilp in (12, 6) for i in range(5)])
-    summary = report.condition_summary(frame)
+    summary = tables.condition_summary(frame)
     assert list(dict.fromkeys(summary.group_name)) == [
         "corridor-low", "corridor-medium", "corridor-high"]
     assert list(summary.ilp_s[:2]) == [6, 12]
@@ -104,7 +105,7 @@ def test_both_coverage_measures_are_carried_when_the_trials_have_them(tmp_path):
         record("open-low", "low", ilp, i, metrics(50, False, coverage_cells=0.95 + 0.01 * i,
                                                   complete_cells=i == 4), kind="open")
         for ilp in (3, 6) for i in range(5)])
-    row = report.condition_summary(frame).iloc[0]
+    row = tables.condition_summary(frame).iloc[0]
     assert row.coverage_cells_mean == pytest.approx(0.97)
     assert row.complete_cells_share == pytest.approx(0.2) and row.complete_share == 0
     with Store(db) as store:
@@ -139,7 +140,7 @@ def test_without_pyarrow_the_report_skips_parquet_and_names_the_extra(tmp_path):
                           timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert not (out / "trials.parquet").exists() and (out / "trials.csv").exists()
-    assert "pip install 'beaconswarm[parquet]'" in (out / "summary.md").read_text()
+    assert "pip install pyarrow" in (out / "summary.md").read_text()
 
 
 # ---------------------------------------------------------------- optimal ILP, bootstrap

@@ -8,6 +8,7 @@ import json
 import pytest
 
 from beaconswarm.errors import UserError
+from beaconswarm.study import frame as study_frame
 from beaconswarm.study import report
 from beaconswarm.study.config import load_study, parse_study
 from beaconswarm.study.runner import (
@@ -119,7 +120,7 @@ def tiny(tmp_path_factory) -> dict:
     run_cli("study", "run", str(d / "tiny.toml"), "--db", str(db), "--quiet", check=True)
     proc = run_cli("study", "report", str(db), "--out", str(out), "--json", check=True)
     with Store(db) as store:
-        frame = report.trials_frame(store)
+        frame = study_frame.trials_frame(store)
     return {"out": out, "frame": frame, "json": json.loads(proc.stdout)}
 
 
@@ -184,7 +185,7 @@ def test_a_study_without_model_values_reports_as_before(tmp_path):
         run_study(parse_study(study(ilps="[4]")), store, local_executor(2), quiet=True)
         report.build_report(store, out)
     header = (out / "trials.csv").read_text().splitlines()[0].split(",")
-    assert header == report.TRIAL_COLUMNS
+    assert header == study_frame.TRIAL_COLUMNS
     assert "model" not in (out / "conditions.csv").read_text().splitlines()[0].split(",")
     assert not (out / "factors.csv").exists() and not list(out.glob("fig_factor_*"))
     assert "Swept model parameters" not in (out / "summary.md").read_text()

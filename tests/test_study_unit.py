@@ -18,7 +18,8 @@ import scipy.stats
 
 import beaconswarm
 from beaconswarm.errors import UserError
-from beaconswarm.study import optimal, report, runner
+from beaconswarm.study import frame as study_frame
+from beaconswarm.study import optimal, report, runner, tables
 from beaconswarm.study.cli import add_study_parser
 from beaconswarm.study.config import load_study, parse_study
 from beaconswarm.study.seeds import trial_seed
@@ -425,8 +426,8 @@ def synthetic_store(path: Path, ilps=(6, 12, 24), levels=("low", "high"), n: int
 def test_condition_summary_gives_means_standard_errors_and_complete_share(tmp_path):
     db = synthetic_store(tmp_path / "s.sqlite")
     with Store(db) as store:
-        frame = report.trials_frame(store)
-    summary = report.condition_summary(frame)
+        frame = study_frame.trials_frame(store)
+    summary = tables.condition_summary(frame)
     row = summary[(summary.group_name == "corridor-low") & (summary.ilp_s == 12)].iloc[0]
     times = frame[(frame.group_name == "corridor-low") & (frame.ilp_s == 12)].coverage_time_s
     assert row.n_ok == 5 and row.complete_share == pytest.approx(0.6)
@@ -441,7 +442,7 @@ def test_report_statistics_match_independent_computations(tmp_path):
     db = synthetic_store(tmp_path / "s.sqlite")
     with Store(db) as store:
         rep = report.build_report(store, tmp_path / "out")
-        frame = report.trials_frame(store)
+        frame = study_frame.trials_frame(store)
     corridor = [a for a in rep.anova if a["family"] == "corridor" and a["beacon_mode"] ==
                 "ceiling" and a["metric"] == "coverage_time_s"][0]
     assert corridor["design"] == "two-way"
@@ -455,7 +456,7 @@ def test_report_statistics_match_independent_computations(tmp_path):
     assert (change["from_ilp_s"], change["to_ilp_s"]) == (6, 24)
     assert change["energy_total_j"] == pytest.approx(
         means.energy_total_j[24] / means.energy_total_j[6] - 1)
-    summary = report.condition_summary(frame)
+    summary = tables.condition_summary(frame)
     ceiling = summary[summary.beacon_mode == "ceiling"]
     r = [c for c in rep.correlations if c["scope"] == "corridor"][0]
     assert r["n_conditions"] == 6
@@ -472,7 +473,7 @@ def test_one_way_anova_for_a_single_level_equals_scipy(tmp_path):
     db = synthetic_store(tmp_path / "s.sqlite", levels=("low",), hover=False)
     with Store(db) as store:
         rep = report.build_report(store, tmp_path / "out")
-        frame = report.trials_frame(store)
+        frame = study_frame.trials_frame(store)
     result = [a for a in rep.anova if a["metric"] == "flight_time_s"][0]
     assert result["design"] == "one-way"
     f, p = scipy.stats.f_oneway(*[g.flight_time_s for _, g in frame.groupby("ilp_s")])

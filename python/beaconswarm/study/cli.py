@@ -83,7 +83,8 @@ def _add_optimal(commands: argparse._SubParsersAction) -> None:
                      help="cubic interpolation: not-a-knot spline (the paper's, default) or "
                      "shape-preserving PCHIP (no overshoot between ILPs)")
     opt.add_argument("--out", metavar="FILE.png",
-                     help="the curves' PNG (default: optimal-ilp-NAME.png beside the database)")
+                     help="the curves' PNG (default: FILE-optimal-ilp-NAME.png beside the "
+                     "database)")
     opt.add_argument("--json", action="store_true", help="print the result as JSON")
     opt.set_defaults(func=cmd_optimal)
 
@@ -137,8 +138,9 @@ def cmd_report(args: argparse.Namespace) -> int:
     """Write the report's files and print where (or the whole report as JSON)."""
     from dataclasses import asdict
 
-    from beaconswarm.study.report import build_report, jsonable
+    from beaconswarm.study.report import build_report
     from beaconswarm.study.store import Store
+    from beaconswarm.study.tables import jsonable
 
     db = Path(args.db)
     out = Path(args.out) if args.out else db.with_name(db.stem + "-report")
@@ -157,13 +159,14 @@ def cmd_report(args: argparse.Namespace) -> int:
 
 def cmd_optimal(args: argparse.Namespace) -> int:
     """Print the optimal ILP of one group and save its curves as a PNG."""
+    from beaconswarm.study.frame import trials_frame
     from beaconswarm.study.optimal import optimal_ilp, parse_weights, plot
-    from beaconswarm.study.report import trials_frame
     from beaconswarm.study.store import Store
 
     weights = parse_weights(args.weights)
     db = Path(args.db)
-    png_path = Path(args.out) if args.out else db.with_name(f"optimal-ilp-{args.env}.png")
+    png_path = Path(args.out) if args.out else db.with_name(
+        f"{db.stem}-optimal-ilp-{args.env}.png")
     output_path(png_path, "--out")
     with Store(db) as store:
         frame = trials_frame(store)
@@ -173,8 +176,9 @@ def cmd_optimal(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({**opt.to_json(), "png": str(png)}, indent=2))
     else:
+        interval = "no bootstrap interval" if opt.interval is None else opt.interval.text()
         print(f"{args.env}: optimal inter-launch period {opt.ilp_s:.2f} s, "
-              f"{opt.interval.text()} (weighted sum {opt.score:.3f}); curves in {png}")
+              f"{interval} (weighted sum {opt.score:.3f}); curves in {png}")
         if opt.note:
             print(f"note: {opt.note}", file=sys.stderr)
     return 0

@@ -13,15 +13,9 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402 - after choosing the backend
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-
-from beaconswarm.study import figures  # noqa: E402
-from beaconswarm.study import report as rep  # noqa: E402
+from beaconswarm.study import tables as rep
 
 # (metric, panel title, scale): what the comparison shows, medians with quartiles.
 METRICS = (("coverage", "coverage (share of the floor)", 1.0),
@@ -89,29 +83,3 @@ def write_csv(found: list[Comparison], out: Path) -> list[str]:
     pd.DataFrame([{"family": d["family"], **row} for d in map(describe, found)
                   for row in d["rows"]]).to_csv(path, index=False)
     return [str(path)]
-
-
-def figure(c: Comparison, out: Path) -> str:
-    """Five panels, one bar per group: the median, whiskers at the quartiles."""
-    rows = c.summary
-    labels = [str(g) for g in rows["group_name"]]
-    x = np.arange(len(rows))
-    fig, axes = plt.subplots(1, len(METRICS), figsize=(3.2 * len(METRICS), 4.2))
-    for ax, (metric, title, scale) in zip(axes, METRICS, strict=True):
-        med = rows[f"{metric}_median"].to_numpy(float) / scale
-        low = med - rows[f"{metric}_q1"].to_numpy(float) / scale
-        high = rows[f"{metric}_q3"].to_numpy(float) / scale - med
-        ax.bar(x, np.nan_to_num(med), color="tab:blue", alpha=0.75)
-        ax.errorbar(x, med, yerr=[low, high], fmt="none", ecolor="black", capsize=3)
-        ax.set_title(title, fontsize="medium")
-        if "log" in title:  # a baseline that flies all the time would flatten the others
-            ax.set_yscale("log")
-        ax.set_xticks(x, labels, rotation=45, ha="right", fontsize="small")
-    fig.suptitle(f"{c.family}: algorithms and launch policies compared")
-    n = ", ".join(f"{r['group_name']} {int(r['n_ok'])}" for _, r in rows.iterrows())
-    caption = ("Bars: medians; whiskers: 25th and 75th percentiles. Time to complete: over "
-               "complete trials only (none: no bar). Settings of each group: summary.md.\n"
-               f"Trials per group: {n}. The groups fly the same buildings.")
-    path = out / f"{c.stem}.png"
-    figures.save_png(figures.caption_below(fig, caption), path)
-    return str(path)

@@ -1,6 +1,7 @@
 """Swept model parameters: per parameter and group, statistics per value x ILP, a figure, ANOVAs.
 
-A parameter is swept in a group when the group's conditions give it more than one value
+The tables stage of the report (its figure: section_figures.py). A parameter is swept in a
+group when the group's conditions give it more than one value
 (`[groups.NAME.model]` with a list). The conditions of one group fly the same buildings for
 every value (seeds leave model values out), so the values compare paired.
 """
@@ -12,25 +13,15 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
-import matplotlib
+import numpy as np
+import pandas as pd
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402 - after choosing the backend
-import numpy as np  # noqa: E402
-import pandas as pd  # noqa: E402
-from matplotlib.axes import Axes  # noqa: E402
-
-from beaconswarm.study import figures  # noqa: E402
-from beaconswarm.study import model as study_model  # noqa: E402
-from beaconswarm.study import report as rep  # noqa: E402
-from beaconswarm.study.figures import Measure  # noqa: E402
+from beaconswarm.study import model as study_model
+from beaconswarm.study import tables as rep
+from beaconswarm.study.frame import recorded
 
 ANOVA_METRICS = ("coverage", "coverage_time_s", "flight_time_s", "energy_total_j", "collisions")
 PAIRED_METRICS = ("coverage", "coverage_time_s", "flight_time_s", "energy_total_j")
-ENERGY = Measure("energy_total_j", "Mean total energy (kJ)")
-PANELS = (  # (measure, scale): what each panel of a factor figure shows
-    (figures.COVERAGE, 1.0), (None, 1.0), (figures.COMPLETE_TIME, 1.0),
-    (figures.FLIGHT, 1.0), (ENERGY, 1000.0), (figures.COLLISIONS, 1.0))
 
 
 @dataclass
@@ -135,7 +126,7 @@ def factor_anovas(ok: pd.DataFrame, key: str) -> list[dict[str, Any]]:
     data = ok.assign(ilp_s=values, level="") if one_ilp else ok.assign(level=values)
     names = ({"ilp": key} if one_ilp else {"level": key, "ilp x level": f"ilp x {key}"})
     out = []
-    for metric in (m for m in ANOVA_METRICS if rep.recorded(data, m)):
+    for metric in (m for m in ANOVA_METRICS if recorded(data, m)):
         result, why = rep.anova(data, metric)
         if result is None:
             out.append({"metric": metric, "skipped": why})
@@ -164,80 +155,3 @@ def write_csv(factors: list[Factor], out: Path) -> list[str]:
     head = ["group_name", "family", "parameter", "unit", "value", "ilp_s"]
     table[head + [c for c in table if c not in head]].to_csv(path, index=False)
     return [str(path)]
-
-
-def figure(f: Factor, out: Path) -> str:
-    """The factor's figure: six measures against the parameter's value, one line per ILP."""
-    fig, axes = plt.subplots(2, 3, figsize=(13, 7.2))
-    ilps = sorted(f.summary["ilp_s"].unique())
-    colours = plt.get_cmap("viridis")(np.linspace(0, 0.85, len(ilps)))
-    x_of, ticks = _positions(f.summary["value"])
-    for ax, (measure, scale) in zip(axes.flat, PANELS, strict=True):
-        for ilp, colour, shift in zip(ilps, colours, _shifts(ticks, len(ilps)), strict=True):
-            rows = f.summary[f.summary["ilp_s"] == ilp]
-            x = np.array([x_of(v) for v in rows["value"]]) + shift
-            if measure is None:
-                _shares(ax, rows, x, colour, ilp)
-            else:
-                y, err = figures.error_bars(rows, measure)
-                ax.errorbar(x, y / scale, yerr=err / scale, marker="o", capsize=3,
-                            color=colour, label=f"ILP {ilp:g} s")
-        _axes(ax, f, ticks, "Share of trials complete" if measure is None else measure.label)
-    handles, labels = figures.unique_legend(axes.flat)
-    fig.legend(handles, labels, fontsize="small", loc="center right")
-    fig.suptitle(f"{f.group} ({f.family}): {f.parameter} swept")
-    caption = caption_below(f)
-    path = out / f"{f.stem}.png"
-    figures.save_png(figures.caption_below(fig, caption, right=1 - figures.LEGEND_IN / 13), path)
-    return str(path)
-
-
-def _positions(values: pd.Series) -> tuple[Any, list[tuple[float, str]]]:
-    """x of each value (numbers at their value; other values in order) and the ticks."""
-    distinct = list(dict.fromkeys(values))
-    numeric = all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in distinct)
-    if numeric:
-        return float, [(float(v), f"{v:g}") for v in distinct]
-    index = {json.dumps(v): i for i, v in enumerate(distinct)}
-    ticks = [(float(i), study_model.show(v)) for i, v in enumerate(distinct)]
-    return (lambda v: float(index[json.dumps(v)])), ticks
-
-
-def _shifts(ticks: list[tuple[float, str]], count: int) -> np.ndarray:
-    """Small horizontal shifts so that the ILPs' error bars do not overlap."""
-    xs = [x for x, _ in ticks]
-    span = (max(xs) - min(xs)) or 1.0
-    return (np.arange(count) - (count - 1) / 2) * 2 * figures.DODGE * span
-
-
-def _shares(ax: Axes, rows: pd.DataFrame, x: np.ndarray, colour: Any, ilp: float) -> None:
-    """The share of complete trials with 95 % Wilson intervals."""
-    n = rows["n_ok"].to_numpy(dtype=float)
-    share = rows["complete_share"].to_numpy(dtype=float)
-    lo, hi = figures.wilson(np.round(share * n), n)
-    ax.errorbar(x, share, yerr=[share - lo, hi - share], marker="o", capsize=3, color=colour,
-                label=f"ILP {ilp:g} s")
-    ax.set_ylim(-0.03, 1.03)
-
-
-def _axes(ax: Axes, f: Factor, ticks: list[tuple[float, str]], ylabel: str) -> None:
-    """Ticks at the measured values, the parameter and its unit below, a grid."""
-    ax.set_xticks([x for x, _ in ticks], [t for _, t in ticks])
-    ax.set_xlabel(f.axis_label)
-    ax.set_ylabel(ylabel, fontsize="small")
-    ax.grid(alpha=0.3)
-
-
-def caption_below(f: Factor) -> str:
-    """What the figure shows: n per point, the error bars, what is pooled."""
-    s = f.summary
-    some = s.loc[s["n_complete"] > 0, "n_complete"]
-    complete_n = figures.n_text(some) if len(some) else "n = 0"
-    text = (f"{figures.n_text(s['n_ok'])} trials per point; the same buildings for every "
-            f"value (paired seeds). Error bars: \u00b11 standard error of the mean (coverage, "
-            "time, flight, energy);\n95 % Wilson interval (share complete); interquartile range "
-            f"(collisions, median). Time to complete coverage: complete trials only "
-            f"({complete_n} per point; no point where none was complete).")
-    if f.pooled_over:
-        text += f"\nPooled over the group's other swept parameter(s): {', '.join(f.pooled_over)}."
-    return text

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-from beaconswarm.study.report import EXTRAS, line_name  # noqa: E402
+from beaconswarm.study.frame import EXTRAS, line_name  # noqa: E402
 
 ENERGY_STACK = (("flight", "tab:red"), ("beacon", "tab:blue"), ("ground", "tab:gray"))
 BAR_NOTES = {"mean": "error bars: \u00b11 standard error of the mean",
@@ -28,6 +28,11 @@ DODGE = 0.012  # horizontal offset between groups, as a share of the ILP range
 CAPTION_LINE_IN = 0.16  # height of one caption line (inches), at matplotlib's "small" size
 CAPTION_PAD_IN = 0.08
 LEGEND_IN = 1.0  # width kept free at the right of panel figures for their legend
+# Past these, a figure could not be read (and would take minutes to lay out): it is left out
+# and the report says so under "Skipped"; the CSV files hold every number.
+MAX_LINES = 24  # lines (or panels) of one figure: groups and their settings
+MAX_BARS = 60  # bars of one comparison figure
+MAX_SECTION_FIGURES = 40  # figures of one extra section (swept parameters, failures)
 
 
 @dataclass(frozen=True)
@@ -60,9 +65,20 @@ def study_figures(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
         return []
     paths = []
     for family, part in ok.groupby("family", sort=True):
+        count = len(lines(part))
+        if count > MAX_LINES:
+            skipped.append(too_many(f"figures of {family}", count, "lines (groups and "
+                                    "settings)", MAX_LINES, "conditions.csv"))
+            continue
         trials = frame[(frame["family"] == family) & (frame["status"] == "ok")]
         paths += family_figures(str(family), part, trials, out)
     return [str(p) for p in paths]
+
+
+def too_many(what: str, count: int, of: str, most: int, csv: str) -> str:
+    """The "Skipped" note of a figure left out because it would be unreadable."""
+    return (f"{what}: {count:,} {of}, more than the {most} a figure can show legibly; "
+            f"{csv} has their numbers")
 
 
 def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,

@@ -191,10 +191,21 @@ def bootstrap(frame: pd.DataFrame, env: str, weights: dict[str, float], method: 
 def optimal_ilp(frame: pd.DataFrame, env: str, weights: dict[str, float],
                 method: str = "spline", resamples: int = RESAMPLES,
                 seed: int = BOOTSTRAP_SEED) -> Optimum:
-    """The optimum of a study's trials (`report.trials_frame`) with its bootstrap interval."""
-    from beaconswarm.study.report import condition_summary
+    """The optimum of a study's trials (`frame.trials_frame`) with its bootstrap interval.
 
-    opt = optimise(condition_summary(frame), env, weights, method)
+    Only the group's own trials are summarised (a study of thousands of groups takes no
+    longer); with fewer than two trials at some ILP there is no interval, and a note says so.
+    """
+    from beaconswarm.study.tables import condition_summary
+
+    group = frame[frame["group_name"] == env]
+    opt = optimise(condition_summary(group if len(group) else frame), env, weights, method)
+    counts = opt.points["n"]
+    if min(counts) < 2:
+        why = (f"no bootstrap interval: {min(counts)} finished trial at ILP "
+               f"{opt.points['ilp_s'][counts.index(min(counts))]:g} s (resampling needs two)")
+        opt.note = "; ".join(filter(None, [opt.note, why]))
+        return opt
     opt.interval = bootstrap(frame, env, weights, method, resamples, seed)
     return opt
 

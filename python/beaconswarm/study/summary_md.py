@@ -7,7 +7,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from beaconswarm.study.report import Report
+    from beaconswarm.study.tables import Report
 
 # The condition tables' columns: (summary key, header, how to show it).
 COVERAGE_COLUMNS = (
