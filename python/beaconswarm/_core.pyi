@@ -37,14 +37,14 @@ def default_limits() -> str:
 def run_trial(config_json: str) -> str:
     """Runs one trial; its metrics as JSON."""
 
-def run_trials(config_jsons: list[str], threads: int = 0) -> list[str]:
-    """Runs many trials in parallel; metrics in input order."""
+def run_trials(config_jsons: list[str], threads: int = 0) -> list[tuple[bool, str]]:
+    """Runs many trials in parallel: per config, (True, metrics JSON) or (False, error)."""
 
 def audit_trial(config_json: str) -> str:
     """Audits one trial (docs/audit.md), as JSON."""
 
-def audit_trials(config_jsons: list[str], threads: int = 0) -> list[str]:
-    """Audits many trials in parallel; audits in input order."""
+def audit_trials(config_jsons: list[str], threads: int = 0) -> list[tuple[bool, str]]:
+    """Audits many trials in parallel: per config, (True, audit JSON) or (False, error)."""
 
 def check_trial(config_json: str) -> None:
     """Raises ValueError if `run_trial` would refuse the config."""

@@ -251,8 +251,33 @@ def _quiet_broken_pipe() -> int:
     return 0
 
 
+def _standard_streams() -> bool:
+    """Make sure file descriptors 0-2 are open, so no file the command opens takes their
+    number (a database opened as fd 2 would take a Rust panic's text). A closed stdin or
+    stderr becomes /dev/null; a closed stdout is refused (False): the output has nowhere
+    to go, and a command that silently printed nothing would hide it."""
+    closed = []
+    for fd in (0, 1, 2):
+        try:
+            os.fstat(fd)
+        except OSError:
+            closed.append(fd)
+            os.open(os.devnull, os.O_RDWR)  # takes the lowest free number: this one
+    if 2 in closed:
+        sys.stderr = open(2, "w", encoding="utf-8", errors="backslashreplace", closefd=False)
+    if 0 in closed:
+        sys.stdin = open(0, encoding="utf-8", closefd=False)
+    if 1 in closed:
+        print("beaconswarm: error: standard output is closed: redirect it to a file or "
+              "to /dev/null instead", file=sys.stderr)
+        return False
+    return True
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; user errors print one line and exit with status 2."""
+    if not _standard_streams():
+        return 2
     parser = build_parser()
     args = parser.parse_args(argv)
     func: Callable[[argparse.Namespace], int] = args.func
@@ -279,6 +304,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except MemoryError:
         print("beaconswarm: error: out of memory (lower the sizes, or the limits)",
               file=sys.stderr)
+        return 2
+    except RecursionError:
+        print("beaconswarm: error: an input is nested too deeply", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("beaconswarm: interrupted", file=sys.stderr)

@@ -210,29 +210,48 @@ def _trial_json(config: dict[str, Any]) -> str:
     try:
         return json.dumps({**config, "limits": _core_payload_limits()}, allow_nan=False)
     except ValueError:
-        raise UserError(f"{_non_finite_key(config) or 'config'}: not a finite number"
+        raise UserError(f"{_find(config, _non_finite) or 'config'}: not a finite number"
                         ) from None
-    except TypeError as exc:
-        raise UserError(f"config: a value is not JSON data ({exc})") from None
+    except TypeError:
+        bad = _find(config, _not_json)
+        raise UserError(f"{bad or 'config'}: expected a number, true/false or text, got "
+                        f"{type(_at(config, bad)).__name__ if bad else 'another type'}"
+                        ) from None
     except RecursionError:
         raise UserError("config: nested too deeply") from None
 
 
-def _non_finite_key(value: Any, path: str = "") -> str | None:
-    """The key path of the first NaN or infinity in a config, or None."""
-    if isinstance(value, float) and not math.isfinite(value):
+def _non_finite(value: Any) -> bool:
+    """Whether a value is a NaN or an infinity."""
+    return isinstance(value, float) and not math.isfinite(value)
+
+
+def _not_json(value: Any) -> bool:
+    """Whether a value is none of JSON's (a NumPy scalar, bytes, an object...)."""
+    return not isinstance(value, (dict, list, tuple, str, int, float, bool, type(None)))
+
+
+def _find(value: Any, bad: Callable[[Any], bool], path: str = "") -> str | None:
+    """The key path of the first value in a config for which `bad` holds, or None."""
+    if bad(value):
         return path or None
-    if isinstance(value, dict):
-        for key, inner in value.items():
-            found = _non_finite_key(inner, f"{path}.{key}" if path else str(key))
-            if found:
-                return found
-    if isinstance(value, (list, tuple)):
-        for i, inner in enumerate(value):
-            found = _non_finite_key(inner, f"{path}[{i}]")
-            if found:
-                return found
+    items = (value.items() if isinstance(value, dict)
+             else enumerate(value) if isinstance(value, (list, tuple)) else ())
+    for key, inner in items:
+        where = f"{path}[{key}]" if isinstance(key, int) else (f"{path}.{key}" if path
+                                                                else str(key))
+        found = _find(inner, bad, where)
+        if found:
+            return found
     return None
+
+
+def _at(config: Any, path: str) -> Any:
+    """The value at a key path that `_find` gave."""
+    value = config
+    for part in path.replace("[", ".").replace("]", "").split("."):
+        value = value[int(part)] if isinstance(value, (list, tuple)) else value[part]
+    return value
 
 
 def run_trial(config: dict[str, Any]) -> dict[str, Any]:

@@ -78,12 +78,17 @@ def by_key() -> dict[str, Param]:
     return {p.key: p for p in reference()}
 
 
-def _value(text: str) -> Any:
+def _value(text: str, item: str, flag: str) -> Any:
     """A `--set` value: a JSON literal (number, true, false), else the text (a choice)."""
     try:
-        return json.loads(text)
+        value = json.loads(text)
     except json.JSONDecodeError:
         return text
+    except RecursionError:
+        raise UserError(f"{flag} {item[:60]}: the value is nested too deeply") from None
+    if isinstance(value, (list, dict)):
+        raise UserError(f"{flag} {item[:60]}: expected a number, true/false or a name")
+    return value
 
 
 def _nearby(key: str) -> str:
@@ -105,7 +110,7 @@ def parse_sets(items: list[str] | None, flag: str = "--set") -> dict[str, dict[s
         key, eq, text = item.partition("=")
         if not eq or not text.strip():
             raise UserError(f"{flag} {item}: expected model.SECTION.NAME=VALUE")
-        pairs.append((key.strip(), _value(text.strip()), item))
+        pairs.append((key.strip(), _value(text.strip(), item, flag), item))
     return nested(pairs, flag)
 
 

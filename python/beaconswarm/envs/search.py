@@ -21,6 +21,7 @@ import numpy as np
 from gymnasium import spaces
 from pettingzoo import ParallelEnv
 
+from beaconswarm import checks
 from beaconswarm.api import TrialConfig
 from beaconswarm.params import by_key
 from beaconswarm.sim import EXTERNAL, FLYING, Sim, SimState
@@ -76,7 +77,8 @@ class SearchEnv(ParallelEnv):
         """An environment over `config` (its algorithm becomes stirling2010_external)."""
         base = config if config is not None else env_config()
         self.config = dataclasses.replace(base, algorithm=EXTERNAL)
-        self.energy_weight = float(energy_weight)
+        self.energy_weight = checks.number(energy_weight, "energy_weight", low_ok=True)
+        action_limit_m = checks.number(action_limit_m, "action_limit_m")
         self.possible_agents = [f"robot_{i}" for i in range(1, self.config.robots + 1)]
         self.agents: list[str] = []
         self._ir = _model(self.config, "sensing.ir_range_m")

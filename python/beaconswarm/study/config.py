@@ -209,6 +209,8 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
         doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{source}: invalid TOML: {exc}") from None
+    except RecursionError:
+        raise UserError(f"{source}: invalid TOML: nested too deeply") from None
     check.known_keys(doc, TOP_KEYS, "")
     name = _study_name(check, doc.get("name", Path(source).stem))
     base_seed = doc.get("base_seed")

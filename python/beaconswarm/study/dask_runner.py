@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import asyncio
 import itertools
+import logging
 import math
 import sys
 from collections.abc import Iterable, Iterator
@@ -89,30 +90,60 @@ def _refill(client: Client, parts: Iterator[list[TrialSpec]], pending: dict[Any,
 def run_dask(address: str, size: int | None = None) -> Executor:
     """An executor that sends batches of trials to the cluster at `address` (connected now)."""
     client = connect(address)
+    lost = _lost_errors()
 
     def execute(specs: Iterable[TrialSpec], count: int) -> Iterator[TrialRecord]:
-        """Submit the batches and yield their trials as each batch finishes."""
-        from dask.distributed import as_completed
-
+        """Submit the batches and yield their trials as each batch finishes; if the
+        scheduler goes away, say so in one line and stop (the stored trials are kept)."""
         try:
-            if count == 0:
-                return
-            threads = max(1, sum(client.nthreads().values()))
-            parts = batches(specs, size or batch_size(count, threads))
-            pending: dict[Any, list[TrialSpec]] = {}
-            _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
-            running = as_completed(list(pending))
-            for future in running:
-                batch = pending.pop(future)
-                yield from _batch_records(future, batch)
-                before = set(pending)
-                _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
-                for new in set(pending) - before:
-                    running.add(new)
+            if count:
+                yield from _submitted(client, specs, count, size)
+        except lost as exc:
+            print(f"lost the Dask scheduler at {address} ({type(exc).__name__}: {exc}); "
+                  "the trials not stored stay missing: run the study again", file=sys.stderr)
+            _quiet_dask()
         finally:
-            client.close()
+            try:
+                client.close()
+            except lost:
+                pass
 
     return execute
+
+
+def _quiet_dask() -> None:
+    """Said once: Dask's own reconnection attempts would add pages of tracebacks."""
+    for name in ["distributed", *logging.root.manager.loggerDict]:
+        if name.startswith("distributed"):
+            logging.getLogger(name).disabled = True
+
+
+def _lost_errors() -> tuple[type[BaseException], ...]:
+    """What a client raises once its scheduler is gone (a killed or unreachable one)."""
+    from distributed.client import ClosedClientError
+
+    return (OSError, TimeoutError, asyncio.CancelledError, ClosedClientError)
+
+
+def _submitted(client: Client, specs: Iterable[TrialSpec], count: int,
+               size: int | None) -> Iterator[TrialRecord]:
+    """The trials' records, batch by batch as the cluster finishes them."""
+    from dask.distributed import as_completed
+
+    threads = max(1, sum(client.nthreads().values()))
+    parts = batches(specs, size or batch_size(count, threads))
+    pending: dict[Any, list[TrialSpec]] = {}
+    _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
+    running = as_completed(list(pending))
+    for future in running:
+        batch = pending.pop(future)
+        if future.status != "finished" and client.status != "running":
+            raise ConnectionError(f"the client is {client.status}")
+        yield from _batch_records(future, batch)
+        before = set(pending)
+        _refill(client, parts, pending, threads * IN_FLIGHT_PER_THREAD)
+        for new in set(pending) - before:
+            running.add(new)
 
 
 def _batch_records(future: Any, batch: list[TrialSpec]) -> list[TrialRecord]:

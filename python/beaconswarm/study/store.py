@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import sqlite3
 import time
 from collections.abc import Callable, Iterable
@@ -14,6 +15,11 @@ from typing import Any, TypeVar
 from filelock import FileLock, Timeout
 
 from beaconswarm.errors import UserError
+
+try:  # POSIX: a lock on the database file itself (its inode), however the file is reached
+    import fcntl
+except ImportError:  # pragma: no cover - Windows keeps the lock file beside the path only
+    fcntl = None  # type: ignore[assignment]
 
 SCHEMA_VERSION = "1"
 # PRAGMA application_id of a study store ("BSW1"), written when the store is created.
@@ -78,6 +84,35 @@ class TrialRecord:
         return tuple(values[c] for c in COLUMNS)
 
 
+# SQLite's errors that are about the disk or the file's access, not the file's contents.
+ACCESS_ERRORS = {
+    "SQLITE_FULL": "the disk is full",
+    "SQLITE_READONLY": "the file or its folder is read-only",
+    "SQLITE_CANTOPEN": "cannot open the file",
+    "SQLITE_BUSY": "another program holds it locked",
+    "SQLITE_LOCKED": "another program holds it locked",
+    "SQLITE_IOERR": "the disk could not be read or written",
+    "SQLITE_PERM": "permission denied",
+}
+
+
+def database_problem(exc: sqlite3.Error) -> str:
+    """What an SQLite error says of the file: the disk or access, else damage."""
+    name = getattr(exc, "sqlite_errorname", "") or ""
+    for code, words in ACCESS_ERRORS.items():
+        if name.startswith(code):
+            return f"{words} ({exc})"
+    text = str(exc)
+    for needle, words in (("disk is full", "the disk is full"),
+                          ("readonly", "the file or its folder is read-only"),
+                          ("unable to open", "cannot open the file"),
+                          ("locked", "another program holds it locked"),
+                          ("disk I/O", "the disk could not be read or written")):
+        if needle in text:
+            return f"{words} ({exc})"
+    return f"damaged or not a study database ({exc})"
+
+
 def _database_errors(method: Callable[..., T]) -> Callable[..., T]:
     """A store method whose SQLite or JSON failures become one-line UserErrors."""
 
@@ -85,8 +120,8 @@ def _database_errors(method: Callable[..., T]) -> Callable[..., T]:
     def wrapper(self: Store, *args: Any, **kwargs: Any) -> T:
         try:
             return method(self, *args, **kwargs)
-        except sqlite3.DatabaseError as exc:
-            raise UserError(f"{self.path}: damaged or not a study database ({exc})") from None
+        except sqlite3.Error as exc:
+            raise UserError(f"{self.path}: {database_problem(exc)}") from None
         except (json.JSONDecodeError, TypeError) as exc:
             raise UserError(f"{self.path}: damaged study database (bad metrics: {exc})"
                             ) from None
@@ -95,21 +130,27 @@ def _database_errors(method: Callable[..., T]) -> Callable[..., T]:
 
 
 class Store:
-    """A study database; open it for writing with `writer=True` (one writer at a time)."""
+    """A study database; open it for writing with `writer=True` (one writer at a time).
+
+    A writer holds two locks: a lock file beside the database's real path (`filelock`, on
+    every system) and, on POSIX, an exclusive `flock` on the database file itself, so a
+    second writer is refused however it reaches the file (a symlink, a hard link, another
+    mount of the folder). A reader opens the file read-only and writes nothing to it."""
 
     def __init__(self, path: str | Path, writer: bool = False) -> None:
         self.path = Path(path)
         self.db: sqlite3.Connection | None = None
         self._lock: FileLock | None = None
+        self._inode_lock: int | None = None
         if writer:
             self._take_lock()
         elif not self.path.is_file():
             raise UserError(f"{self.path}: no such study database")
         try:
             self._open(writer)
-        except sqlite3.DatabaseError as exc:
+        except sqlite3.Error as exc:
             self.close()
-            raise UserError(f"{self.path}: not a study database ({exc})") from None
+            raise UserError(f"{self.path}: {database_problem(exc)}") from None
         except BaseException:
             self.close()
             raise
@@ -118,31 +159,63 @@ class Store:
         """Connect, check that the file is a study store (or new), and create the schema."""
         if self.path.exists() and not self.path.is_file():
             raise UserError(f"{self.path}: not a file")
-        self.db = sqlite3.connect(self.path, timeout=30.0)
+        self.db = self._connect(writer)
         tables = {r[0] for r in self.db.execute("SELECT name FROM sqlite_master")}
         if tables:
             self._check_schema(tables)
         elif not writer:
             raise UserError(f"{self.path}: not a study database (it is empty)")
+        if not writer:
+            return
         self.db.execute("PRAGMA journal_mode=WAL")
         self.db.execute("PRAGMA synchronous=NORMAL")
-        if writer and not tables:
+        if not tables:
             self.db.executescript(SCHEMA)
             self.db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
             self.set_meta("schema_version", SCHEMA_VERSION)
 
+    def _connect(self, writer: bool) -> sqlite3.Connection:
+        """A connection: read-write for the writer; read-only for a reader, and on media that
+        cannot be written at all (no -shm file can be made), as an immutable file."""
+        if writer:
+            return sqlite3.connect(self.path, timeout=30.0)
+        uri = self.path.resolve().as_uri()
+        db = sqlite3.connect(f"{uri}?mode=ro", uri=True, timeout=30.0)
+        try:
+            db.execute("SELECT name FROM sqlite_master").fetchall()
+            return db
+        except sqlite3.OperationalError:
+            db.close()
+        return sqlite3.connect(f"{uri}?mode=ro&immutable=1", uri=True, timeout=30.0)
+
     def _take_lock(self) -> None:
-        """Hold an exclusive lock beside the database (its real path) so only one driver writes."""
+        """Hold the writer's locks (see the class), or refuse: another run is writing."""
+        busy = UserError(f"{self.path}: another study run is writing to it")
         try:
             self.path.parent.mkdir(parents=True, exist_ok=True)
             lock = FileLock(f"{self.path.resolve()}.lock")
             lock.acquire(timeout=0)
         except Timeout:
-            raise UserError(f"{self.path}: another study run is writing to it") from None
+            raise busy from None
         except OSError as exc:
             raise UserError(f"{self.path}: cannot create its lock file: "
                             f"{exc.strerror or exc}") from None
         self._lock = lock
+        if fcntl is None or self.path.is_dir():
+            return
+        try:
+            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o644)
+        except OSError as exc:
+            self.close()
+            raise UserError(f"{self.path}: cannot open it for writing: "
+                            f"{exc.strerror or exc}") from None
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except OSError:
+            os.close(fd)
+            self.close()
+            raise busy from None
+        self._inode_lock = fd
 
     def _check_schema(self, tables: set[str]) -> None:
         """Refuse a file that is SQLite but not a study store of this schema, before writing."""
@@ -164,10 +237,14 @@ class Store:
                             f"{', '.join(lacking)})")
 
     def close(self) -> None:
-        """Close the database and release the writer's lock."""
+        """Close the database and release the writer's locks (the file's after SQLite's
+        connection: closing a descriptor of the file drops the process's POSIX locks)."""
         if self.db is not None:
             self.db.close()
             self.db = None
+        if self._inode_lock is not None:
+            os.close(self._inode_lock)
+            self._inode_lock = None
         if self._lock is not None:
             self._lock.release()
             self._lock = None
