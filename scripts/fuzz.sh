@@ -6,6 +6,10 @@
 #   Python (Hypothesis, tests/test_property.py): command lines run in-process through
 #     beaconswarm.cli.main, study files through the loader and the core, map texts;
 #     an exception other than a clean exit fails the property (a traceback for a user).
+#   Python API (Hypothesis, tests/test_fuzz_api.py, issue 28): Sim driven by arbitrary
+#     calls, SearchEnv by arbitrary actions, TrialConfig by arbitrary values, study
+#     databases with arbitrary JSON in their rows (a tenth as many: a report each);
+#     anything but a result or a UserError fails the property.
 # Usage: scripts/fuzz.sh [RUST_CASES_PER_PROPERTY] [PYTHON_EXAMPLES_PER_PROPERTY]
 # Default 2500 and 2000: 4 x 2500 + 3 x 2000 = 16,000 generated inputs, ~5 min on 2 cores.
 # A stage that runs over an hour is killed (a hang) and the script fails.
@@ -28,7 +32,16 @@ HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
 py_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-python.log \
   | awk '{s += $1} END {print s + 0}')
 
+echo "== Python API: 4 properties (Sim, TrialConfig, SearchEnv: ${py_examples} examples; study rows: $((py_examples / 10)))"
+HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
+  timeout 3600 .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_fuzz_api.py \
+  --hypothesis-show-statistics 2>&1 | tee /tmp/beaconswarm-fuzz-api.log \
+  | grep -E "::|passing|passed|failed"
+api_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-api.log \
+  | awk '{s += $1} END {print s + 0}')
+
 echo "== figures"
 echo "rust: ${rust_props} of 4 properties passed, ${rust_cases} cases each: $((rust_props * rust_cases)) inputs, 0 panics, 0 aborts"
 echo "python: ${py_passing} passing examples (3 properties), 0 tracebacks"
-echo "total: $((rust_props * rust_cases + py_passing)) generated inputs in $(( $(date +%s) - start )) s"
+echo "python API: ${api_passing} passing examples (4 properties), only results and UserErrors"
+echo "total: $((rust_props * rust_cases + py_passing + api_passing)) generated inputs in $(( $(date +%s) - start )) s"

@@ -18,7 +18,8 @@ from beaconswarm.params import default_robots, trial_defaults
 # The paper's swarm per building kind (open spaces: medium obstacle density).
 PAPER_KINDS = {kind: default_robots(kind) for kind in ("corridor", "open", "mixed")}
 ILP_S = float(trial_defaults()["ilp_s"])  # the core's default
-# ARGoS 3, one thread, 20 and 200 eye-bots (DESIGN.md): simulated robot-seconds per second.
+# ARGoS 3, one thread, 20 and 200 eye-bots (the design brief's figures, docs/performance.md):
+# simulated robot-seconds per second.
 ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}
 ALL_FLYING_ROOM_CELLS = 20  # 20 x 20 cells of 3 m: the 60 m x 60 m building
 ALL_FLYING_ROUNDS = 3  # the same trial timed thrice, the best kept: short runs are noisy
@@ -126,7 +127,7 @@ def bench_scaling(plan: Plan) -> list[dict[str, Any]]:
 
 
 def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
-    """DESIGN.md's ARGoS comparison: N robots flying in a walled 60 m x 60 m room (best of 3)."""
+    """The ARGoS comparison: N robots flying in a walled 60 m x 60 m room (best of 3)."""
     rows = []
     room = open_room_map(ALL_FLYING_ROOM_CELLS)
     for robots in (20, 200):
@@ -328,7 +329,8 @@ def cmd_bench(args: argparse.Namespace) -> int:
 def add_bench_parser(subparsers: Any) -> None:
     """Adds the `bench` sub-command."""
     p = subparsers.add_parser(
-        "bench", help="fixed seeded workloads: speed and scaling figures (about a minute)"
+        "bench", help="fixed seeded workloads: speed and scaling figures (a few minutes on 2 "
+        "cores; docs/performance.md)"
     )
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--quick", action="store_true", help="tiny workloads (for tests; no figures)")

@@ -1,7 +1,7 @@
 """Why a trial ends: the core's `end_reason` values, listed once (with their plain words).
 
 A new reason of the core is one line here, in `EndReason` and `END_REASONS` alike
-(tests/test_run.py checks that they agree).
+(tests/test_docs_facts.py checks that they agree).
 """
 
 from __future__ import annotations

@@ -11,7 +11,8 @@ try:
     import pettingzoo  # noqa: F401
 except ImportError as e:  # pragma: no cover - depends on the installation
     raise ImportError(
-        "beaconswarm.envs needs PettingZoo and Gymnasium: pip install 'beaconswarm[envs]'"
+        "beaconswarm.envs needs PettingZoo and Gymnasium: pip install pettingzoo gymnasium "
+        "(in a checkout: pip install -e '.[envs]')"
     ) from e
 
 from beaconswarm.envs.search import OBS_FIELDS, SearchEnv, env_config

@@ -49,7 +49,8 @@ def connect(address: str) -> Client:
     try:
         from dask.distributed import Client
     except ImportError:
-        raise UserError("--scheduler needs Dask: pip install 'beaconswarm[cluster]'") from None
+        raise UserError("--scheduler needs Dask: pip install 'dask[distributed]' (in a "
+                        "checkout: pip install -e '.[cluster]')") from None
 
     try:
         return Client(address, timeout=CONNECT_TIMEOUT)

@@ -20,6 +20,7 @@ from typing import Any
 from tqdm import tqdm
 
 from beaconswarm.errors import UserError
+from beaconswarm.params import algorithm_model
 from beaconswarm.study import model as study_model
 from beaconswarm.study.config import Condition, Study
 from beaconswarm.study.seeds import trial_seed
@@ -100,8 +101,9 @@ def trial_config(spec: TrialSpec) -> dict[str, Any]:
                               "seed": spec.seed, "beacon_mode": cond.beacon_mode}
     if cond.time_cap_s is not None:
         config["time_cap_s"] = cond.time_cap_s
-    if cond.model:
-        config["model"] = study_model.nested(cond.model)
+    model = algorithm_model(cond.algorithm, study_model.nested(cond.model))
+    if model:
+        config["model"] = model
     if cond.algorithm is not None:
         config["algorithm"] = cond.algorithm
     return config
