@@ -24,21 +24,20 @@ PROPTEST_CASES="$rust_cases" timeout 3600 cargo test --release -p beaconswarm-co
   -- --test-threads=2 2>&1 | tee /tmp/beaconswarm-fuzz-rust.log | grep -E "^test |test result"
 rust_props=$(grep -cE "^test any_.* \.\.\. ok$" /tmp/beaconswarm-fuzz-rust.log || true)
 
+# One Hypothesis test file with the fuzz profile; prints its passing examples' count last.
+hypothesis_stage() {
+  local file=$1 log=$2
+  HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
+    timeout 3600 .venv/bin/python -m pytest -q -p no:cacheprovider "$file" \
+    --hypothesis-show-statistics 2>&1 | tee "$log" | grep -E "::|passing|passed|failed" >&2
+  grep -oE "[0-9]+ passing" "$log" | awk '{s += $1} END {print s + 0}'
+}
+
 echo "== Python: 3 properties x ${py_examples} examples (Hypothesis)"
-HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
-  timeout 3600 .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_property.py \
-  --hypothesis-show-statistics 2>&1 | tee /tmp/beaconswarm-fuzz-python.log \
-  | grep -E "::|passing|passed|failed"
-py_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-python.log \
-  | awk '{s += $1} END {print s + 0}')
+py_passing=$(hypothesis_stage tests/test_property.py /tmp/beaconswarm-fuzz-python.log)
 
 echo "== Python API: 4 properties (Sim, TrialConfig, SearchEnv: ${py_examples} examples; study rows: $((py_examples / 10)))"
-HYPOTHESIS_PROFILE=fuzz BEACONSWARM_FUZZ_EXAMPLES="$py_examples" \
-  timeout 3600 .venv/bin/python -m pytest -q -p no:cacheprovider tests/test_fuzz_api.py \
-  --hypothesis-show-statistics 2>&1 | tee /tmp/beaconswarm-fuzz-api.log \
-  | grep -E "::|passing|passed|failed"
-api_passing=$(grep -oE "[0-9]+ passing" /tmp/beaconswarm-fuzz-api.log \
-  | awk '{s += $1} END {print s + 0}')
+api_passing=$(hypothesis_stage tests/test_fuzz_api.py /tmp/beaconswarm-fuzz-api.log)
 
 echo "== figures"
 echo "rust: ${rust_props} of 4 properties passed, ${rust_cases} cases each: $((rust_props * rust_cases)) inputs, 0 panics, 0 aborts"

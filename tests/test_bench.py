@@ -1,4 +1,4 @@
-"""The `bench` command: runs its fixed workloads and reports the figures docs/performance.md names."""
+"""The `bench` command: runs its fixed workloads and reports the figures performance.md names."""
 
 from __future__ import annotations
 

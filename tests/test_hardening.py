@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import shutil
 import sqlite3
 import subprocess
@@ -388,3 +389,64 @@ def test_a_killed_dask_scheduler_is_one_line_and_the_stored_trials_stay(tmp_path
         kept = store.counts()["ok"]
     assert 20 < kept < 6000
     assert run_cli("study", "report", str(db), "--out", str(tmp_path / "r")).returncode == 0
+
+
+# --- The command line's smaller facts (points 3, 4 and 9) ----------------------------
+
+
+def test_run_refuses_the_external_algorithm_and_help_says_why():
+    one_line_error(run_cli("run", "--algorithm", "stirling2010_external"),
+                   "--algorithm", "steered from Python")
+    text = " ".join(run_cli("run", "--help", check=True).stdout.split())
+    assert "stirling2010_external is for Python's beaconswarm.Sim only" in text
+    assert "where beacons wait" in text  # --beacon-mode has its help
+
+
+def test_a_potential_field_run_measures_what_its_study_measures(tmp_path):
+    run = json.loads(run_cli("run", "open", "--seed", "2", "--algorithm", "potential_field",
+                             "--set", "model.energy.endurance_s=60", "--json",
+                             check=True).stdout)
+    assert run["coverage"] > 0.5  # every robot's camera counts, as baselines.toml sets it
+    study = tmp_path / "pf.toml"
+    study.write_text('base_seed = 1\ntrials = 1\n[groups.pf]\nkind = "open"\nrobots = 18\n'
+                     'ilp_s = [6]\nalgorithm = "potential_field"\n'
+                     'model = {energy = {endurance_s = 60}}\n')
+    from beaconswarm.study import runner
+    from beaconswarm.study.config import load_study
+
+    (spec,) = runner.plan(load_study(study))
+    assert runner.trial_config(spec)["model"]["coverage"] == {"cameras": "all"}
+    beacons = json.loads(run_cli("run", "open", "--seed", "2", "--algorithm",
+                                 "potential_field", "--set", "model.coverage.cameras=beacons",
+                                 "--set", "model.energy.endurance_s=60", "--json",
+                                 check=True).stdout)
+    assert beacons["coverage"] < run["coverage"]  # a value of its own is kept
+
+
+def test_run_json_prints_floats_without_sum_noise():
+    text = run_cli("run", "mixed", "--seed", "3", "--json", check=True).stdout
+    assert not re.search(r"\d\.\d{13,}", text), text[:300]
+
+
+def test_env_generate_says_what_it_wrote(tmp_path):
+    out = run_cli("env", "generate", "corridor", "--seed", "3", "-o", str(tmp_path / "m.txt"),
+                  "--png", str(tmp_path / "m.png"), check=True).stdout
+    assert f"map: {tmp_path / 'm.txt'} (corridor, seed 3," in out and "picture:" in out
+
+
+def test_the_audit_table_has_plain_headers_and_a_key():
+    out = run_cli("audit", "corridor", "--samples", "2", "--robots", "4",
+                  "--corridor-cells", "8", check=True).stdout
+    assert "near ideal" in out and "most collisions" in out and "<=2pt" not in out
+    assert "within 2 points of their ideal" in out
+
+
+def test_one_median_of_repair_time_on_the_command_line_and_in_python():
+    from beaconswarm.api import Faults
+    from beaconswarm.report_text import faults_text
+
+    faults = {"beacon_failures": 4, "explorer_failures": 0, "detections": 4,
+              "false_detections": 0, "repairs": 4, "repair_times_s": [1.0, 2.0, 3.9, 9.0],
+              "disconnected_s": 0.0, "failed": []}
+    assert Faults.from_dict(faults).repair_s_median == 2.95
+    assert "median 3.0 s after the failure" in faults_text({"faults": faults})  # 2.95, shown
