@@ -54,8 +54,9 @@ def swept_factors(frame: pd.DataFrame) -> list[Factor]:
     if frame.empty:
         return []
     out = []
-    for group in sorted(frame["group_name"].unique()):
-        part = frame[frame["group_name"] == group]
+    for _, part in frame.groupby("group_name", sort=True):
+        if part["condition"].nunique() < 2:
+            continue  # one condition: nothing swept
         values = {c: study_model.parse_spec(c)[0] for c in part["condition"].unique()}
         keys = sorted({k for v in values.values() for k in v})
         swept = [k for k in keys

@@ -65,7 +65,7 @@ def study_figures(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
         return []
     paths = []
     for family, part in ok.groupby("family", sort=True):
-        count = len(lines(part))
+        count = len(part[line_keys(part)].drop_duplicates())
         if count > MAX_LINES:
             skipped.append(too_many(f"figures of {family}", count, "lines (groups and "
                                     "settings)", MAX_LINES, "conditions.csv"))
@@ -110,10 +110,15 @@ def _has(part: pd.DataFrame, column: str) -> bool:
 
 def lines(part: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
     """One line per group (and model setting), in the summary's natural order, by ILP."""
-    keys = ["group_name"] + [c for c in EXTRAS if c in part]
-    order = list(dict.fromkeys(part[keys].itertuples(index=False, name=None)))
-    match = part[keys].apply(tuple, axis=1)
-    return [(str(k[0]), part[match == k].sort_values("ilp_s")) for k in order]
+    keys = line_keys(part)
+    groups = {k: rows for k, rows in part.groupby(keys, sort=False, dropna=False)}
+    order = dict.fromkeys(part[keys].itertuples(index=False, name=None))
+    return [(str(k[0]), groups[k].sort_values("ilp_s")) for k in order]
+
+
+def line_keys(part: pd.DataFrame) -> list[str]:
+    """The columns that tell a family's lines apart: the group and its model setting."""
+    return ["group_name"] + [c for c in EXTRAS if c in part]
 
 
 def group_label(part: pd.DataFrame, rows: pd.DataFrame) -> str:

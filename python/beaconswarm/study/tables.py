@@ -78,9 +78,28 @@ def stats_of(values: np.ndarray) -> dict[str, float]:
     n = len(values)
     if not n:
         return dict.fromkeys(STATS, math.nan)
-    q1, median, q3 = (float(q) for q in np.percentile(values, [25.0, 50.0, 75.0]))
+    q1, median, q3 = quartiles(np.sort(values))
     se = float(np.std(values, ddof=1) / math.sqrt(n)) if n > 1 else math.nan
     return {"mean": float(np.mean(values)), "se": se, "median": median, "q1": q1, "q3": q3}
+
+
+QUARTILES = (0.25, 0.5, 0.75)
+
+
+def quartiles(ordered: np.ndarray) -> list[float]:
+    """The quartiles of sorted values, as NumPy's percentile (method "linear") computes
+    them, to the bit, without its per-call cost (a report takes thousands of them)."""
+    n, last = len(ordered), len(ordered) - 1
+    out = []
+    for q in QUARTILES:
+        virtual = n * q + (1 + q * (1 - 1 - 1)) - 1  # numpy's virtual index, alpha = beta = 1
+        below = min(max(math.floor(virtual), 0), last)
+        above = min(below + 1, last)
+        a, b = float(ordered[below]), float(ordered[above])
+        gamma = virtual - below if virtual < last else 0.0
+        diff = b - a
+        out.append(b - diff * (1 - gamma) if gamma >= 0.5 else a + diff * gamma)
+    return out
 
 
 def column_stats(values: pd.Series) -> dict[str, float]:
@@ -246,12 +265,14 @@ def _change_pairs(kind: str, ilps: list[float]) -> list[tuple[float, float]]:
 
 def relative_changes(summary: pd.DataFrame, report: Report) -> None:
     """Relative change of the means from one ILP to another, per line of conditions."""
-    for line, rows in summary.groupby(line_columns(summary), sort=False):
+    columns = line_columns(summary)
+    sizes = summary.groupby(columns, sort=False, dropna=False)["ilp_s"].transform("size")
+    for _, row in summary[sizes < 2].drop_duplicates(columns).iterrows():
+        report.skipped.append(f"relative changes for {line_name(row)}: only one "
+                              "inter-launch period")
+    for line, rows in summary[sizes >= 2].groupby(columns, sort=False):
         means = rows.set_index("ilp_s")
         group = line_name(rows.iloc[0])
-        if len(means) < 2:
-            report.skipped.append(f"relative changes for {group}: only one inter-launch period")
-            continue
         for a, b in _change_pairs(line[2], list(means.index)):
             if a not in means.index or b not in means.index:
                 report.skipped.append(f"relative change {a:g} -> {b:g} s for {group}: "
