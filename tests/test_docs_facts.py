@@ -56,3 +56,16 @@ def test_the_end_reasons_are_listed_once_and_agree():
     from typing import get_args
 
     assert set(get_args(EndReason)) == set(END_REASONS)
+
+
+def test_every_trial_flag_sets_a_field_of_the_typed_config_and_none_is_left_out():
+    import dataclasses
+
+    from beaconswarm.api import TrialConfig
+    from beaconswarm.flags import TRIAL_FLAGS
+
+    fields = {f.name for f in dataclasses.fields(TrialConfig)}
+    assert {f.field for f in TRIAL_FLAGS} <= fields
+    cfg = TrialConfig(map="#####\n#B..#\n#####\n")
+    object.__setattr__(cfg, "replay_hz", None)  # a field not given: the core's default
+    assert "replay_hz" not in cfg.to_dict()

@@ -328,10 +328,13 @@ def cmd_bench(args: argparse.Namespace) -> int:
 
 def add_bench_parser(subparsers: Any) -> None:
     """Adds the `bench` sub-command."""
+    from beaconswarm.flags import add_trial_flags
+
     p = subparsers.add_parser(
         "bench", help="fixed seeded workloads: speed and scaling figures (a few minutes on 2 "
         "cores; docs/performance.md)"
     )
     p.add_argument("--json", action="store_true", help="print the figures as one JSON object")
     p.add_argument("--quick", action="store_true", help="tiny workloads (for tests; no figures)")
+    add_trial_flags(p, "bench", model=False)  # the TRIAL_FLAGS that bench takes (none yet)
     p.set_defaults(func=cmd_bench)

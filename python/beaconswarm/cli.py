@@ -16,8 +16,8 @@ from beaconswarm.errors import UserError, output_path, writing
 from beaconswarm.flags import (
     SEED_HELP,
     add_building_args,
-    add_set_arg,
     add_trial_args,
+    add_trial_flags,
     config,
     default_ilp,
     generate,
@@ -175,7 +175,7 @@ def build_parser() -> argparse.ArgumentParser:
     demo.add_argument("--out", default="out/demo", help="folder for replay.html, map.txt, metrics")
     demo.add_argument("--seed", type=seed_arg, default=1, metavar="N",
                       help=SEED_HELP + "; an integer from 0 to 2^64 - 1 (default 1)")
-    add_set_arg(demo)
+    add_trial_flags(demo, "demo")
     demo.set_defaults(func=cmd_demo)
 
     params = sub.add_parser("params", help="every model parameter: default, unit, source")

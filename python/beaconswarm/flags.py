@@ -110,12 +110,13 @@ FIELD_FLAG = {f.field: f.flag for f in TRIAL_FLAGS} | {
     "seed": "--seed", "replay_hz": "--replay-hz", "map": "--map"}
 
 
-def add_trial_flags(p: argparse.ArgumentParser, command: str) -> None:
-    """The TRIAL_FLAGS that `command` takes, and `--set`."""
+def add_trial_flags(p: argparse.ArgumentParser, command: str, model: bool = True) -> None:
+    """The TRIAL_FLAGS that `command` takes, and (with `model`) `--set`."""
     for f in TRIAL_FLAGS:
         if command in f.commands:
             p.add_argument(f.flag, dest=f.field, **f.options)
-    add_set_arg(p)
+    if model:
+        add_set_arg(p)
 
 
 def trial_fields(args: argparse.Namespace) -> dict[str, Any]:
