@@ -58,7 +58,7 @@ extras=""
 [ "${1:-}" = "--test" ] && extras="[test]"
 # Editable install: Python edits need no rebuild; the Rust core is rebuilt by re-running
 # this script (cargo keeps target/ between builds, so a second run only checks it).
-say "installing the Python dependencies${extras:+ and the test tools}, building the Rust core (release: about 3 minutes on 2 cores the first time)"
+say "installing the Python dependencies${extras:+ and the test tools}, building the Rust core (release: 1-3 minutes on 2 cores the first time)"
 streamed build "^ *(Compiling|Finished|Successfully installed|ERROR|error)" \
   .venv/bin/python -m pip install -v --progress-bar off -e ".${extras}"
 say "done: source .venv/bin/activate puts beaconswarm on your PATH"
