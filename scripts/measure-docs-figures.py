@@ -123,11 +123,12 @@ def viewer() -> None:
 
 
 def audit() -> None:
-    """`audit --samples 100` of the paper's mixed building on one core (docs/audit.md)."""
+    """`audit --paper --samples 3` (117 trials, every condition of the paper's study) on all
+    cores, per 100 trials (docs/audit.md)."""
     before = load()
-    wall, _ = cli("audit", "mixed", "--samples", "100")
-    figure("docs/audit.md", "audit mixed --samples 100", f"{wall:.0f} s "
-           f"(load {before} -> {load()})")
+    wall, _ = cli("audit", "--paper", "--samples", "3")
+    figure("docs/audit.md", "audit --paper, per 100 trials (all cores)",
+           f"{100 * wall / 117:.0f} s (load {before} -> {load()})")
 
 
 def small() -> None:
