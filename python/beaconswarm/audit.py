@@ -160,13 +160,12 @@ def _samples_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[s
 
 def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, Any]]]:
     """The one trial of `--map` or of the building the flags describe."""
-    from beaconswarm.flags import level_args, run_map
+    from beaconswarm.flags import default_ilp, level_args, run_config
 
-    text, kind = run_map(args)
+    cfg, kind = run_config(args, ilp_s=args.ilp_s or default_ilp())
     complexity, obstacles = level_args(args)
     level = "" if kind == "map" else (obstacles if kind == "open" else complexity)
-    cfg = _trial_config(args, text, _robots(args, kind), None, args.seed)
-    return [({"kind": kind, "level": level}, cfg)]
+    return [({"kind": kind, "level": level}, cfg.to_dict())]
 
 
 def _check(args: argparse.Namespace) -> None:

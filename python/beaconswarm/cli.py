@@ -21,10 +21,9 @@ from beaconswarm.flags import (
     config,
     default_ilp,
     generate,
-    paper_robots,
     positive_float,
     positive_int,
-    run_map,
+    run_config,
     seed_arg,
     size_params,
 )
@@ -95,10 +94,8 @@ def cmd_run(args: argparse.Namespace) -> int:
     from beaconswarm import core
     from beaconswarm.report_text import print_metrics, tidy
 
-    text, kind = run_map(args)
     _check_replay_flags(args)
-    cfg = config(args, text, paper_robots(args, kind),
-                 replay_hz=(args.replay_hz or 4.0) if args.replay else 0.0)
+    cfg, _ = run_config(args, replay_hz=(args.replay_hz or 4.0) if args.replay else 0.0)
     result = core.run_trial(cfg.to_dict())
     if args.replay:
         _write_replay(result, args.replay, "--replay")

@@ -237,6 +237,13 @@ def run_map(args: argparse.Namespace) -> tuple[str, str]:
     return core.load_map(args.map), "map"
 
 
+def run_config(args: argparse.Namespace, **fields: Any) -> tuple[Any, str]:
+    """The TrialConfig of `run`'s (or `audit`'s) flags, and its building's kind: the map
+    file or the generated building, the paper's swarm for it, the flags, then `fields`."""
+    text, kind = run_map(args)
+    return config(args, text, paper_robots(args, kind), **fields), kind
+
+
 def paper_robots(args: argparse.Namespace, kind: str) -> int:
     """`--robots`, or the paper's swarm for the building (open spaces: by obstacle density)."""
     from beaconswarm.params import default_robots
