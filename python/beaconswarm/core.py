@@ -222,8 +222,48 @@ def _trial_json(config: dict[str, Any]) -> str:
     try:
         return json.dumps({**config, "limits": _core_payload_limits()}, allow_nan=False)
     except ValueError:
-        bad = [k for k, v in config.items() if isinstance(v, float) and not math.isfinite(v)]
-        raise UserError(f"{', '.join(bad) or 'config'}: not a finite number") from None
+        raise UserError(f"{_find(config, _non_finite) or 'config'}: not a finite number"
+                        ) from None
+    except TypeError:
+        bad = _find(config, _not_json)
+        raise UserError(f"{bad or 'config'}: expected a number, true/false or text, got "
+                        f"{type(_at(config, bad)).__name__ if bad else 'another type'}"
+                        ) from None
+    except RecursionError:
+        raise UserError("config: nested too deeply") from None
+
+
+def _non_finite(value: Any) -> bool:
+    """Whether a value is a NaN or an infinity."""
+    return isinstance(value, float) and not math.isfinite(value)
+
+
+def _not_json(value: Any) -> bool:
+    """Whether a value is none of JSON's (a NumPy scalar, bytes, an object...)."""
+    return not isinstance(value, (dict, list, tuple, str, int, float, bool, type(None)))
+
+
+def _find(value: Any, bad: Callable[[Any], bool], path: str = "") -> str | None:
+    """The key path of the first value in a config for which `bad` holds, or None."""
+    if bad(value):
+        return path or None
+    items = (value.items() if isinstance(value, dict)
+             else enumerate(value) if isinstance(value, (list, tuple)) else ())
+    for key, inner in items:
+        where = f"{path}[{key}]" if isinstance(key, int) else (f"{path}.{key}" if path
+                                                                else str(key))
+        found = _find(inner, bad, where)
+        if found:
+            return found
+    return None
+
+
+def _at(config: Any, path: str) -> Any:
+    """The value at a key path that `_find` gave."""
+    value = config
+    for part in path.replace("[", ".").replace("]", "").split("."):
+        value = value[int(part)] if isinstance(value, (list, tuple)) else value[part]
+    return value
 
 
 def profiles() -> list[dict[str, Any]]:
@@ -241,8 +281,25 @@ def check_trial(config: dict[str, Any]) -> None:
     _call(_core.check_trial, _trial_json(config))
 
 
+class TrialsError(UserError):
+    """Some trials of a batch failed; `results` keeps every other one (None where one failed)."""
+
+    def __init__(self, errors: dict[int, str], results: list[dict[str, Any] | None]) -> None:
+        self.errors = errors
+        self.results = results
+        first = min(errors)
+        more = f" (and {len(errors) - 1} more)" if len(errors) > 1 else ""
+        kept = len(results) - len(errors)
+        super().__init__(f"configs[{first}]: {errors[first]}{more}; the other {kept} "
+                         "results are kept in this error's `results`")
+
+
 def run_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
-    """Runs many trials in parallel in the core; results in input order."""
+    """Runs many trials in parallel in the core; results in input order.
+
+    A config the core refuses is named by its index before any trial runs; a trial that
+    fails while running raises TrialsError, which keeps every other result.
+    """
     return _batch(_core.run_trials, configs, threads)
 
 
@@ -253,5 +310,17 @@ def audit_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[s
 
 def _batch(func: Any, configs: list[dict[str, Any]], threads: int) -> list[dict[str, Any]]:
     """`func` of the core over many trial configs, in parallel; outputs in input order."""
-    out = _call(func, [_trial_json(c) for c in configs], threads)
-    return [json.loads(s) for s in out]
+    texts = []
+    for i, config in enumerate(configs):
+        try:
+            text = _trial_json(config)
+            _call(_core.check_trial, text)
+        except UserError as exc:
+            raise UserError(f"configs[{i}]: {exc}") from None
+        texts.append(text)
+    outcomes = _call(func, texts, threads)
+    errors = {i: _limit_hint(out) for i, (ok, out) in enumerate(outcomes) if not ok}
+    results = [json.loads(out) if ok else None for ok, out in outcomes]
+    if errors:
+        raise TrialsError(errors, results)
+    return results  # type: ignore[return-value]

@@ -19,7 +19,7 @@ import numpy as np  # noqa: E402
 import pandas as pd  # noqa: E402
 from matplotlib.axes import Axes  # noqa: E402
 
-from beaconswarm.study.report import EXTRAS, line_name  # noqa: E402
+from beaconswarm.study.frame import EXTRAS, line_name  # noqa: E402
 
 ENERGY_STACK = (("flight", "tab:red"), ("beacon", "tab:blue"), ("ground", "tab:gray"))
 BAR_NOTES = {"mean": "error bars: \u00b11 standard error of the mean",
@@ -28,6 +28,11 @@ DODGE = 0.012  # horizontal offset between groups, as a share of the ILP range
 CAPTION_LINE_IN = 0.16  # height of one caption line (inches), at matplotlib's "small" size
 CAPTION_PAD_IN = 0.08
 LEGEND_IN = 1.0  # width kept free at the right of panel figures for their legend
+# Past these, a figure could not be read (and would take minutes to lay out): it is left out
+# and the report says so under "Skipped"; the CSV files hold every number.
+MAX_LINES = 24  # lines (or panels) of one figure: groups and their settings
+MAX_BARS = 60  # bars of one comparison figure
+MAX_SECTION_FIGURES = 40  # figures of one extra section (swept parameters, failures)
 
 
 @dataclass(frozen=True)
@@ -60,9 +65,20 @@ def study_figures(frame: pd.DataFrame, summary: pd.DataFrame, out: Path,
         return []
     paths = []
     for family, part in ok.groupby("family", sort=True):
+        count = len(part[line_keys(part)].drop_duplicates())
+        if count > MAX_LINES:
+            skipped.append(too_many(f"figures of {family}", count, "lines (groups and "
+                                    "settings)", MAX_LINES, "conditions.csv"))
+            continue
         trials = frame[(frame["family"] == family) & (frame["status"] == "ok")]
         paths += family_figures(str(family), part, trials, out)
     return [str(p) for p in paths]
+
+
+def too_many(what: str, count: int, of: str, most: int, csv: str) -> str:
+    """The "Skipped" note of a figure left out because it would be unreadable."""
+    return (f"{what}: {count:,} {of}, more than the {most} a figure can show legibly; "
+            f"{csv} has their numbers")
 
 
 def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,
@@ -94,10 +110,15 @@ def _has(part: pd.DataFrame, column: str) -> bool:
 
 def lines(part: pd.DataFrame) -> list[tuple[str, pd.DataFrame]]:
     """One line per group (and model setting), in the summary's natural order, by ILP."""
-    keys = ["group_name"] + [c for c in EXTRAS if c in part]
-    order = list(dict.fromkeys(part[keys].itertuples(index=False, name=None)))
-    match = part[keys].apply(tuple, axis=1)
-    return [(str(k[0]), part[match == k].sort_values("ilp_s")) for k in order]
+    keys = line_keys(part)
+    groups = {k: rows for k, rows in part.groupby(keys, sort=False, dropna=False)}
+    order = dict.fromkeys(part[keys].itertuples(index=False, name=None))
+    return [(str(k[0]), groups[k].sort_values("ilp_s")) for k in order]
+
+
+def line_keys(part: pd.DataFrame) -> list[str]:
+    """The columns that tell a family's lines apart: the group and its model setting."""
+    return ["group_name"] + [c for c in EXTRAS if c in part]
 
 
 def group_label(part: pd.DataFrame, rows: pd.DataFrame) -> str:

@@ -9,7 +9,7 @@ from typing import TYPE_CHECKING, Any
 from beaconswarm.study import departures
 
 if TYPE_CHECKING:
-    from beaconswarm.study.report import Report
+    from beaconswarm.study.tables import Report
 
 # The condition tables' columns: (summary key, header, how to show it).
 COVERAGE_COLUMNS = (
