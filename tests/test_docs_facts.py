@@ -13,6 +13,8 @@ from beaconswarm.study.config import load_study
 
 ROOT = Path(__file__).resolve().parents[1]
 README = (ROOT / "README.md").read_text()
+NUMBER_WORDS = ("No", "One", "Two", "Three", "Four", "Five", "Six", "Seven", "Eight", "Nine",
+                "Ten", "Eleven", "Twelve")
 
 
 def test_the_readme_counts_the_parameters_params_lists():
@@ -38,7 +40,7 @@ def test_the_extras_are_named_as_a_checkout_installs_them():
 def test_study_md_lists_every_study_file_with_its_trials():
     text = (ROOT / "docs" / "study.md").read_text()
     files = sorted((ROOT / "experiments").glob("*.toml"))
-    assert f"{['No', 'One', 'Two', 'Three', 'Four', 'Five', 'Six'][len(files)]} study files" in text
+    assert f"{NUMBER_WORDS[len(files)]} study files" in text
     for path in files:
         study = load_study(path)
         trials = sum(c.trials for c in study.conditions)

@@ -291,12 +291,13 @@ def test_search_env_refuses_a_weight_that_would_spoil_the_rewards(weight):
 @pytest.mark.parametrize(("model", "words"), [
     ({"radio": 5}, "model.radio: expected a table"),
     ({"radio": {"range_m": b"5"}}, "model.radio.range_m: expected a number"),
-    ({"radio": {"range_m": float("nan")}}, "model.radio.range_m: not a finite number"),
-    ({"radio": {"range_m": float("inf")}}, "model.radio.range_m: not a finite number"),
+    ({"radio": {"range_m": float("nan")}}, "model.radio.range_m: not a number"),
+    # An infinity is a value some parameters allow (patience); the core refuses it here.
+    ({"radio": {"range_m": float("inf")}}, "model.radio.range_m.*must be > 0"),
 ])
 def test_bad_model_values_name_their_key(model, words):
     with pytest.raises(UserError, match=words):
-        small_config(model=model)
+        small_config(model=model).check()
     with pytest.raises(UserError, match=words.split(":")[0]):
         core.run_trial(small_config().to_dict() | {"model": model})
 

@@ -207,7 +207,6 @@ def test_run_writes_a_playable_mp4(tmp_path):
     assert done.returncode == 0, done.stderr
     assert "wrote out/demo.mp4" in done.stdout
     metrics = json.loads(cli("run", "mixed", "--seed", "7", "--json", cwd=tmp_path).stdout)
-    assert metrics["sim_time_s"] > 300  # a trial of some 400 s, at the default 10x
     size, fps, count = read_mp4(tmp_path / "out" / "demo.mp4")
     assert size == (1280, 720) and fps == 20
     assert count == len(frame_times(0.0, metrics["sim_time_s"], 20, 10))

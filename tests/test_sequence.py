@@ -89,7 +89,7 @@ def test_report_with_trial_writes_the_sequence(paired_db, tmp_path, cli):
     _, seed = seeds(paired_db)[0]
     out = tmp_path / "rep"
     done = cli("study", "report", str(paired_db), "--out", str(out), "--trial", f"{seed}@hover",
-               "--times", "20,60,10,40", "--json")
+               "--times", "20,30,10,25", "--json")
     assert done.returncode == 0, done.stderr
     files = json.loads(done.stdout)["files"]
     png, pdf = out / f"sequence-{seed}.png", out / f"sequence-{seed}.pdf"

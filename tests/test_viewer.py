@@ -711,11 +711,18 @@ def test_real_trial_with_failures_draws_and_counts_the_failed(browser, tmp_path)
         assert state["failed"] == len(failed) == sum(s == FAILED for s in frames[-1]["state"])
         assert state["panel"]["failed"] == str(len(failed))
         drawn = {r["i"]: r for r in state["robots"]}
+        colours = p.page.evaluate("window.beaconswarmViewer.colors")
         for f in failed:  # each lies where it failed, drawn as failed
             r = drawn[f["id"]]
             assert r["state"] == FAILED and r["name"] == "failed"
             assert abs(r["x"] - f["x"]) <= 0.01 and abs(r["y"] - f["y"]) <= 0.01
-        assert FAILED in painted_states(p, state)
+            # Its cross is drawn over beacons (a replacement often hangs right above it),
+            # under robots on the ground or in the air only.
+            over = [o for o in state["robots"] if o["state"] in (0, 1) and o["i"] != r["i"]
+                    and math.hypot(o["px"] - r["px"], o["py"] - r["py"]) < r["r"] + o["r"]]
+            if not over:
+                assert_colour(p, r["px"], r["py"], colours["failedCross"], r)
+        painted_states(p, state)  # every robot no other overlaps is in its state's colour
         assert f"{len(failed)} failed" in p.page.inner_text("#summary")
         assert p.errors == []
     finally:
