@@ -89,28 +89,6 @@ impl Check for u16 {
     }
 }
 
-/// Values whose type is their whole domain (serde checks the names of a choice).
-macro_rules! any_value_allowed {
-    ($($ty:ty),*) => {$(
-        impl Check for $ty {
-            fn allowed(&self, _: Domain) -> bool {
-                true
-            }
-        }
-    )*};
-}
-
-any_value_allowed!(
-    bool,
-    super::Cameras,
-    super::LaunchPolicy,
-    super::AttachRule,
-    super::SearchOver,
-    super::WaitStart,
-    super::RedeployDirection,
-    super::OpenSpacePhase
-);
-
 /// How a parameter value is read from and written to a config: as serde does, except
 /// that a number may also be `"inf"`, `"-inf"` or `"nan"` (JSON has no such numbers;
 /// `--set x=inf` and Python's `float("inf")` arrive as these words). Whether the value
@@ -134,9 +112,21 @@ macro_rules! plain_value {
     )*};
 }
 
-plain_value!(
-    usize,
-    u16,
+/// Choices: serde reads them as they are, and their type is their whole domain (serde
+/// checks the names).
+macro_rules! choices {
+    ($($ty:ty),*) => {$(
+        plain_value!($ty);
+        impl Check for $ty {
+            fn allowed(&self, _: Domain) -> bool {
+                true
+            }
+        }
+    )*};
+}
+
+plain_value!(usize, u16);
+choices!(
     bool,
     super::Cameras,
     super::LaunchPolicy,
