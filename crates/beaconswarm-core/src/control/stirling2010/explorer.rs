@@ -171,9 +171,10 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let n = mem.n_smooth;
     let over = beacon.msg.says_search_over();
     if over && (!p.return_home || beacon.msg.fwd == 1) {
-        // Nothing is left to fill: land where it is, beside its guide (flying home to
-        // the base made every explorer still in the air converge on one spot), or, flying
-        // home, in the base's area.
+        // Nothing is left to fill. Flying home (3.3.1), the explorer follows the beacons,
+        // which now point home, and lands once the base is its guide: in the base's
+        // area, not on one spot above it (that crowd was why issue 9 landed explorers
+        // where they were, `land_here`).
         return ExplorerAction::Land;
     }
     let l = place(n, beacon.msg.dir, p);
