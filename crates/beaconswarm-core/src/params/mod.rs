@@ -168,6 +168,12 @@ section! {
             "what ends an open-space beacon's deployment phase: room (its room gradient is 0: \
              no frontier left in its room, so a room can redeploy while corridors grow) or \
              reverse (its reverse hop-count is 0: no frontier left anywhere, 3.3.1)";
+        searched_rule: SearchedRule = SearchedRule::Phase, "", "assumed (paper 3.3.1: points_back)",
+            Choice("phase, points_back"),
+            "when a beacon records a direction as searched: phase (its link there redeploys \
+             with a forwards hop-count >= ours, beacon rule 4) or points_back (the paper: a \
+             deeper neighbour there points back at it, D ~ -N, stored for good; open-space \
+             beacons record none)";
         repair: bool = true, "", "paper 5 (future work)", Choice("true, false"),
             "a beacon that declares a neighbour failed asks for a replacement in its place \
              (false: the place counts as searched, and what lay beyond is cut off)";
@@ -359,6 +365,16 @@ pub enum OpenSpacePhase {
     Room,
     /// Its reverse hop-count is 0: no frontier is left anywhere (3.3.1).
     Reverse,
+}
+
+/// When a beacon records a direction as searched.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SearchedRule {
+    /// Its link there redeploys with a forwards hop-count >= ours (beacon rule 4).
+    Phase,
+    /// A deeper neighbour there points back at it (Fig. 3), stored for good.
+    PointsBack,
 }
 
 /// Where a redeploying beacon points explorers.

@@ -31,7 +31,7 @@ pub const PROFILES: &[Profile] = &[
 ];
 
 /// The paper's literal readings of the rules where the defaults depart from them, and
-/// the two smallest departures without which the literal rules livelock (docs/model.md,
+/// the three smallest departures without which the literal rules livelock (docs/model.md,
 /// "Departures from the paper"). Values the defaults already share are listed too, so
 /// the profile reads as the paper's system whatever the defaults become.
 fn paper() -> Vec<(&'static str, Value, &'static str)> {
@@ -97,6 +97,14 @@ fn paper() -> Vec<(&'static str, Value, &'static str)> {
             "beacon.redeploy_direction",
             json!("home"),
             "Fig. 2: during redeployment, the neighbour with the lowest forwards hop-count",
+        ),
+        (
+            "beacon.searched_rule",
+            json!("phase"),
+            "3.3.1: a direction is searched when a deeper neighbour signals a desired \
+             direction pointing back (Fig. 3); smallest departure: the redeployment phase bit, \
+             without which a loop's closing place (two equal hop-counts, neither deeper) and a \
+             room's emptied places are refilled for ever",
         ),
         (
             "beacon.open_space_phase",

@@ -134,7 +134,8 @@ choices!(
     super::SearchOver,
     super::WaitStart,
     super::RedeployDirection,
-    super::OpenSpacePhase
+    super::OpenSpacePhase,
+    super::SearchedRule
 );
 
 /// A number as JSON carries it, or one of the words for the numbers it cannot carry.

@@ -4,7 +4,8 @@
 
 use super::{BeaconParams, ExplorerParams};
 use crate::params::{
-    ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, WaitStart, DEFAULT_ILP_S,
+    ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, SearchedRule, WaitStart,
+    DEFAULT_ILP_S,
 };
 
 impl BeaconParams {
@@ -27,6 +28,7 @@ impl BeaconParams {
             wait_from_phase: b.detach_wait_from == WaitStart::Phase,
             redeploy_home: b.redeploy_direction == RedeployDirection::Home,
             room_phase: b.open_space_phase == OpenSpacePhase::Room,
+            searched_points_back: b.searched_rule == SearchedRule::PointsBack,
             frontier_patience_ilps: b.frontier_patience_ilps,
             frontier_patience_min_s: b.frontier_patience_min_s,
             silence_timeout_s: b.silence_timeout_s,

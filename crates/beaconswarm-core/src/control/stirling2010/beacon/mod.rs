@@ -67,6 +67,10 @@ pub struct BeaconParams {
     /// An open-space beacon's phase follows the room gradient (its room has no frontier
     /// left); false: the reverse hop-count, 0 when no frontier is left anywhere (3.3.1).
     pub room_phase: bool,
+    /// The paper's searched memory (3.3.1, Fig. 3): a corridor beacon records a direction
+    /// as searched when a deeper neighbour there points back at it, for good, and an
+    /// open-space beacon records none; false: the phase bit (beacon rule 4).
+    pub searched_points_back: bool,
     /// A frontier that hears no explorer for this many inter-launch periods
     /// (at least `frontier_patience_min_s`) gives its empty places up as searched:
     /// no robot is coming, so the chain redeploys and searches elsewhere (a ring
@@ -183,7 +187,7 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     let before = (mem.links, mem.link_msgs);
     let (labels, lost) = label_directions(mem, obs, p);
     mem.open_space = is_open_space(obs.dist, p);
-    record_searched(mem, &labels);
+    record_searched(mem, &labels, p);
     let failed = lost.filter(|&l| on_silent(mem, l, p));
     for (gap, label) in mem.gap.iter_mut().zip(&labels) {
         *gap &= *label == Label::Empty;
@@ -193,7 +197,13 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         mem.cut_off_s = 0.0;
     }
     let (patient, gave_up) = give_up_if_starved(mem, &labels, obs, p);
-    let searched = mem.searched;
+    // The paper's open-space beacons label every direction unblocked (3.3.1).
+    let literal_open = p.searched_points_back && mem.open_space;
+    let searched = if literal_open {
+        [false; 4]
+    } else {
+        mem.searched
+    };
     let blocked = |d: usize| searched[d] || labels[d] == Label::Obstacle;
     mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
     let empty = (0..4).find(|&d| mem.empty[d]);
@@ -327,15 +337,20 @@ fn give_up_if_starved(
     (asking && patience.is_finite() && mem.fwd > 0, false)
 }
 
-/// Records as searched each direction whose beacon is redeploying with forwards >= ours.
-fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4]) {
-    if mem.fwd == 0 {
+/// Records as searched each direction whose beacon is redeploying with forwards >= ours
+/// (while it is there the flag follows its phase); with `searched_points_back`, the
+/// paper's rule for corridor beacons instead: a deeper neighbour whose desired direction
+/// points back here (D ~ -N, Fig. 3), stored for good.
+fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], p: &BeaconParams) {
+    if mem.fwd == 0 || (p.searched_points_back && mem.open_space) {
         return;
     }
     for (d, label) in labels.iter().enumerate() {
         if let Label::Beacon(link) = *label {
             let m = link.msg;
-            if m.redeploying && m.fwd >= mem.fwd {
+            if p.searched_points_back {
+                mem.searched[d] |= m.fwd > mem.fwd && usize::from(m.dir) == (d + 2) % 4;
+            } else if m.redeploying && m.fwd >= mem.fwd {
                 mem.searched[d] = true;
             } else if !m.redeploying {
                 // A link back in deployment has found more to search: the memory

@@ -62,6 +62,45 @@ fn fig3_north_neighbour_pointing_back_is_recorded_as_searched() {
 }
 
 #[test]
+fn the_papers_searched_memory_needs_a_deeper_neighbour_pointing_back() {
+    // `searched_rule = points_back` (3.3.1): redeploying is not enough, the deeper
+    // neighbour must point back (D ~ -N); once recorded, the flag stays.
+    let p = BeaconParams {
+        searched_points_back: true,
+        ..BeaconParams::default()
+    };
+    let run = |north: Message, mem: &mut BeaconMemory| {
+        let heard = [
+            beacon_at(1, Vec2::new(0.0, -3.0), north),
+            beacon_at(2, Vec2::new(0.0, 3.0), msg(3, 0, false)),
+        ];
+        let obs = BeaconObs {
+            dist: &NS_CORRIDOR,
+            heard: &heard,
+            dt: 0.1,
+            attached: true,
+        };
+        step(mem, &obs, &p)
+    };
+    let mut mem = BeaconMemory::new(false, 4);
+    run(msg(5, 1, true), &mut mem);
+    assert!(
+        !mem.searched[0],
+        "redeploying but pointing east: not searched"
+    );
+    run(msg(5, 2, false), &mut mem);
+    assert!(mem.searched[0], "deeper and pointing back: searched");
+    run(msg(5, 0, false), &mut mem);
+    assert!(mem.searched[0], "the paper stores it for good");
+    let mut level = BeaconMemory::new(false, 5);
+    run(msg(5, 2, true), &mut level);
+    assert!(
+        !level.searched[0],
+        "an equal hop-count is not deeper (a loop's closure)"
+    );
+}
+
+#[test]
 fn deployment_points_to_the_first_empty_direction_clockwise() {
     // A junction: walls north only; beacon south (came from there), east and west empty.
     let dist = [1.5, 2.1, 3.5, 2.1, 3.5, 2.1, 3.5, 2.1];
