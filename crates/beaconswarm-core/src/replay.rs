@@ -80,6 +80,8 @@ pub struct Replay {
     pub coverage_grid: CoverageGrid,
     pub robots: usize,
     pub frames: Vec<Frame>,
+    /// Every take-off and why (newer replays only; the viewer lists them).
+    pub launches: Vec<crate::trial::Launch>,
 }
 
 /// Collects frames at a fixed rate of simulated time.
@@ -113,6 +115,7 @@ impl Recorder {
                 },
                 robots,
                 frames: Vec::new(),
+                launches: Vec::new(),
             },
             next_t: 0.0,
         }
@@ -149,8 +152,9 @@ impl Recorder {
         self.replay.frames.push(frame);
     }
 
-    /// The finished replay.
-    pub fn finish(self) -> Replay {
+    /// The finished replay, with the trial's take-offs.
+    pub fn finish(mut self, launches: &[crate::trial::Launch]) -> Replay {
+        self.replay.launches = launches.to_vec();
         self.replay
     }
 }

@@ -17,7 +17,6 @@ use crate::control::{BeaconObs, ExplorerObs, Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::metrics::Coverage;
 use crate::params::ModelParams;
-use crate::physics::BodyParams;
 use crate::sensing::SensorParams;
 use crate::sensing::{line_of_sight, ray_dirs, ray_to_wall};
 use crate::trial::{beacon_altitude, EndReason, TrialConfig};
@@ -109,10 +108,6 @@ pub fn run_ideal(cfg: &TrialConfig) -> IdealResult {
 }
 
 /// The top speed: the flight computer's largest force against drag, k v^2 = F_max (m/s).
-fn top_speed(m: &ModelParams) -> f64 {
-    (m.flight.max_xy_n / BodyParams::from_model(m).drag_k()).sqrt()
-}
-
 /// The centre of the cell holding `p`.
 fn cell_centre_of(p: Vec2) -> Vec2 {
     let (x, y) = GridMap::cell_centre(cell_of(p.x) as usize, cell_of(p.y) as usize);
@@ -145,7 +140,7 @@ impl<'a> IdealWorld<'a> {
         let mut w = IdealWorld {
             map: &cfg.map,
             m,
-            top_speed: top_speed(m),
+            top_speed: crate::physics::top_speed(m),
             sensors: SensorParams::from_model(m),
             beacon: BeaconParams::from_model(m, cfg.ilp_s),
             explorer: ExplorerParams::from_model(m),

@@ -1,6 +1,8 @@
 //! The 3-byte message every robot broadcasts at 10 Hz (Sect. 3.1: 240 bit/s).
 //!
-//! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24.
+//! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24,
+//! and one documented extra bit, the demand launch's request (bit 24), which is 0 under
+//! every other launch policy: their messages stay within the paper's 3 bytes.
 
 /// A cardinal direction, clockwise from North: 0 N, 1 E, 2 S, 3 W.
 pub type Dir = u8;
@@ -23,6 +25,9 @@ pub struct Message {
     /// An explorer's distance to its goal in centimetres, capped at 127; sent in the
     /// forwards hop-count's bits (an explorer has none). Nearer explorers have way.
     pub goal_cm: u8,
+    /// The demand launch's request (the 25th bit): this beacon, or a deeper one whose
+    /// request it relays, asks for a robot and no explorer is heard on the way.
+    pub demand: bool,
 }
 
 /// The largest forwards or reverse hop-count (7 bits).
@@ -40,6 +45,7 @@ impl Message {
         rev: 0,
         room_rev: 0,
         goal_cm: 127,
+        demand: false,
     };
 
     /// An explorer's message with its distance to its goal (m).
@@ -50,7 +56,7 @@ impl Message {
         }
     }
 
-    /// The message as the 24 bits sent over the radio.
+    /// The message as the bits sent over the radio: 24, or 25 with a request.
     pub fn pack(self) -> u32 {
         (self.beacon as u32)
             | (self.redeploying as u32) << 1
@@ -58,6 +64,7 @@ impl Message {
             | ((if self.beacon { self.fwd } else { self.goal_cm } & 0x7f) as u32) << 4
             | ((self.rev & 0x7f) as u32) << 11
             | ((self.room_rev & 0x3f) as u32) << 18
+            | (self.demand as u32) << 24
     }
 
     /// The message the 24 bits carry.
@@ -72,6 +79,7 @@ impl Message {
             rev: (bits >> 11 & 0x7f) as u8,
             room_rev: (bits >> 18 & 0x3f) as u8,
             goal_cm: if beacon { 0 } else { hop },
+            demand: bits >> 24 & 1 != 0,
         }
     }
 
@@ -101,9 +109,14 @@ mod tests {
             rev: 127,
             room_rev: 63,
             goal_cm: 0,
+            demand: false,
         };
-        assert!(m.pack() < 1 << 24);
+        assert!(m.pack() < 1 << 24, "without a request: the paper's 3 bytes");
         assert_eq!(Message::unpack(m.pack()), m);
+        let asking = Message { demand: true, ..m };
+        assert!(asking.pack() < 1 << 25, "a request is the one extra bit");
+        assert!(asking.pack() >= 1 << 24);
+        assert_eq!(Message::unpack(asking.pack()), asking);
         let m = Message {
             beacon: true,
             redeploying: false,
@@ -112,6 +125,7 @@ mod tests {
             rev: 120,
             room_rev: 7,
             goal_cm: 0,
+            demand: false,
         };
         assert_eq!(Message::unpack(m.pack()), m);
         let e = Message::explorer(0.42);

@@ -168,6 +168,13 @@ section! {
             "what ends an open-space beacon's deployment phase: room (its room gradient is 0: \
              no frontier left in its room, so a room can redeploy while corridors grow) or \
              reverse (its reverse hop-count is 0: no frontier left anywhere, 3.3.1)";
+        detach_cue: DetachCue = DetachCue::Ilp, "", "paper 3.3.1", Choice("ilp, quiet"),
+            "what a beacon that may detach waits for: ilp (one inter-launch period, the paper) \
+             or quiet (until it hears no explorer at all: the adaptive launches' cue, so no \
+             period is needed; docs/model.md, \"Launching by need\")";
+        quiet_announce_s: f64 = 1.0, "s", "assumed (ten messages)", NonNegative,
+            "quiet cue: the least time a beacon announces its redeployment phase before it \
+             detaches, so that its links hear it leave and record its place as searched";
         repair: bool = true, "", "paper 5 (future work)", Choice("true, false"),
             "a beacon that declares a neighbour failed asks for a replacement in its place \
              (false: the place counts as searched, and what lay beyond is cut off)";
@@ -285,10 +292,30 @@ section! {
              spot below the base (congestion at the base; 0: robots rise through each other's \
              spot unchecked, as before)";
         policy: LaunchPolicy = LaunchPolicy::Staggered, "", "paper 3.4.1",
-            Choice("staggered, all_at_once, one_at_a_time, bench_scatter"),
+            Choice("staggered, all_at_once, one_at_a_time, density, demand, gated, bench_scatter"),
             "staggered: robot i at i x ILP; all_at_once: every robot at 0 s; \
              one_at_a_time: a robot once the one before has attached or landed; \
-             bench_scatter: the benchmark workload (docs/performance.md)";
+             density: the next robot once the base hears fewer than density_k explorers; \
+             demand: the next robot once a frontier's request reaches the base; gated: the \
+             next robot once the base hears fewer than gated_k explorers and a request reaches \
+             it that only the asking frontier holds back (docs/model.md, \"Launching by \
+             need\"); bench_scatter: the benchmark workload (docs/performance.md)";
+        density_k: u16 = 1, "explorers", "assumed (paper 5: perceived robot density)", AtLeastOne,
+            "density: the next robot takes off once the base beacon hears fewer than this many \
+             explorers (1: none in its radio range)";
+        demand_k: u16 = 1, "explorers", "assumed (issue 25: no explorer already on its way)",
+            AtLeastOne,
+            "demand: a frontier asks, and a beacon passes a deeper frontier's request on towards \
+             the base, only while it hears fewer than this many explorers (1: any explorer heard \
+             on the way holds the request)";
+        gated_k: u16 = 1, "explorers", "assumed (issue 25's census)", AtLeastOne,
+            "gated: the next robot takes off once the base hears fewer than this many \
+             explorers and a frontier's request reaches it (a frontier asks while it hears no \
+             explorer; beacons on the way relay the request whatever they hear)";
+        spot_m: f64 = 1.0, "m", "assumed (twice the body's diameter)", NonNegative,
+            "density and demand: the base releases a robot only when it hears no explorer within \
+             this horizontal distance of the take-off spot below it (the last one has climbed \
+             out of the way)";
     }
 }
 
@@ -314,6 +341,16 @@ pub enum LaunchPolicy {
     /// The next robot launches only once the one before has attached (or landed):
     /// the incremental deployment of Howard, Mataric & Sukhatme (2002a).
     OneAtATime,
+    /// The next robot launches once the base beacon hears fewer than `density_k`
+    /// explorers (the paper's Sect. 5: perceived robot density).
+    Density,
+    /// The next robot launches once a frontier's request (the message's demand bit,
+    /// relayed by the beacons) reaches the base: a frontier asks and no explorer is on
+    /// its way (`demand_k`).
+    Demand,
+    /// Density at the base (`gated_k`), gated by a frontier's request that only the
+    /// asking frontier holds back (it hears an explorer coming).
+    Gated,
     /// The benchmark workload, not a search: every robot airborne at once over a
     /// random free cell, explorers that never attach or land, run to the time cap.
     BenchScatter,
@@ -339,6 +376,16 @@ pub enum SearchOver {
     LandHere,
     /// Follow the beacons home and land once the base is its guide (Sect. 3.3.1).
     ReturnToBase,
+}
+
+/// What a beacon that may detach waits for.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum DetachCue {
+    /// One inter-launch period (Sect. 3.3.1).
+    Ilp,
+    /// Until it hears no explorer (the adaptive launches' cue).
+    Quiet,
 }
 
 /// When a redeploying beacon's one-ILP wait before detaching starts.

@@ -107,6 +107,7 @@ any_value_allowed!(
     super::AttachRule,
     super::SearchOver,
     super::WaitStart,
+    super::DetachCue,
     super::RedeployDirection,
     super::OpenSpacePhase
 );
@@ -143,6 +144,7 @@ plain_value!(
     super::AttachRule,
     super::SearchOver,
     super::WaitStart,
+    super::DetachCue,
     super::RedeployDirection,
     super::OpenSpacePhase
 );

@@ -54,6 +54,12 @@ impl BodyParams {
     }
 }
 
+/// The top speed of a robot in level flight (m/s): where the largest horizontal
+/// control force meets the drag (a derived figure, not a parameter).
+pub fn top_speed(m: &crate::params::ModelParams) -> f64 {
+    (m.flight.max_xy_n / BodyParams::from_model(m).drag_k()).sqrt()
+}
+
 impl Default for BodyParams {
     fn default() -> Self {
         BodyParams::from_model(&crate::params::ModelParams::default())

@@ -108,6 +108,8 @@ pub struct TrialResult {
     pub algorithm: String,
     /// The beacon network at the end, the base first.
     pub beacons: Vec<BeaconState>,
+    /// Every take-off, in order, and why (docs/model.md, "Launching by need").
+    pub launches: Vec<super::Launch>,
     #[serde(skip_serializing_if = "Option::is_none")]
     pub replay: Option<Replay>,
 }

@@ -39,6 +39,11 @@ impl<A: Algorithm> Trial<A> {
         };
         super::step::keep_beacon(&mut self.observed, i, self.counts.ticks, &obs);
         let out = self.alg.relay(mem, &obs);
+        if i == 0 {
+            // The base beacon's own perception: the cue launch policies' input.
+            let spot_m = self.m.launch.spot_m;
+            self.cue = super::BaseCue::perceive(self.radio.heard(), &out.msg, spot_m);
+        }
         self.wants_detach |= out.pending;
         self.detach_wait |= out.detach_wait;
         self.counts.frontiers_given_up += u64::from(out.gave_up);

@@ -20,6 +20,7 @@ mod timeline;
 pub use breakdown::FlightParts;
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use faults::{FailedRobot, FailedRole, FaultReport};
+pub use launch::{BaseCue, CueRule, Launch};
 pub use robot::Life;
 pub use step::{step_with, Observation, Role, Snapshot, Steppable};
 pub use timeline::TimeParts;
@@ -87,6 +88,11 @@ pub struct Trial<A: Algorithm> {
     timeline: Timeline,
     /// Consecutive ticks in which no robot's message changed.
     quiet_ticks: u64,
+    /// What the base beacon perceived at its last step (the cue launch policies' input).
+    cue: BaseCue,
+    cue_rule: CueRule,
+    /// Every take-off so far, and why.
+    launches: Vec<Launch>,
     t: f64,
     ray_dirs: [Vec2; 8],
     /// What each robot's controller received last (kept only for a stepped trial).
@@ -163,6 +169,9 @@ impl<A: Algorithm> Trial<A> {
             detach_wait: false,
             timeline: Timeline::default(),
             quiet_ticks: 0,
+            cue: BaseCue::default(),
+            cue_rule: CueRule::from_model(&m),
+            launches: Vec::new(),
             t: 0.0,
             ray_dirs: ray_dirs(),
             observed: None,
@@ -205,12 +214,6 @@ impl<A: Algorithm> Trial<A> {
             .map(|i| swarm.bodies[i].pos.xy());
         self.coverage.tick(&scene.map, airborne);
         self.record_frame();
-    }
-
-    /// Whether a robot still waits below the base to take off (and the search goes on).
-    fn launches_due(&self) -> bool {
-        let over = self.msgs[0].says_land_here();
-        !over && self.swarm.life.contains(&Life::Waiting)
     }
 
     /// Books this tick's time, and its beacons' seconds, to its phase of the search.

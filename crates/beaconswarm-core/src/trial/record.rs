@@ -48,7 +48,8 @@ impl<A: Algorithm> Trial<A> {
     /// The trial's metrics, ended for `reason`.
     pub(super) fn finish(mut self, reason: EndReason) -> TrialResult {
         let (energy, flight_time) = self.swarm_energy();
-        let replay = self.recorder.take().map(|r| r.finish());
+        let launches = std::mem::take(&mut self.launches);
+        let replay = self.recorder.take().map(|r| r.finish(&launches));
         let beacons = self.beacon_states();
         let cov = &self.coverage.coverage;
         let c = self.counts;
@@ -87,6 +88,7 @@ impl<A: Algorithm> Trial<A> {
             ),
             algorithm: std::mem::take(&mut self.algorithm),
             beacons,
+            launches,
             replay,
         }
     }

@@ -4,7 +4,7 @@
 
 use super::{BeaconParams, ExplorerParams};
 use crate::params::{
-    ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, WaitStart, DEFAULT_ILP_S,
+    DetachCue, ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, WaitStart, DEFAULT_ILP_S,
 };
 
 impl BeaconParams {
@@ -31,6 +31,10 @@ impl BeaconParams {
             frontier_patience_min_s: b.frontier_patience_min_s,
             silence_timeout_s: b.silence_timeout_s,
             repair: b.repair,
+            ask_k: m.launch.policy.request_thresholds(&m.launch).0,
+            relay_k: m.launch.policy.request_thresholds(&m.launch).1,
+            quiet_detach: b.detach_cue == DetachCue::Quiet,
+            quiet_announce_s: b.quiet_announce_s,
         }
     }
 }

@@ -82,6 +82,17 @@ pub struct BeaconParams {
     /// A beacon that declares a neighbour failed asks for a replacement in its place
     /// (false: it treats the place as searched, and what lay beyond is cut off).
     pub repair: bool,
+    /// The demand launch's request (docs/model.md, "Launching by need"): a frontier
+    /// asks only while it hears fewer than this many explorers; 0: no request is ever sent.
+    pub ask_k: u16,
+    /// A beacon relays a deeper link's request towards the base only while it hears
+    /// fewer than this many explorers (`u16::MAX`: whatever it hears).
+    pub relay_k: u16,
+    /// The quiet cue of the detach wait: an eligible beacon detaches once it hears no
+    /// explorer, instead of after one ILP.
+    pub quiet_detach: bool,
+    /// The quiet cue's least wait (s): its links must hear it redeploying before it leaves.
+    pub quiet_announce_s: f64,
 }
 
 /// A beacon's own memory.
@@ -95,6 +106,8 @@ pub struct BeaconMemory {
     pub redeploying: bool,
     pub open_space: bool,
     pub dir: Dir,
+    /// The demand launch's request: sent towards the base (always false unless on).
+    pub demand: bool,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
     pub links: [u32; 4],
     /// The directions labelled empty and unblocked: where this frontier wants a beacon.
@@ -150,6 +163,7 @@ impl BeaconMemory {
             redeploying: false,
             open_space: false,
             dir: 0,
+            demand: false,
             links: [u32::MAX; 4],
             empty: [false; 4],
             link_msgs: [Message::default(); 4],
@@ -174,6 +188,7 @@ impl BeaconMemory {
             rev: self.rev,
             room_rev: self.room_rev,
             goal_cm: 0,
+            demand: self.demand,
         }
     }
 }
@@ -217,6 +232,8 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         !frontier && !has_deeper_unblocked(mem, &labels, &blocked)
     };
     mem.dir = choose_direction(mem, &labels, empty, &blocked, p).unwrap_or(mem.dir);
+    let explorers = obs.heard.iter().filter(|h| !h.msg.beacon).count();
+    mem.demand = p.ask_k > 0 && requests(mem, &labels, explorers, p);
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
@@ -235,14 +252,33 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
         .heard
         .iter()
         .any(|h| !h.msg.beacon && h.rel.norm() < p.detach_clearance_m);
+    let ready = if p.quiet_detach {
+        explorers == 0 && mem.wait_s + 1e-9 >= p.quiet_announce_s
+    } else {
+        mem.wait_s + 1e-9 >= p.ilp_s
+    };
     BeaconDecision {
         msg: mem.message(),
-        detach: eligible && mem.wait_s + 1e-9 >= p.ilp_s && !explorer_near,
+        detach: eligible && ready && !explorer_near,
         wants_detach: eligible,
         pending: eligible || patient,
         gave_up,
         lost: failed.map(|l| l.last.source),
     }
+}
+
+/// Whether this beacon sends the demand launch's request towards the base, hearing
+/// `explorers` explorers: it asks itself (its desired direction points at its own empty
+/// place) while it hears fewer than `ask_k`, or a deeper link (higher known forwards
+/// hop-count) sends a request and it hears fewer than `relay_k` (fewer: none is on its
+/// way here). Requests flow only towards lower forwards hop-counts, so they cannot
+/// circle in a loop, and reach the base within a tick per hop.
+fn requests(mem: &BeaconMemory, labels: &[Label; 4], explorers: usize, p: &BeaconParams) -> bool {
+    let asks = mem.empty[usize::from(mem.dir & 3)] && explorers < usize::from(p.ask_k);
+    let relayed = mem.fwd > 0
+        && explorers < usize::from(p.relay_k)
+        && lattice(labels).any(|m| m.demand && m.fwd > mem.fwd);
+    asks || relayed
 }
 
 /// A link silent past the timeout. A young one is simply gone: one of the two may

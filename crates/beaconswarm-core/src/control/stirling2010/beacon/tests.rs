@@ -36,6 +36,7 @@ fn msg(fwd: u8, dir: Dir, redeploying: bool) -> Message {
         rev: 0,
         room_rev: 0,
         goal_cm: 0,
+        demand: false,
     }
 }
 
