@@ -167,6 +167,20 @@ class BeaconState:
 
 
 @dataclass(frozen=True)
+class Launch:
+    """One take-off and why (docs/model.md, "Launching by need")."""
+
+    robot: int
+    t_s: float
+    policy: str
+    # Explorers the base beacon heard at its last step, and the policy's k (cue policies).
+    heard: int
+    k: int | None = None
+    # Demand and gated: the link the request came through (N, E, S, W) or "base".
+    request_from: str | None = None
+
+
+@dataclass(frozen=True)
 class FailedRobot:
     """A robot that failed: when, where it fell, and what it was then."""
 
@@ -308,6 +322,8 @@ class TrialResult:
     # launching, redeploy_wait, searching, patience, settle (None from older cores).
     time_parts_s: Mapping[str, float] | None = None
     beacon_parts_s: Mapping[str, float] | None = None
+    # Every take-off, in order, and why (empty from older cores).
+    launches: tuple[Launch, ...] = ()
     # The core's replay (None unless the config asked for one); `frames()` gives arrays.
     replay: Mapping[str, Any] | None = None
 
@@ -322,6 +338,7 @@ class TrialResult:
                            "frontier_dirs": tuple(b["frontier_dirs"])})
             for b in d["beacons"])
         values.setdefault("algorithm", str(_DEFAULTS["algorithm"]))
+        values["launches"] = tuple(Launch(**x) for x in d.get("launches") or ())
         if d.get("faults") is not None:
             values["faults"] = Faults.from_dict(d["faults"])
         return cls(**values)

@@ -36,6 +36,20 @@ def swarm_text(m: dict[str, Any]) -> str:
     return text
 
 
+def launches_text(m: dict[str, Any]) -> str | None:
+    """The take-offs: how many, by which policy, when the first and the last."""
+    launches = m.get("launches")
+    if not launches:
+        return None
+    policy, times = launches[0]["policy"], [x["t_s"] for x in launches]
+    k = launches[0].get("k")
+    rule = policy.replace("_", " ") + ("" if k is None else f" (k = {k})")
+    text = f"{len(launches)} take-offs by {rule}, at {times[0]:.1f} to {times[-1]:.1f} s"
+    if len(times) > 1:
+        text += f", {(times[-1] - times[0]) / (len(times) - 1):.1f} s apart on average"
+    return text
+
+
 def faults_text(m: dict[str, Any]) -> str | None:
     """The failures and their repair, if any robot failed or a link was declared lost."""
     f = m.get("faults")
@@ -64,6 +78,9 @@ def print_metrics(m: dict[str, Any]) -> None:
             f"beacon {e['beacon'] / 1000:.2f}, ground {e['ground'] / 1000:.2f})",
         ),
     ]
+    launches = launches_text(m)
+    if launches:
+        rows.insert(3, ("launches", launches))
     faults = faults_text(m)
     if faults:
         rows.append(("failures", faults))

@@ -24,7 +24,7 @@ else:  # pragma: no cover - exercised on Python 3.10 only
 KINDS = ("corridor", "open", "mixed")
 LEVELS = ("low", "medium", "high")
 BEACON_MODES = ("ceiling", "hover", "land")
-TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "groups"}
+TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "pair_ilps", "groups"}
 GROUP_KEYS = {
     "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
     "trials", "time_cap_s", "description", "size", "model", "algorithm", "profile",
@@ -66,6 +66,8 @@ class Condition:
     model: study_model.Assignment = ()
     algorithm: str | None = None
     profile: str | None = None
+    # The study's `pair_ilps`: trials of every ILP fly the same buildings (seeds leave it out).
+    ilp_paired: bool = False
 
     @property
     def level(self) -> str:
@@ -83,8 +85,9 @@ class Condition:
         """A canonical string of what is simulated (not the labels); seeds hash it.
 
         `paired` leaves out what conditions compared paired differ in: the beacon mode, the
-        model values, the algorithm and the profile. Those come last and only when given,
-        so the keys of conditions without them are those of earlier versions.
+        model values, the algorithm and the profile, and the ILP in a study that pairs
+        ILPs. Those come last and only when given, so the keys of conditions without them
+        are those of earlier versions.
         """
         if self.map_text is not None:
             digest = hashlib.blake2b(self.map_text.encode(), digest_size=8).hexdigest()
@@ -94,7 +97,9 @@ class Condition:
                      f"obstacles={self.obstacles}"]
             if self.size:
                 parts.append("size=" + ",".join(f"{k}:{v}" for k, v in self.size))
-        parts += [f"robots={self.robots}", f"ilp_s={self.ilp_s!r}"]
+        parts.append(f"robots={self.robots}")
+        if not (paired and self.ilp_paired):
+            parts.append(f"ilp_s={self.ilp_s!r}")
         if not paired:
             parts.append(f"beacon_mode={self.beacon_mode}")
         if self.time_cap_s is not None:
@@ -222,6 +227,7 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
     defaults = {
         "trials": check.positive_int(doc.get("trials", 100), "trials"),
         "time_cap_s": _optional_number(check, doc, "time_cap_s", None, ""),
+        "ilp_paired": _flag(check, doc.get("pair_ilps", False), "pair_ilps"),
     }
     if trials_override is not None:
         defaults["trials"] = check.positive_int(trials_override, "--trials")
@@ -236,6 +242,13 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
                                         trials_override is not None)
     return Study(name=name, path=source, base_seed=base_seed,
                  conditions=tuple(conditions), text=text)
+
+
+def _flag(check: _Checker, value: Any, key: str) -> bool:
+    """A true or false."""
+    if not isinstance(value, bool):
+        raise check.fail(key, f"expected true or false, got {value!r}")
+    return value
 
 
 def _study_name(check: _Checker, name: Any) -> str:
@@ -294,6 +307,7 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
         "time_cap_s": time_cap_s,
         "trials": trials,
         "size": _size(check, table.get("size", {}), f"{where}size", kind),
+        "ilp_paired": defaults["ilp_paired"],
     }
     _levels_apply(check, table, kind, where)
     ilps = check.ilps(table["ilp_s"], f"{where}ilp_s")

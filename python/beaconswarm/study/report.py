@@ -13,6 +13,8 @@ from typing import Any, TypeVar
 import pandas as pd
 
 from beaconswarm.study import (
+    adaptive,
+    adaptive_figures,
     compare,
     departures,
     factors,
@@ -52,6 +54,7 @@ class Tables:
     comparisons: list[Any]
     failures: list[Any]
     departures: list[Any]
+    adaptive: adaptive.Analysis | None = None
 
 
 def compute(store: Store, frame: pd.DataFrame) -> Tables:
@@ -73,10 +76,13 @@ def compute(store: Store, frame: pd.DataFrame) -> Tables:
     report.failures = [failures.describe(f) for f in swept_faults]
     report.skipped += [f"failure figure for {f.family}: no finished trials"
                        for f in swept_faults if not len(f.rows)]
-    census = departures.census_trials(store.rows())
+    rows = store.rows()
+    census = departures.census_trials(rows)
     census_rows = departures.census_rows(census) if departures.is_census(census) else []
     report.departures = departures.describe(census_rows)
-    return Tables(frame, summary, report, swept, compared, swept_faults, census_rows)
+    by_need = adaptive.analyse(adaptive.adaptive_trials(rows))
+    report.adaptive = adaptive.describe(by_need)
+    return Tables(frame, summary, report, swept, compared, swept_faults, census_rows, by_need)
 
 
 def build_report(store: Store, out: Path) -> Report:
@@ -97,6 +103,7 @@ def write_tables(tables: Tables, out: Path, skipped: list[str]) -> list[str]:
     paths += compare.write_csv(tables.comparisons, out)
     paths += failures.write_csv(tables.failures, out)
     paths += departures.write_csv(tables.departures, out)
+    paths += adaptive.write_csv(tables.adaptive, out)
     return paths
 
 
@@ -110,6 +117,7 @@ def draw_figures(tables: Tables, out: Path, skipped: list[str]) -> list[str]:
     drawn = [f for f in tables.failures if len(f.rows)]  # the tables noted the others
     for f in capped(drawn, "figures of robot failures", "failures.csv", skipped):
         paths += section_figures.failure_figure(f, out, skipped)
+    paths += adaptive_figures.figures(tables.adaptive, out)
     return paths
 
 

@@ -6,7 +6,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from beaconswarm.study import departures
+from beaconswarm.study import adaptive, departures
 
 if TYPE_CHECKING:
     from beaconswarm.study.tables import Report
@@ -179,6 +179,7 @@ def write(report: Report, path: Path) -> str:
     lines += comparison_sections(report)
     lines += failure_sections(report)
     lines += departures.markdown(report.departures)
+    lines += adaptive.markdown(report.adaptive)
     lines += ["## Files", ""] + [f"- `{Path(f).name}`" for f in report.files] + [""]
     lines += ["## Skipped (not enough data, or an optional package missing)", ""]
     lines += [f"- {s}" for s in report.skipped] or ["- nothing"]

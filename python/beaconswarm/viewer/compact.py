@@ -8,6 +8,7 @@ only needs what changes, so the encoding keeps, per frame:
 * ``st``: ``[i, state, dir, fwd, rev, ...]`` for robots whose state, desired
   direction or hop-counts changed (frame 0 lists every robot);
 * ``cov``: the newly seen raster cells, sorted, delta-encoded;
+* ``launches``: every take-off and why, as the core lists them (newer replays only);
 
 and the per-frame scalars as delta-encoded integers: ``t`` in ms, ``coverage``
 in units of 1e-5, ``collisions``, ``energy`` in 0.1 J and ``flying``.
@@ -152,6 +153,7 @@ def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
         "collisions": _deltas((f["collisions"] for f in frames), 1),
         "energy": _deltas((f["energy_j"] for f in frames), 10),
         "flying": _deltas((f["flying"] for f in frames), 1),
+        "launches": list(replay.get("launches", [])),
     }
 
 
@@ -200,5 +202,7 @@ def expand_replay(c: dict[str, Any]) -> dict[str, Any]:
     replay = {"version": FORMAT_VERSION, "hz": float(c["hz"]), "cell_m": float(c["cell_m"]),
               "camera_radius_m": float(c.get("camera_m", 3.5)), "map": list(c["map"]),
               "coverage_grid": dict(c["grid"]), "robots": int(c["robots"]), "frames": frames}
+    if c.get("launches"):
+        replay["launches"] = list(c["launches"])
     validate_replay(replay)
     return replay

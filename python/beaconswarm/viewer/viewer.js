@@ -25,7 +25,8 @@
     arrow: "rgba(31, 36, 48, 0.85)",
     label: "#1f2430",
     curveCoverage: "#20aaa0",
-    curveEnergy: "#e8590c"
+    curveEnergy: "#e8590c",
+    launch: "rgba(240, 140, 0, 0.9)"
   };
   var STATE_COLORS = [COLORS.waiting, COLORS.explorer, COLORS.beacon, COLORS.redeploying,
                       COLORS.failed];
@@ -637,6 +638,75 @@
     if (String(k) !== ui.slider.value) ui.slider.value = String(k);
     drawCurve(curves.coverage, k);
     drawCurve(curves.energy, k);
+    updateLaunches();
+  }
+
+  /* ---------- launches: when each robot took off, and why ---------- */
+
+  var LAUNCHES = (payload.replay.launches || []).slice().sort(function (a, b) { return a.t_s - b.t_s; });
+  var LAUNCH_RING_S = 3; /* a robot that took off is ringed for its first 3 s */
+  var LINKS = { N: "north", E: "east", S: "south", W: "west" };
+
+  function plural(n, word) { return n + " " + word + (n === 1 ? "" : "s"); }
+
+  function launchReason(l) {
+    /* why the robot took off, in the words of its launch policy (docs/model.md) */
+    var heard = "the base heard " + plural(l.heard, "explorer");
+    var from = l.request_from === "base" ? "the base itself asked for a beacon beside it"
+      : "a frontier's request reached the base through its " + (LINKS[l.request_from] || "?") + " link";
+    switch (l.policy) {
+      case "staggered": return "its turn: robot " + l.robot + " \u00d7 the inter-launch period";
+      case "all_at_once": return "every robot takes off at once";
+      case "one_at_a_time": return "the robot before it had attached or landed";
+      case "density": return heard + ", fewer than k = " + l.k + ", and the take-off spot was clear";
+      case "demand": return from + " (no beacon on the way heard " + l.k + " explorers); " + heard;
+      case "gated": return from + ", and " + heard + ", fewer than k = " + l.k;
+      default: return l.policy;
+    }
+  }
+
+  function buildLaunches() {
+    var list = el("launches");
+    if (!LAUNCHES.length) return;
+    el("launch-card").hidden = false;
+    el("launch-count").textContent = "(" + LAUNCHES.length + ", " + LAUNCHES[0].policy.replace(/_/g, " ") + ")";
+    LAUNCHES.forEach(function (l) {
+      var li = document.createElement("li");
+      li.textContent = fmtTime(l.t_s) + " \u00b7 robot " + l.robot + ": " + launchReason(l);
+      li.title = "go to " + fmtTime(l.t_s);
+      li.addEventListener("click", function () { seek(l.t_s); });
+      list.appendChild(li);
+    });
+  }
+
+  function launchedBy(t) {
+    var n = 0;
+    while (n < LAUNCHES.length && LAUNCHES[n].t_s <= t + 1e-6) n++;
+    return n;
+  }
+
+  function updateLaunches() {
+    var n = launchedBy(st.t);
+    if (st.panel.launched === n) return;
+    st.panel.launched = n;
+    var items = el("launches").children;
+    for (var j = 0; j < items.length; j++) {
+      items[j].className = j < n ? (j === n - 1 ? "past latest" : "past") : "";
+    }
+    if (n > 0) items[n - 1].scrollIntoView({ block: "nearest" });
+  }
+
+  function drawLaunchRings(robots) {
+    /* a ring round each robot in its first seconds after take-off */
+    var byId = {};
+    robots.forEach(function (r) { byId[r.i] = r; });
+    ctx.lineWidth = 2; ctx.strokeStyle = COLORS.launch;
+    LAUNCHES.forEach(function (l) {
+      var age = st.t - l.t_s, r = byId[l.robot];
+      if (age < 0 || age > LAUNCH_RING_S || !r) return;
+      ctx.beginPath(); ctx.arc(r.px, r.py, r.r + 3 + 6 * age / LAUNCH_RING_S, 0, 2 * Math.PI);
+      ctx.stroke();
+    });
   }
 
   /* ---------- render loop ---------- */
@@ -668,6 +738,7 @@
       drawFailed(robots);
       drawRobots(robots, [0, 1]);
     }
+    drawLaunchRings(robots);
     st.drawn = robots; st.frame = k;
     updatePanel(k);
   }
@@ -812,6 +883,7 @@
     var parts = [];
     if (s.robots !== undefined) parts.push(s.robots + " robots");
     if (s.ilp_s !== undefined) parts.push("ILP " + s.ilp_s + " s");
+    if (LAUNCHES.length && LAUNCHES[0].policy !== "staggered") parts.push("launch: " + LAUNCHES[0].policy.replace(/_/g, " "));
     if (s.seed !== undefined) parts.push("seed " + s.seed);
     if (s.end_reason !== undefined) {
       var at = s.coverage_time_s !== undefined ? " at " + fmtTime(s.coverage_time_s) : "";
@@ -896,6 +968,8 @@
               arrows: ui.showArrows.checked, trails: ui.showTrails.checked },
       view: st.view, ceiling: CEILING_M, zScale: st.geom.zScale, trailSegments: st.trailSegments,
       panel: JSON.parse(JSON.stringify(st.panel)),
+      launches: { total: LAUNCHES.length, past: launchedBy(st.t),
+                  reasons: LAUNCHES.map(launchReason) },
       robots: st.drawn.map(function (r) { return Object.assign({}, r); })
     };
   }
@@ -908,6 +982,7 @@
 
   function init() {
     el("summary").textContent = describe(payload.summary || {});
+    buildLaunches();
     drawLegend();
     bindControls();
     computeGeometry();

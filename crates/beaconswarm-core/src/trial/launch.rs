@@ -54,6 +54,7 @@ impl BaseCue {
 pub struct CueRule {
     policy: LaunchPolicy,
     density_k: u16,
+    demand_k: u16,
     gated_k: u16,
 }
 
@@ -63,7 +64,18 @@ impl CueRule {
         CueRule {
             policy: m.launch.policy,
             density_k: m.launch.density_k,
+            demand_k: m.launch.demand_k,
             gated_k: m.launch.gated_k,
+        }
+    }
+
+    /// The policy's k (None for the schedule policies).
+    pub fn k(&self) -> Option<u16> {
+        match self.policy {
+            LaunchPolicy::Density => Some(self.density_k),
+            LaunchPolicy::Demand => Some(self.demand_k),
+            LaunchPolicy::Gated => Some(self.gated_k),
+            _ => None,
         }
     }
 
@@ -101,6 +113,10 @@ pub struct Launch {
     pub policy: LaunchPolicy,
     /// Explorers the base heard at its last step (the density cue).
     pub heard: u16,
+    /// Density and gated: the threshold k the base's count was below; demand: the
+    /// request's k (explorers a beacon may hear and still pass it on).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub k: Option<u16>,
     /// Demand and gated: the link the request came through ("N", "E", "S", "W"), or
     /// "base" when the base itself asked; absent under the other policies.
     #[serde(skip_serializing_if = "Option::is_none")]
@@ -108,14 +124,16 @@ pub struct Launch {
 }
 
 impl Launch {
-    /// The record of robot `robot` taking off at `t` under `policy` on `cue`.
-    fn new(robot: usize, t: f64, policy: LaunchPolicy, cue: &BaseCue) -> Launch {
+    /// The record of robot `robot` taking off at `t` under `rule`'s policy on `cue`.
+    fn new(robot: usize, t: f64, rule: &CueRule, cue: &BaseCue) -> Launch {
         let names = ["N", "E", "S", "W", "base"];
+        let policy = rule.policy;
         Launch {
             robot,
             t_s: (t * 1000.0).round() / 1000.0,
             policy,
             heard: cue.explorers,
+            k: rule.k(),
             request_from: policy
                 .relays_requests()
                 .then(|| names[usize::from(cue.request_from.min(4))]),
@@ -224,7 +242,7 @@ impl<A: Algorithm> Trial<A> {
             if policy.due(i, self.t, self.ilp_s, before, go) && self.spot_clear(i) {
                 self.swarm.take_off(i, self.alg.explorer(), self.t);
                 self.launches
-                    .push(Launch::new(i, self.t, policy, &self.cue));
+                    .push(Launch::new(i, self.t, &self.cue_rule, &self.cue));
             }
             if policy.cued() {
                 break;
