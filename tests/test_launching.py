@@ -10,14 +10,13 @@ import math
 
 import numpy as np
 import pytest
-from playwright.sync_api import sync_playwright
 
 from beaconswarm import core
 from beaconswarm.study import adaptive, optimal
 from beaconswarm.study.config import parse_study
 from beaconswarm.viewer import write_replay_html
 from beaconswarm.viewer.compact import compact_replay, expand_replay
-from test_viewer import CHROMIUM, CHROMIUM_ARGS, Page, make_fixture_result
+from test_viewer import Page, browser, make_fixture_result  # noqa: F401 (a fixture)
 
 POLICIES = ("density", "demand", "gated")
 
@@ -64,15 +63,7 @@ def test_the_compact_replay_keeps_the_take_offs():
     assert "launches" not in expand_replay(compact_replay(old)), "old replays stay as they were"
 
 
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
-
-
-def test_the_viewer_lists_every_take_off_and_why(browser, tmp_path):
+def test_the_viewer_lists_every_take_off_and_why(browser, tmp_path):  # noqa: F811
     result = trial("density")
     page = Page(browser, write_replay_html(result, tmp_path / "density.html"))
     try:
@@ -98,7 +89,7 @@ def test_the_viewer_lists_every_take_off_and_why(browser, tmp_path):
         old.context.close()
 
 
-def test_the_viewer_names_the_request_of_demand(browser, tmp_path):
+def test_the_viewer_names_the_request_of_demand(browser, tmp_path):  # noqa: F811
     result = trial("demand")
     page = Page(browser, write_replay_html(result, tmp_path / "demand.html"))
     try:
@@ -196,20 +187,30 @@ def test_gaps_to_the_front_and_the_verdicts():
     ilps = np.array([6.0, 12.0, 24.0])
     curve = adaptive.front(ilps, np.array([100.0, 200.0, 400.0]),
                            np.array([50.0, 40.0, 45.0]))
-    de, dt = adaptive.gaps(curve, np.array([200.0, 150.0, 90.0]), np.array([35.0, 45.0, 60.0]))
+    de, dt = adaptive.gaps(curve, np.array([200.0, 150.0, 90.0]), np.array([35.0, 45.0, 45.0]))
     assert de[0] == pytest.approx(-5.0), "less energy than the front at its time"
     assert math.isnan(dt[0]), "less energy than any fixed ILP: no time to compare with"
     assert de[1] == pytest.approx(0.0, abs=0.1), "on the front between 6 and 12 s"
-    assert math.isnan(de[2]) and dt[2] == pytest.approx(-10.0), "faster than every ILP"
+    assert math.isnan(de[2]), "faster than every ILP: no energy at its time"
+    assert dt[2] == pytest.approx(-60.0, abs=0.5), "60 s faster than the front at 45 kJ"
+    de, dt = adaptive.gaps(curve, np.array([80.0]), np.array([70.0]))
+    assert math.isnan(de[0]) and math.isnan(dt[0]), "outside the front's span: no gap"
     p = adaptive.Point(env="e", setting="s", policy="gated", k=1, detach="quiet", ilp_s=6,
                        n=10, time_s=1, energy_kj=1, collisions=0, coverage=1, complete=1,
-                       launched=1, spent=0, over_50_collisions=0, time_caps=0)
+                       launched=1, hold_s=0, redeploy_s=0, spent=0, over_50_collisions=0,
+                       time_caps=0)
+    span = (100.0, 400.0, 40.0, 50.0)
     p.energy_gap_kj, p.time_gap_s = (-5.0, -8.0, -2.0), None
-    assert adaptive.verdict(p, False) == "beyond"
+    assert adaptive.verdict(p, span) == "beyond"
     p.energy_gap_kj, p.time_gap_s = (3.0, 1.0, 5.0), (20.0, 5.0, 30.0)
-    assert adaptive.verdict(p, False) == "behind"
+    assert adaptive.verdict(p, span) == "behind"
     p.energy_gap_kj = (1.0, -1.0, 3.0)
-    assert adaptive.verdict(p, False) == "on"
+    assert adaptive.verdict(p, span) == "on"
+    p.energy_gap_kj = p.time_gap_s = None
+    p.time_s, p.energy_kj = 80.0, 70.0
+    assert adaptive.verdict(p, span) == "faster, costlier"
+    p.energy_kj = 30.0
+    assert adaptive.verdict(p, span) == "beyond", "faster and cheaper than every fixed ILP"
     assert adaptive.classify((-0.2, -0.4, -0.1)) == "better"
     assert adaptive.classify((0.1, -0.1, 0.3)) == "matches"
     assert adaptive.classify((0.5, 0.2, 0.9)) == "worse"

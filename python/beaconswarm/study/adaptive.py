@@ -10,7 +10,10 @@ time to complete against energy (with collisions beside it):
 - the **front** is the fixed ILPs' curve (means, joined linearly between the measured
   ILPs); a point lies *beyond* it when it needs less energy than the front at its time,
   or less time than the front at its energy, with a 95 % interval below zero; *behind*
-  when every such gap is above zero; *on* it otherwise;
+  when every such gap is above zero; *on* it otherwise; a point whose time and energy
+  both lie outside the front's span has no gap: it is beyond (or behind) the whole front
+  if faster and cheaper (slower and costlier) than every fixed ILP, else it trades time
+  for energy past the front's end (`faster, costlier` or `slower, cheaper`);
 - the **regret** of a point is its weighted objective less the best fixed ILP's, on the
   scale of `study optimal-ilp` (its cubic interpolation of the fixed means, each
   objective normalised to [0, 1] over the fixed ILPs, its default weights), so that a
@@ -104,6 +107,8 @@ class Point:
     coverage: float
     complete: float
     launched: float
+    hold_s: float  # flight held near a place, and flight after a redeployment (s, means)
+    redeploy_s: float
     spent: int
     over_50_collisions: int
     time_caps: int
@@ -232,14 +237,17 @@ def front(ilps: np.ndarray, time: np.ndarray, energy: np.ndarray
 
 def gaps(curve: tuple[np.ndarray, np.ndarray], time: np.ndarray, energy: np.ndarray
          ) -> tuple[np.ndarray, np.ndarray]:
-    """Each point's energy less the front's least energy at no more time, and its time less
-    the front's least time at no more energy (NaN where the front has no such place)."""
+    """Each point's energy less the front's at equal time (the least energy of the curve
+    at no more time), and its time less the front's at equal energy (the least time at no
+    more energy); NaN where the point's time, or energy, lies outside the curve's span."""
     ft, fe = curve
     inf = np.inf
     at_time = np.where(ft[None, :] <= time[:, None], fe[None, :], inf).min(axis=1)
     at_energy = np.where(fe[None, :] <= energy[:, None], ft[None, :], inf).min(axis=1)
-    de = np.where(np.isfinite(at_time), energy - at_time, np.nan)
-    dt = np.where(np.isfinite(at_energy), time - at_energy, np.nan)
+    in_time = (time >= ft.min()) & (time <= ft.max())
+    in_energy = (energy >= fe.min()) & (energy <= fe.max())
+    de = np.where(in_time, energy - at_time, np.nan)
+    dt = np.where(in_energy, time - at_energy, np.nan)
     return de, dt
 
 
@@ -253,28 +261,38 @@ def _interval(point: float, draws: np.ndarray) -> tuple[float, float, float] | N
     return float(point), float(low), float(high)
 
 
-def verdict(p: Point, beyond_all: bool) -> str:
-    """`beyond`, `on` or `behind` the front, from the gaps' intervals."""
+def verdict(p: Point, span: tuple[float, float, float, float]) -> str:
+    """`beyond`, `on` or `behind` the front, from the gaps' intervals; outside the
+    front's span (`span`: its least and most time, least and most energy) with neither
+    gap, `beyond` if faster and cheaper than every fixed ILP, `behind` if slower and
+    costlier, else `faster, costlier` or `slower, cheaper` (no point to compare with)."""
     known = [g for g in (p.energy_gap_kj, p.time_gap_s) if g is not None]
-    if beyond_all or any(g[2] < 0 for g in known):
+    if known:
+        if any(g[2] < 0 for g in known):
+            return "beyond"
+        return "behind" if all(g[1] > 0 for g in known) else "on"
+    t_min, t_max, e_min, e_max = span
+    faster, cheaper = p.time_s < t_min, p.energy_kj < e_min
+    slower, costlier = p.time_s > t_max, p.energy_kj > e_max
+    if faster and cheaper:
         return "beyond"
-    if known and all(g[1] > 0 for g in known):
+    if slower and costlier:
         return "behind"
-    return "on"
+    return "faster, costlier" if faster else "slower, cheaper" if slower else "on"
 
 
 def _point(env: str, setting: Setting, ilp_s: float, cells: dict[int, Trial],
            seeds: list[int]) -> Point:
     """A point's means and livelock counts over the environment's common buildings."""
     ts = [cells[s] for s in seeds]
-    mean = {k: float(np.mean([t.values[k] for t in ts])) for k in ("time", "energy",
-                                                                   "collisions", "launched")}
+    mean = {k: float(np.mean([t.values[k] for t in ts])) for k in (*OBJECTIVES, *MECHANISM[3:])}
     return Point(env=env, setting=setting.label(), policy=setting.policy, k=setting.k,
                  detach=setting.detach, ilp_s=ilp_s, n=len(ts), time_s=mean["time"],
                  energy_kj=mean["energy"], collisions=mean["collisions"],
                  coverage=float(np.mean([t.coverage for t in ts])),
                  complete=float(np.mean([t.complete for t in ts])),
-                 launched=mean["launched"], spent=sum(t.spent for t in ts),
+                 launched=mean["launched"], hold_s=mean["hold_s"],
+                 redeploy_s=mean["redeploy_s"], spent=sum(t.spent for t in ts),
                  over_50_collisions=sum(t.values["collisions"] > departures.COLLISIONS_LIVELOCK
                                         for t in ts),
                  time_caps=sum(t.capped for t in ts))
@@ -316,14 +334,15 @@ def _place(env: Environment, ilps: np.ndarray, fixed_values: np.ndarray,
         de, dt = gaps(front(ilps, fm[:, 0], fm[:, 1]), pm[:, 0], pm[:, 1])
         draws.append(np.array([regret, de, dt]))
     first, rest = draws[0], np.array(draws[1:])
-    t_min, e_min = fixed_values[:, 0].mean(axis=1).min(), fixed_values[:, 1].mean(axis=1).min()
+    means = fixed_values.mean(axis=2)
+    span = (means[:, 0].min(), means[:, 0].max(), means[:, 1].min(), means[:, 1].max())
     for i, p in enumerate(env.points):
         p.regret = _interval(first[0][i], rest[:, 0, i]) or (first[0][i], math.nan, math.nan)
         if p.policy == BASELINE:
             continue
         p.energy_gap_kj = _interval(first[1][i], rest[:, 1, i])
         p.time_gap_s = _interval(first[2][i], rest[:, 2, i])
-        p.verdict = verdict(p, p.time_s < t_min and p.energy_kj < e_min)
+        p.verdict = verdict(p, span)
 
 
 def explain(env: Environment, trials: list[Trial], chosen: str) -> None:
@@ -401,7 +420,8 @@ def write_csv(analysis: Analysis | None, out: Path) -> list[str]:
     with open(points, "w", newline="") as f:
         w = csv.writer(f)
         w.writerow(["environment", "setting", "policy", "k", "detach", "ilp_s", "n", "time_s",
-                    "energy_kj", "collisions", "coverage", "complete", "launched", "spent",
+                    "energy_kj", "collisions", "coverage", "complete", "launched", "hold_s",
+                    "redeploy_s", "spent",
                     "over_50_collisions", "time_caps", "energy_gap_kj", "energy_gap_low",
                     "energy_gap_high", "time_gap_s", "time_gap_low", "time_gap_high",
                     "front", "regret", "regret_low", "regret_high"])
@@ -409,7 +429,7 @@ def write_csv(analysis: Analysis | None, out: Path) -> list[str]:
             for p in e.points:
                 w.writerow([e.env, p.setting, p.policy, p.k, p.detach, p.ilp_s, p.n, p.time_s,
                             p.energy_kj, p.collisions, p.coverage, p.complete, p.launched,
-                            p.spent, p.over_50_collisions, p.time_caps,
+                            p.hold_s, p.redeploy_s, p.spent, p.over_50_collisions, p.time_caps,
                             *_triple(p.energy_gap_kj), *_triple(p.time_gap_s), p.verdict,
                             *p.regret])
     envs = [e.env for e in analysis.environments]
@@ -503,10 +523,13 @@ def markdown(data: dict[str, Any]) -> list[str]:
     weights = ", ".join(f"{k}={v:g}" for k, v in analysis.weights.items())
     lines = ["## Launching by need (adaptive launch policies)", "",
              "Every point of an environment flies the same buildings. The front: the fixed "
-             "ILPs' means joined linearly; a point's energy at equal time is its energy less "
-             "the front's least energy at no more time, its time at equal energy likewise; "
-             "`beyond` the front when one of them has its 95 % interval below 0, `behind` "
-             "when all lie above. Regret: the weighted objective less the best fixed ILP's, "
+             "ILPs' means joined linearly. A point's energy at equal time is its energy less "
+             "the front's least energy at no more time (where its time lies within the "
+             "front's), its time at equal energy likewise; `beyond` the front when one of "
+             "them has its 95 % interval below 0, `behind` when all lie above; with "
+             "neither, `beyond` (`behind`) if faster and cheaper (slower and costlier) than "
+             "every fixed ILP, else `faster, costlier` or `slower, cheaper` than the "
+             "front's ends. Regret: the weighted objective less the best fixed ILP's, "
              f"on `study optimal-ilp`'s scale (weights {weights}; cubic interpolation of the "
              "fixed means, each objective normalised to [0, 1] over the fixed ILPs), so that "
              "below 0 beats the best fixed ILP chosen in hindsight. Intervals: percentile "
