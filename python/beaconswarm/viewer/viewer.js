@@ -693,7 +693,14 @@
     for (var j = 0; j < items.length; j++) {
       items[j].className = j < n ? (j === n - 1 ? "past latest" : "past") : "";
     }
-    if (n > 0) items[n - 1].scrollIntoView({ block: "nearest" });
+    if (n > 0) keepInView(el("launches"), items[n - 1]);
+  }
+
+  function keepInView(list, item) {
+    /* scroll the list alone (scrollIntoView would scroll the side panel too) */
+    var top = item.offsetTop, bottom = top + item.offsetHeight;
+    if (top < list.scrollTop) list.scrollTop = top;
+    else if (bottom > list.scrollTop + list.clientHeight) list.scrollTop = bottom - list.clientHeight;
   }
 
   function drawLaunchRings(robots) {
