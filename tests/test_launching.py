@@ -195,6 +195,8 @@ def test_gaps_to_the_front_and_the_verdicts():
     assert dt[2] == pytest.approx(-60.0, abs=0.5), "60 s faster than the front at 45 kJ"
     de, dt = adaptive.gaps(curve, np.array([80.0]), np.array([70.0]))
     assert math.isnan(de[0]) and math.isnan(dt[0]), "outside the front's span: no gap"
+    de, dt = adaptive.gaps(curve, curve[0][[0, 160]], curve[1][[0, 160]])  # ILP 6 and 12 s
+    assert np.all(de == 0) and np.all(dt == 0), "a fixed ILP's own point lies on the front"
     p = adaptive.Point(env="e", setting="s", policy="gated", k=1, detach="quiet", ilp_s=6,
                        n=10, time_s=1, energy_kj=1, collisions=0, coverage=1, complete=1,
                        launched=1, hold_s=0, redeploy_s=0, spent=0, over_50_collisions=0,

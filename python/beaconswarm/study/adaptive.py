@@ -230,8 +230,9 @@ def _optimum(ilps: np.ndarray, means: np.ndarray, weights: dict[str, float]
 
 def front(ilps: np.ndarray, time: np.ndarray, energy: np.ndarray
           ) -> tuple[np.ndarray, np.ndarray]:
-    """The fixed ILPs' curve in the (time, energy) plane: means joined linearly."""
-    grid = np.linspace(ilps.min(), ilps.max(), FRONT_POINTS)
+    """The fixed ILPs' curve in the (time, energy) plane: means joined linearly (the
+    measured ILPs among its points)."""
+    grid = np.union1d(np.linspace(ilps.min(), ilps.max(), FRONT_POINTS), ilps)
     return np.interp(grid, ilps, time), np.interp(grid, ilps, energy)
 
 
@@ -242,10 +243,12 @@ def gaps(curve: tuple[np.ndarray, np.ndarray], time: np.ndarray, energy: np.ndar
     more energy); NaN where the point's time, or energy, lies outside the curve's span."""
     ft, fe = curve
     inf = np.inf
-    at_time = np.where(ft[None, :] <= time[:, None], fe[None, :], inf).min(axis=1)
-    at_energy = np.where(fe[None, :] <= energy[:, None], ft[None, :], inf).min(axis=1)
-    in_time = (time >= ft.min()) & (time <= ft.max())
-    in_energy = (energy >= fe.min()) & (energy <= fe.max())
+    # A point on a fixed ILP itself (the same trials) must meet that ILP: no rounding away.
+    t_tol, e_tol = 1e-9 * (1 + np.abs(time)), 1e-9 * (1 + np.abs(energy))
+    at_time = np.where(ft[None, :] <= (time + t_tol)[:, None], fe[None, :], inf).min(axis=1)
+    at_energy = np.where(fe[None, :] <= (energy + e_tol)[:, None], ft[None, :], inf).min(axis=1)
+    in_time = (time + t_tol >= ft.min()) & (time - t_tol <= ft.max())
+    in_energy = (energy + e_tol >= fe.min()) & (energy - e_tol <= fe.max())
     de = np.where(in_time, energy - at_time, np.nan)
     dt = np.where(in_energy, time - at_energy, np.nan)
     return de, dt
@@ -362,18 +365,18 @@ def explain(env: Environment, trials: list[Trial], chosen: str) -> None:
 
 
 def regret_table(envs: list[Environment]) -> list[dict[str, Any]]:
-    """Per setting run in every environment: its regret in each, worst first for none."""
+    """Per setting run in every environment: its regret in each; the least worst first."""
     names = [{p.setting for p in e.points} for e in envs]
     common = set.intersection(*names) if names else set()
     rows = []
-    for name in common:
+    for name in sorted(common):
         per = {e.env: next(p for p in e.points if p.setting == name) for e in envs}
         worst = max(p.regret[0] for p in per.values())
         first = next(iter(per.values()))
         rows.append({"setting": name, "policy": first.policy, "worst": worst,
                      "regret": {env: p.regret for env, p in per.items()},
                      "class": {env: classify(p.regret) for env, p in per.items()}})
-    return sorted(rows, key=lambda r: r["worst"])
+    return sorted(rows, key=lambda r: (r["worst"], r["setting"]))  # ties by name: stable
 
 
 def classify(regret: tuple[float, float, float]) -> str:
