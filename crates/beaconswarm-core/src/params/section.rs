@@ -133,6 +133,7 @@ choices!(
     super::AttachRule,
     super::SearchOver,
     super::WaitStart,
+    super::DetachCue,
     super::RedeployDirection,
     super::OpenSpacePhase,
     super::SearchedRule
