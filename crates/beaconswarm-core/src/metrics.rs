@@ -2,11 +2,15 @@
 //! a disc of radius S_r blocked by walls; kept on a fine raster (the area
 //! measure), and per 3 m cell: a cell counts once some part of it was seen
 //! (the cell measure). docs/model.md says which the paper probably used.
+//!
+//! Over a floor plan (a raster world) the squares are laid from its top-left corner
+//! and a square is floor where its centre is: the free area sampled at the squares'
+//! centres. The cells are those of the 3 m lattice over the plan; a cell is floor
+//! where one of its sample points is.
 
 use crate::geom::Vec2;
 use crate::params::{Cameras, Coverage as CoverageParams};
-use crate::sensing::line_of_sight;
-use crate::world::{cell_of, GridMap, CELL_M};
+use crate::world::{cell_of, World, CELL_M};
 
 /// The coverage raster over the whole map.
 #[derive(Clone, Debug)]
@@ -31,19 +35,37 @@ pub const CELL_SAMPLE_M: f64 = 0.1;
 #[derive(Clone, Debug)]
 struct CellCoverage {
     width: usize,
+    height: usize,
+    /// Cells with floor in them: a grid's free cells, a raster's cells with a free sample point.
+    floor: Vec<bool>,
     seen: Vec<bool>,
     free_count: usize,
     seen_count: usize,
 }
 
 impl CellCoverage {
-    fn new(map: &GridMap) -> Self {
+    fn new(map: &World) -> Self {
+        let (width, height) = map.lattice();
+        let floor: Vec<bool> = match map {
+            World::Grid(grid) => (0..width * height)
+                .map(|i| grid.is_free((i % width) as i64, (i / width) as i64))
+                .collect(),
+            World::Raster(_) => (0..width * height)
+                .map(|i| samples(i % width, i / width).any(|p| !map.is_wall_at(p.x, p.y)))
+                .collect(),
+        };
         CellCoverage {
-            width: map.width(),
-            seen: vec![false; map.width() * map.height()],
-            free_count: map.free_count(),
+            width,
+            height,
+            free_count: floor.iter().filter(|&&f| f).count(),
+            floor,
+            seen: vec![false; width * height],
             seen_count: 0,
         }
+    }
+
+    fn is_floor(&self, c: usize, r: usize) -> bool {
+        self.floor[r * self.width + c]
     }
 
     fn is_seen(&self, c: usize, r: usize) -> bool {
@@ -59,38 +81,55 @@ impl CellCoverage {
     }
 }
 
-/// Whether some sample point of cell (c, r), on a `CELL_SAMPLE_M` lattice of
-/// square centres, lies within `radius` of `at` with line of sight.
-fn cell_part_seen(map: &GridMap, c: usize, r: usize, at: Vec2, radius: f64) -> bool {
+/// The sample points of cell (c, r): the centres of a `CELL_SAMPLE_M` lattice of squares.
+fn samples(c: usize, r: usize) -> impl Iterator<Item = Vec2> {
     let n = (CELL_M / CELL_SAMPLE_M).round() as usize;
     let step = CELL_M / n as f64;
+    let (x0, y0) = (c as f64 * CELL_M, r as f64 * CELL_M);
+    (0..n).flat_map(move |j| {
+        let y = y0 + (j as f64 + 0.5) * step;
+        (0..n).map(move |i| Vec2::new(x0 + (i as f64 + 0.5) * step, y))
+    })
+}
+
+/// Whether some sample point of cell (c, r) on the floor lies within `radius` of
+/// `at` with line of sight (on a grid every sample point of a free cell is floor).
+fn cell_part_seen(map: &World, c: usize, r: usize, at: Vec2, radius: f64) -> bool {
     let (x0, y0) = (c as f64 * CELL_M, r as f64 * CELL_M);
     let nearest = Vec2::new(at.x.clamp(x0, x0 + CELL_M), at.y.clamp(y0, y0 + CELL_M));
     if (nearest - at).norm() > radius {
         return false;
     }
-    (0..n).any(|j| {
-        let y = y0 + (j as f64 + 0.5) * step;
-        (0..n).any(|i| {
-            let p = Vec2::new(x0 + (i as f64 + 0.5) * step, y);
-            (p - at).norm() <= radius && line_of_sight(map, at, p)
-        })
+    let raster = map.as_raster().is_some();
+    samples(c, r).any(|p| {
+        (p - at).norm() <= radius
+            && !(raster && map.is_wall_at(p.x, p.y))
+            && map.line_of_sight(at, p)
     })
 }
 
 impl Coverage {
     /// A raster of `res_m` squares over `map`, nothing seen yet.
-    pub fn new(map: &GridMap, res_m: f64) -> Self {
+    pub fn new(map: &World, res_m: f64) -> Self {
         let per_cell = (CELL_M / res_m).round() as usize;
-        let (cols, rows) = (map.width() * per_cell, map.height() * per_cell);
-        let free: Vec<bool> = (0..rows * cols)
-            .map(|i| {
-                map.is_free(
-                    ((i % cols) / per_cell) as i64,
-                    ((i / cols) / per_cell) as i64,
-                )
-            })
-            .collect();
+        let (width, height) = map.lattice();
+        let (cols, rows) = (width * per_cell, height * per_cell);
+        let free: Vec<bool> = match map {
+            World::Grid(grid) => (0..rows * cols)
+                .map(|i| {
+                    grid.is_free(
+                        ((i % cols) / per_cell) as i64,
+                        ((i / cols) / per_cell) as i64,
+                    )
+                })
+                .collect(),
+            World::Raster(_) => (0..rows * cols)
+                .map(|i| {
+                    let x = ((i % cols) as f64 + 0.5) * res_m;
+                    !map.is_wall_at(x, ((i / cols) as f64 + 0.5) * res_m)
+                })
+                .collect(),
+        };
         let free_count = free.iter().filter(|&&f| f).count();
         Coverage {
             res_m,
@@ -107,13 +146,13 @@ impl Coverage {
     }
 
     /// Marks what a camera at `at` with radius `radius` sees, in both measures.
-    pub fn see_disc(&mut self, map: &GridMap, at: Vec2, radius: f64) {
+    pub fn see_disc(&mut self, map: &World, at: Vec2, radius: f64) {
         self.see_squares(map, at, radius);
         self.see_cell_slivers(map, at, radius);
     }
 
     /// The area measure: raster squares whose centre is seen (their cells too).
-    fn see_squares(&mut self, map: &GridMap, at: Vec2, radius: f64) {
+    fn see_squares(&mut self, map: &World, at: Vec2, radius: f64) {
         let r = self.res_m;
         let c0 = ((at.x - radius) / r).floor().max(0.0) as usize;
         let c1 = (((at.x + radius) / r).ceil() as usize).min(self.cols);
@@ -126,7 +165,7 @@ impl Coverage {
                     continue;
                 }
                 let centre = Vec2::new((col as f64 + 0.5) * r, (row as f64 + 0.5) * r);
-                if (centre - at).norm() <= radius && line_of_sight(map, at, centre) {
+                if (centre - at).norm() <= radius && map.line_of_sight(at, centre) {
                     self.seen[i] = true;
                     self.seen_count += 1;
                     self.newly_seen.push(i as u32);
@@ -138,15 +177,15 @@ impl Coverage {
 
     /// The cell measure's finer test, for free cells within reach of which no
     /// raster square's centre has been seen (a seen part thinner than that).
-    fn see_cell_slivers(&mut self, map: &GridMap, at: Vec2, radius: f64) {
+    fn see_cell_slivers(&mut self, map: &World, at: Vec2, radius: f64) {
         let span = |lo: f64, hi: f64, n: usize| {
             let a = cell_of(lo).max(0) as usize;
             let b = (cell_of(hi).max(-1) + 1) as usize;
             a..b.min(n)
         };
-        for r in span(at.y - radius, at.y + radius, map.height()) {
-            for c in span(at.x - radius, at.x + radius, map.width()) {
-                if map.is_free(c as i64, r as i64)
+        for r in span(at.y - radius, at.y + radius, self.cells.height) {
+            for c in span(at.x - radius, at.x + radius, self.cells.width) {
+                if self.cells.is_floor(c, r)
                     && !self.cells.is_seen(c, r)
                     && cell_part_seen(map, c, r, at, radius)
                 {
@@ -199,7 +238,7 @@ pub struct CoverageObserver {
 
 impl CoverageObserver {
     /// The metric of `map` by setting `p`; the base's camera at `base` sees from the start.
-    pub fn new(map: &GridMap, p: &CoverageParams, base: Vec2) -> Self {
+    pub fn new(map: &World, p: &CoverageParams, base: Vec2) -> Self {
         let mut coverage = Coverage::new(map, p.raster_m);
         coverage.see_disc(map, base, p.camera_radius_m);
         CoverageObserver {
@@ -210,12 +249,12 @@ impl CoverageObserver {
     }
 
     /// A robot has attached at `at`: its camera sees.
-    pub fn attached(&mut self, map: &GridMap, at: Vec2) {
+    pub fn attached(&mut self, map: &World, at: Vec2) {
         self.coverage.see_disc(map, at, self.radius_m);
     }
 
     /// One control tick: with every robot's camera counting, the airborne ones see.
-    pub fn tick(&mut self, map: &GridMap, airborne: impl Iterator<Item = Vec2>) {
+    pub fn tick(&mut self, map: &World, airborne: impl Iterator<Item = Vec2>) {
         if self.cameras == Cameras::All {
             for at in airborne {
                 self.coverage.see_disc(map, at, self.radius_m);

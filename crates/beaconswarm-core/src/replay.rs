@@ -2,7 +2,7 @@
 
 use crate::geom::Vec3;
 use crate::metrics::Coverage;
-use crate::world::{print_map, GridMap, CELL_M};
+use crate::world::{print_map, World, CELL_M};
 use serde::Serialize;
 
 /// The coverage raster's shape.
@@ -12,6 +12,16 @@ pub struct CoverageGrid {
     pub cols: usize,
     pub rows: usize,
     pub free: usize,
+}
+
+/// A floor plan's pixels, for the viewer: the raster's run lengths (row-major,
+/// alternating wall and floor, walls first), in the coordinates of the frames.
+#[derive(Clone, Debug, Serialize)]
+pub struct RasterView {
+    pub resolution_m: f64,
+    pub width: usize,
+    pub height: usize,
+    pub runs: Vec<u64>,
 }
 
 /// One frame: every robot's position and state, and the swarm's totals so far.
@@ -76,7 +86,11 @@ pub struct Replay {
     pub cell_m: f64,
     /// Radius of a camera's disc on the floor (m), as the coverage metric counts it.
     pub camera_radius_m: f64,
+    /// The grid's map text, row by row (empty over a floor plan: see `raster`).
     pub map: Vec<String>,
+    /// A floor plan's pixels (none on a grid).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub raster: Option<RasterView>,
     pub coverage_grid: CoverageGrid,
     pub robots: usize,
     pub frames: Vec<Frame>,
@@ -91,7 +105,7 @@ pub struct Recorder {
 impl Recorder {
     /// A recorder for `robots` robots (the base included) at `hz` frames per second.
     pub fn new(
-        map: &GridMap,
+        map: &World,
         coverage: &Coverage,
         camera_radius_m: f64,
         robots: usize,
@@ -104,7 +118,16 @@ impl Recorder {
                 hz,
                 cell_m: CELL_M,
                 camera_radius_m,
-                map: print_map(map).lines().map(str::to_owned).collect(),
+                map: map
+                    .as_grid()
+                    .map(|g| print_map(g).lines().map(str::to_owned).collect())
+                    .unwrap_or_default(),
+                raster: map.as_raster().map(|r| RasterView {
+                    resolution_m: r.resolution(),
+                    width: r.size().0,
+                    height: r.size().1,
+                    runs: r.runs(),
+                }),
                 coverage_grid: CoverageGrid {
                     res_m,
                     cols,

@@ -5,11 +5,11 @@
 use beaconswarm_core::geom::Vec2;
 use beaconswarm_core::metrics::Coverage;
 use beaconswarm_core::trial::{run_trial, TrialConfig};
-use beaconswarm_core::world::{generate, parse_map, print_map, Kind, Level, SizeParams};
+use beaconswarm_core::world::{generate, parse_map, print_map, Kind, Level, SizeParams, World};
 
 /// A camera at `(x, y)` with `radius` over `map`: (area share, cell share, cells complete).
 fn seen(map: &str, at: (f64, f64), radius: f64) -> (f64, f64, bool) {
-    let map = parse_map(map).unwrap();
+    let map: World = parse_map(map).unwrap().into();
     let mut cov = Coverage::new(&map, 0.5);
     cov.see_disc(&map, Vec2::new(at.0, at.1), radius);
     (cov.fraction(), cov.cell_fraction(), cov.cells_complete())

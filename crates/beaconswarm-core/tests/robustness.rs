@@ -94,7 +94,7 @@ fn the_buildings_where_the_search_got_stuck_are_searched_to_the_ideal() {
         .collect();
     let audits: Vec<(String, Audit)> = jobs
         .into_par_iter()
-        .map(|(what, cfg)| (what, audit_trial(cfg)))
+        .map(|(what, cfg)| (what, audit_trial(cfg).unwrap()))
         .collect();
     for (what, a) in &audits {
         assert_sound(what, a);
@@ -104,7 +104,7 @@ fn the_buildings_where_the_search_got_stuck_are_searched_to_the_ideal() {
 #[test]
 fn a_dead_end_short_of_its_cell_still_redeploys() {
     // corridor medium, seed 1: complete coverage needs the dead ends to redeploy.
-    let a = audit_trial(config(&fixture("corridor-medium-1"), 20, 6.0, 1));
+    let a = audit_trial(config(&fixture("corridor-medium-1"), 20, 6.0, 1)).unwrap();
     assert_eq!(a.trial.end_reason, EndReason::Complete);
     assert!(a.trial.redeployments > 0);
 }
@@ -121,7 +121,7 @@ const U_TURN: &str = "\
 #[test]
 fn a_corridor_folded_back_on_itself_gets_one_beacon_per_cell() {
     for seed in 1..=4 {
-        let a = audit_trial(config(U_TURN, 20, 6.0, seed));
+        let a = audit_trial(config(U_TURN, 20, 6.0, seed)).unwrap();
         assert_sound(&format!("U-turn seed {seed}"), &a);
         assert_eq!(a.trial.end_reason, EndReason::Complete, "seed {seed}");
         assert_eq!(a.trial.spent_landings, 0);
@@ -237,7 +237,7 @@ fn a_ring_longer_than_the_chain_is_searched_from_its_other_side() {
             let what = format!("{name} ILP {ilp}");
             let mut patient = config(&fixture(name), 20, ilp, seed);
             patient.model.beacon.frontier_patience_ilps = 10.0;
-            let a = audit_trial(patient);
+            let a = audit_trial(patient).unwrap();
             assert_sound(&what, &a);
             assert_eq!(a.trial.end_reason, EndReason::Complete, "{what}");
             assert!(

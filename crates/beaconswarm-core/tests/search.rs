@@ -181,7 +181,7 @@ fn generated(kind: Kind, level: Level, seed: u64) -> TrialConfig {
         _ => 20,
     };
     TrialConfig {
-        map,
+        map: map.into(),
         ..config("###\n#B#\n###\n", robots, seed)
     }
 }

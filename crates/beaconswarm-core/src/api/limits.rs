@@ -28,6 +28,9 @@ pub struct Limits {
     pub stats_cells: usize,
     /// Cells of a generated open space (its generator's time grows with the square of it).
     pub open_cells: usize,
+    /// Pixels of a floor plan's raster (width x height): a byte each in a trial, and its
+    /// coverage raster besides. The default holds a 250 m x 250 m plan at 0.05 m.
+    pub raster_cells: usize,
 }
 
 impl Default for Limits {
@@ -43,6 +46,7 @@ impl Default for Limits {
             threads: 1_024,
             stats_cells: 200_000_000,
             open_cells: 10_000,
+            raster_cells: 25_000_000,
         }
     }
 }
@@ -60,10 +64,11 @@ impl Limits {
         threads: 65_536,
         stats_cells: 2_000_000_000,
         open_cells: 1_000_000,
+        raster_cells: 1_000_000_000,
     };
 
     /// The limits as (name, value, ceiling), for checks and messages.
-    fn entries(&self) -> [(&'static str, f64, f64); 10] {
+    fn entries(&self) -> [(&'static str, f64, f64); 11] {
         let c = Limits::CEILING;
         [
             ("robots", self.robots as f64, c.robots as f64),
@@ -80,6 +85,11 @@ impl Limits {
             ("threads", self.threads as f64, c.threads as f64),
             ("stats_cells", self.stats_cells as f64, c.stats_cells as f64),
             ("open_cells", self.open_cells as f64, c.open_cells as f64),
+            (
+                "raster_cells",
+                self.raster_cells as f64,
+                c.raster_cells as f64,
+            ),
         ]
     }
 

@@ -8,6 +8,7 @@ use crate::trial::registry;
 use crate::world::{self, Kind, Level, SizeParams};
 
 mod limits;
+mod plan;
 
 pub use limits::{default_limits, Limits};
 
@@ -232,7 +233,8 @@ pub fn map_stats(
 #[derive(serde::Deserialize)]
 #[serde(deny_unknown_fields)]
 struct TrialConfigJson {
-    map: String,
+    /// Map text (3 m cells), or a floor plan's raster (an object: [`plan::PlanJson`]).
+    map: serde_json::Value,
     #[serde(default = "default_robots")]
     robots: usize,
     #[serde(default = "default_ilp")]
@@ -350,7 +352,7 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
             registry::names().join(", ")
         ));
     }
-    let map = parse_limited(&c.map, &limits).map_err(|e| format!("<map>:{e}"))?;
+    let map = trial_map(c.map, &limits, &model)?;
     Ok(crate::trial::TrialConfig {
         map,
         robots: c.robots,
@@ -363,6 +365,25 @@ fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> 
         algorithm: c.algorithm,
         model,
     })
+}
+
+/// A trial config's building: map text (errors `<map>:line:col: ...`) or a floor plan.
+fn trial_map(
+    map: serde_json::Value,
+    limits: &Limits,
+    model: &ModelParams,
+) -> Result<world::World, String> {
+    match map {
+        serde_json::Value::String(text) => parse_limited(&text, limits)
+            .map(world::World::Grid)
+            .map_err(|e| format!("<map>:{e}")),
+        serde_json::Value::Object(_) => {
+            plan::raster(map, limits, model.body.radius_m).map(world::World::Raster)
+        }
+        other => Err(format!(
+            "bad trial config: map: expected map text or a floor plan (an object), got {other}"
+        )),
+    }
 }
 
 /// The model of a trial config: its `model` overrides over its profile's values.
@@ -426,7 +447,7 @@ pub fn run_trials(configs: &[String], threads: usize) -> Result<Vec<String>, Str
 /// Audits one trial from its JSON config (docs/audit.md) and returns the audit as JSON.
 pub fn audit_trial(config_json: &str) -> Result<String, String> {
     let cfg = trial_config(config_json)?;
-    serde_json::to_string(&crate::audit::audit_trial(cfg)).map_err(|e| e.to_string())
+    serde_json::to_string(&crate::audit::audit_trial(cfg)?).map_err(|e| e.to_string())
 }
 
 /// Audits many trials on `threads` threads (0: all cores); audits in input order.

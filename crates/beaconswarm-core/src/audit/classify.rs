@@ -4,7 +4,7 @@
 use crate::control::message::HOP_MAX;
 use crate::metrics::Coverage;
 use crate::trial::{BeaconState, EndReason, TrialResult};
-use crate::world::{cell_of, GridMap, DIRS};
+use crate::world::{cell_of, GridMap, World, DIRS};
 use serde::Serialize;
 
 /// One reason a trial fell short, or that it did not.
@@ -151,11 +151,12 @@ pub fn classify(map: &GridMap, r: &TrialResult, ideal: f64, slack: f64) -> Vec<C
 /// farther, however it redeploys).
 pub fn reach_bound(map: &GridMap, robots: usize, camera_radius_m: f64, res_m: f64) -> f64 {
     let dist = map.bfs_distances(map.base());
-    let mut cov = Coverage::new(map, res_m);
+    let world = World::Grid(map.clone());
+    let mut cov = Coverage::new(&world, res_m);
     for (c, r) in map.free_cells() {
         if dist[r * map.width() + c] as usize <= robots {
             let (x, y) = GridMap::cell_centre(c, r);
-            cov.see_disc(map, crate::geom::Vec2::new(x, y), camera_radius_m);
+            cov.see_disc(&world, crate::geom::Vec2::new(x, y), camera_radius_m);
         }
     }
     cov.fraction()

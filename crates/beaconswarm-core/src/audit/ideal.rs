@@ -18,10 +18,10 @@ use crate::geom::{Vec2, Vec3};
 use crate::metrics::Coverage;
 use crate::params::ModelParams;
 use crate::physics::BodyParams;
+use crate::sensing::ray_dirs;
 use crate::sensing::SensorParams;
-use crate::sensing::{line_of_sight, ray_dirs, ray_to_wall};
 use crate::trial::{beacon_altitude, EndReason, TrialConfig};
-use crate::world::{cell_of, GridMap};
+use crate::world::{cell_of, GridMap, World};
 use serde::Serialize;
 use std::collections::HashMap;
 
@@ -63,7 +63,7 @@ struct Robot {
 
 /// The ideal world of one trial's config.
 struct IdealWorld<'a> {
-    map: &'a GridMap,
+    map: &'a World,
     m: &'a ModelParams,
     sensors: SensorParams,
     beacon: BeaconParams,
@@ -122,7 +122,7 @@ fn cell_centre_of(p: Vec2) -> Vec2 {
 impl<'a> IdealWorld<'a> {
     fn new(cfg: &'a TrialConfig) -> Self {
         let m = &cfg.model;
-        let (bx, by) = GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
+        let Vec2 { x: bx, y: by } = cfg.map.base_point();
         let perch = beacon_altitude(m, cfg.beacon_mode);
         let mut robots: Vec<Robot> = (0..=cfg.robots)
             .map(|_| Robot {
@@ -164,7 +164,7 @@ impl<'a> IdealWorld<'a> {
 
     fn exact_rays(&self, at: Vec2) -> [f64; 8] {
         let range = self.sensors.ir_range_m;
-        self.ray_dirs.map(|d| ray_to_wall(self.map, at, d, range))
+        self.ray_dirs.map(|d| self.map.ray(at, d, range))
     }
 
     fn is_beacon(&self, i: usize) -> bool {
@@ -180,14 +180,14 @@ impl<'a> IdealWorld<'a> {
     fn sees(&mut self, i: usize, j: usize) -> bool {
         let (a, b) = (self.robots[i].pos.xy(), self.robots[j].pos.xy());
         if !(self.is_beacon(i) && self.is_beacon(j)) {
-            return line_of_sight(self.map, a, b);
+            return self.map.line_of_sight(a, b);
         }
         let key = (cell_of(a.x), cell_of(a.y), cell_of(b.x), cell_of(b.y));
         let map = self.map;
         *self
             .los
             .entry(key)
-            .or_insert_with(|| line_of_sight(map, a, b))
+            .or_insert_with(|| map.line_of_sight(a, b))
     }
 
     /// What robot `i` hears, exactly: beacons always; explorers only if `i` is a

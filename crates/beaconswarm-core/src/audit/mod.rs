@@ -28,23 +28,30 @@ pub struct Audit {
     pub trial: TrialResult,
 }
 
-/// Audits the trial of `cfg`.
-pub fn audit_trial(cfg: TrialConfig) -> Audit {
+/// Audits the trial of `cfg`, on a grid of 3 m cells (the rules' ideal and the
+/// failure classes are stated in cells; a floor plan's raster is refused).
+pub fn audit_trial(cfg: TrialConfig) -> Result<Audit, String> {
+    let Some(map) = cfg.map.as_grid().cloned() else {
+        return Err(
+            "audit works on maps of 3 m cells only (its ideal and classes are \
+                    stated in cells), not on a floor plan's raster"
+                .into(),
+        );
+    };
     let bound = reach_bound(
-        &cfg.map,
+        &map,
         cfg.robots,
         cfg.model.coverage.camera_radius_m,
         cfg.model.coverage.raster_m,
     );
     let ideal = run_ideal(&cfg);
-    let map = cfg.map.clone();
     let trial = run_trial(cfg);
     let classes = classify(&map, &trial, ideal.coverage, IDEAL_SLACK);
-    Audit {
+    Ok(Audit {
         reach_bound: bound,
         gap: trial.coverage - ideal.coverage,
         ideal,
         classes,
         trial,
-    }
+    })
 }

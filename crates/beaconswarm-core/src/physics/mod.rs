@@ -5,7 +5,7 @@
 pub mod point_mass;
 
 use crate::geom::Vec3;
-use crate::world::GridMap;
+use crate::world::World;
 
 /// The body and air figures the engine reads (derived from the parameter tree's
 /// `body` and `building` sections by `from_model`).
@@ -91,5 +91,5 @@ pub struct StepReport {
 /// A physics engine: advances the bodies by `dt` under control forces `forces`.
 pub trait Engine: Send {
     /// One step of `dt` seconds; `forces[i]` is body i's control force F_c (N).
-    fn step(&mut self, map: &GridMap, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport;
+    fn step(&mut self, map: &World, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport;
 }

@@ -4,11 +4,14 @@
 use super::{Body, BodyParams, Engine, Motion, StepReport};
 use crate::geom::{Vec2, Vec3};
 use crate::spatial::{SpatialGrid, StaticIndex};
-use crate::world::{cell_of, GridMap, CELL_M};
+use crate::world::{cell_of, GridMap, Raster, World, CELL_M};
 
 /// Extra reach of the contact search beyond touching distance (m). The grid of free
 /// bodies is rebuilt only once one has moved half of this since the last build.
 const CONTACT_MARGIN_M: f64 = 0.5;
+
+/// Pushes out of a raster's walls per body and step at most (a concave corner takes two).
+const MAX_PIXEL_PUSHES: usize = 3;
 
 /// The point-mass engine and its contact memory.
 pub struct PointMass {
@@ -30,7 +33,7 @@ pub struct PointMass {
 }
 
 impl PointMass {
-    /// An engine for a building of `width` x `height` cells.
+    /// An engine for a building of `width` x `height` lattice cells.
     pub fn new(params: BodyParams, width: usize, height: usize) -> Self {
         PointMass {
             inv_mass: 1.0 / params.mass_kg,
@@ -66,8 +69,49 @@ impl PointMass {
         }
     }
 
-    /// Pushes a body out of the wall cells it overlaps; true if it touched one.
-    fn resolve_walls(&self, map: &GridMap, b: &mut Body) -> bool {
+    /// Pushes a body out of the walls it overlaps; true if it touched one.
+    #[inline]
+    fn resolve_walls(&self, map: &World, b: &mut Body) -> bool {
+        match map {
+            World::Grid(grid) => self.resolve_cells(grid, b),
+            World::Raster(raster) => self.resolve_pixels(raster, b),
+        }
+    }
+
+    /// Pushes a body out of the nearest wall point of a raster, again while one is in
+    /// reach (a corner pushes twice); true if it touched one.
+    fn resolve_pixels(&self, raster: &Raster, b: &mut Body) -> bool {
+        let r = self.params.radius_m;
+        let mut touched = false;
+        for _ in 0..MAX_PIXEL_PUSHES {
+            let Some((dist, q)) = raster.nearest_wall(b.pos.xy(), r) else {
+                break;
+            };
+            touched = true;
+            if dist <= 1e-9 {
+                break; // the centre is on a wall: wall_violations counts it
+            }
+            let n = (b.pos.xy() - q) * (1.0 / dist);
+            self.push_out(b, n, r - dist);
+        }
+        touched
+    }
+
+    /// Moves a body `depth` along unit normal `n` and reflects its velocity into it.
+    #[inline]
+    fn push_out(&self, b: &mut Body, n: Vec2, depth: f64) {
+        b.pos.x += n.x * depth;
+        b.pos.y += n.y * depth;
+        let vn = b.vel.x * n.x + b.vel.y * n.y;
+        if vn < 0.0 {
+            let k = (1.0 + self.params.restitution) * vn;
+            b.vel.x -= k * n.x;
+            b.vel.y -= k * n.y;
+        }
+    }
+
+    /// Pushes a body out of the wall cells of a grid it overlaps; true if it touched one.
+    fn resolve_cells(&self, map: &GridMap, b: &mut Body) -> bool {
         let r = self.params.radius_m;
         let (cx, cy) = (cell_of(b.pos.x), cell_of(b.pos.y));
         let (fx, fy) = (b.pos.x - cx as f64 * CELL_M, b.pos.y - cy as f64 * CELL_M);
@@ -94,20 +138,8 @@ impl PointMass {
                     continue;
                 }
                 touched = true;
-                let n = if dist > 1e-9 {
-                    d * (1.0 / dist)
-                } else {
-                    Vec2::new(0.0, 0.0)
-                };
                 if dist > 1e-9 {
-                    b.pos.x += n.x * (r - dist);
-                    b.pos.y += n.y * (r - dist);
-                    let vn = b.vel.x * n.x + b.vel.y * n.y;
-                    if vn < 0.0 {
-                        let k = (1.0 + self.params.restitution) * vn;
-                        b.vel.x -= k * n.x;
-                        b.vel.y -= k * n.y;
-                    }
+                    self.push_out(b, d * (1.0 / dist), r - dist);
                 }
             }
         }
@@ -186,7 +218,7 @@ impl PointMass {
 }
 
 impl Engine for PointMass {
-    fn step(&mut self, map: &GridMap, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
+    fn step(&mut self, map: &World, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
         let mut report = StepReport::default();
         self.wall_contact.resize(bodies.len(), false);
         // Integration first, in a loop of its own: each body's chain (sqrt, drag,

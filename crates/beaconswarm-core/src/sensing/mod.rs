@@ -6,6 +6,7 @@ pub mod radio;
 
 use crate::geom::Vec2;
 use crate::world::{cell_of, GridMap, CELL_M};
+pub use crate::world::{line_of_sight, ray_to_wall};
 use rand::Rng;
 use rand_distr::{Distribution, StandardNormal};
 
@@ -71,78 +72,6 @@ pub fn ray_dirs() -> [Vec2; 8] {
 /// A standard normal sample.
 pub fn gauss<R: Rng>(rng: &mut R) -> f64 {
     StandardNormal.sample(rng)
-}
-
-/// Distance from `from` along unit `dir` to the first wall, up to `max` (grid DDA).
-pub fn ray_to_wall(map: &GridMap, from: Vec2, dir: Vec2, max: f64) -> f64 {
-    let (mut c, mut r) = (cell_of(from.x), cell_of(from.y));
-    if !map.is_free(c, r) {
-        return 0.0;
-    }
-    let step_c = if dir.x > 0.0 { 1 } else { -1 };
-    let step_r = if dir.y > 0.0 { 1 } else { -1 };
-    let next_boundary = |p: f64, cell: i64, step: i64| {
-        let edge = if step > 0 {
-            (cell + 1) as f64 * CELL_M
-        } else {
-            cell as f64 * CELL_M
-        };
-        edge - p
-    };
-    let mut t_max_c = if dir.x.abs() < 1e-12 {
-        f64::INFINITY
-    } else {
-        next_boundary(from.x, c, step_c) / dir.x
-    };
-    let mut t_max_r = if dir.y.abs() < 1e-12 {
-        f64::INFINITY
-    } else {
-        next_boundary(from.y, r, step_r) / dir.y
-    };
-    let t_delta_c = if dir.x.abs() < 1e-12 {
-        f64::INFINITY
-    } else {
-        CELL_M / dir.x.abs()
-    };
-    let t_delta_r = if dir.y.abs() < 1e-12 {
-        f64::INFINITY
-    } else {
-        CELL_M / dir.y.abs()
-    };
-    loop {
-        let t = if t_max_c < t_max_r {
-            c += step_c;
-            let t = t_max_c;
-            t_max_c += t_delta_c;
-            t
-        } else {
-            r += step_r;
-            let t = t_max_r;
-            t_max_r += t_delta_r;
-            t
-        };
-        if t >= max {
-            return max;
-        }
-        if !map.is_free(c, r) {
-            return t;
-        }
-    }
-}
-
-/// Whether the straight segment from `a` to `b` stays in free cells.
-pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
-    let d = b - a;
-    let len = d.norm();
-    if len < 1e-9 {
-        return true;
-    }
-    let ca = (cell_of(a.x), cell_of(a.y));
-    let cb = (cell_of(b.x), cell_of(b.y));
-    if ca == cb {
-        return map.is_free(ca.0, ca.1);
-    }
-    ray_to_wall(map, a, d * (1.0 / len), len) >= len
 }
 
 /// The cells from which nothing within `OPEN_REACH_M` can be a wall: their 5 x 5

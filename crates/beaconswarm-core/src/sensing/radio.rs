@@ -1,30 +1,31 @@
-//! The world as the sensors meet it ([`Scene`]: the map, and where no wall can be
+//! The world as the sensors meet it ([`Scene`]: the building, and where no wall can be
 //! near) and the radio ([`Radio`]): who hears whom, with line of sight, and
 //! the cache of links between attached beacons, which never move.
 
 use super::OPEN_REACH_M;
-use super::{line_of_sight, noisy_distance, noisy_relative, ray_to_wall, OpenCells, SensorParams};
+use super::{noisy_distance, noisy_relative, OpenCells, SensorParams};
 use crate::control::{Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::physics::Body;
 use crate::spatial::{SpatialGrid, StaticIndex};
-use crate::world::GridMap;
+use crate::world::World;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
-/// The map and its open cells, where rays and radio links cannot meet a wall.
+/// The building and, on a grid, its open cells, where rays and radio links cannot
+/// meet a wall (a raster knows that of every pixel: its clearance).
 pub struct Scene {
-    pub map: GridMap,
-    /// None when a sensor reaches farther than an open cell guarantees.
+    pub map: World,
+    /// None on a raster, or when a sensor reaches farther than an open cell guarantees.
     open: Option<OpenCells>,
 }
 
 impl Scene {
     /// The scene of `map` for sensors of these ranges.
-    pub fn new(map: GridMap, p: &SensorParams) -> Self {
+    pub fn new(map: World, p: &SensorParams) -> Self {
         let near = p.ir_range_m <= OPEN_REACH_M && p.radio_range_m <= OPEN_REACH_M;
         Scene {
-            open: near.then(|| OpenCells::new(&map)),
+            open: map.as_grid().filter(|_| near).map(OpenCells::new),
             map,
         }
     }
@@ -69,7 +70,7 @@ impl Scene {
             let wall = if open {
                 p.ir_range_m
             } else {
-                ray_to_wall(&self.map, at, d, p.ir_range_m)
+                self.map.ray(at, d, p.ir_range_m)
             };
             let truth = robots
                 .iter()
@@ -84,8 +85,7 @@ impl Scene {
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
     #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
-        (b - a).norm() <= range
-            && (self.is_open(a.xy()) || line_of_sight(&self.map, a.xy(), b.xy()))
+        (b - a).norm() <= range && (self.is_open(a.xy()) || self.map.line_of_sight(a.xy(), b.xy()))
     }
 }
 
@@ -123,15 +123,16 @@ const LOSS_STREAM: u64 = 2;
 impl Radio {
     /// The radio of `n` robots on `map` with range `range` (m), losing each message
     /// with probability `loss` (drawn from the trial `seed`'s own loss stream).
-    pub fn new(map: &GridMap, n: usize, range: f64, loss: f64, seed: u64) -> Self {
+    pub fn new(map: &World, n: usize, range: f64, loss: f64, seed: u64) -> Self {
+        let (width, height) = map.lattice();
         let mut loss_rng = ChaCha8Rng::seed_from_u64(seed);
         loss_rng.set_stream(LOSS_STREAM);
         Radio {
             loss,
             loss_rng,
             range,
-            flying: SpatialGrid::new(map.width(), map.height()),
-            beacons: StaticIndex::new(map.width(), map.height()),
+            flying: SpatialGrid::new(width, height),
+            beacons: StaticIndex::new(width, height),
             links: vec![Vec::new(); n],
             near: Vec::new(),
             added: Vec::new(),

@@ -4,13 +4,14 @@ use super::registry;
 use crate::energy::{BeaconMode, EnergyTotals};
 use crate::params::{ModelParams, DEFAULT_ILP_S};
 use crate::replay::Replay;
-use crate::world::GridMap;
+use crate::world::World;
 use serde::Serialize;
 
 /// What a trial is asked to do.
 #[derive(Clone, Debug)]
 pub struct TrialConfig {
-    pub map: GridMap,
+    /// The building: a grid of 3 m cells or a floor plan's raster.
+    pub map: World,
     pub robots: usize,
     pub ilp_s: f64,
     pub seed: u64,
@@ -27,9 +28,9 @@ pub struct TrialConfig {
 
 impl TrialConfig {
     /// The paper's trial on `map`: ILP 6 s, ceiling beacons, one-hour cap, no replay.
-    pub fn paper(map: GridMap, robots: usize, seed: u64) -> Self {
+    pub fn paper(map: impl Into<World>, robots: usize, seed: u64) -> Self {
         TrialConfig {
-            map,
+            map: map.into(),
             robots,
             ilp_s: DEFAULT_ILP_S,
             seed,

@@ -4,7 +4,7 @@ use super::{Life, Trial};
 use crate::control::Algorithm;
 use crate::geom::Vec2;
 use crate::params::{LaunchPolicy, ModelParams};
-use crate::world::GridMap;
+use crate::world::{GridMap, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -41,7 +41,7 @@ impl LaunchPolicy {
     /// Where each robot 1..=n starts in the air under the benchmark policy: over a
     /// random free cell. Its own RNG, so the trial's stream of draws starts as in
     /// any other trial. Empty for the other policies.
-    pub fn scatter(self, map: &GridMap, n: usize, seed: u64) -> Vec<Vec2> {
+    pub fn scatter(self, map: &World, n: usize, seed: u64) -> Vec<Vec2> {
         if self != LaunchPolicy::BenchScatter {
             return Vec::new();
         }

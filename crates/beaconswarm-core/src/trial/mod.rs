@@ -102,8 +102,8 @@ impl<A: Algorithm> Trial<A> {
         policy.shape(&mut m);
         let alg = A::new(&m, cfg.ilp_s);
         let sensors = SensorParams::from_model(&m);
-        let base = crate::world::GridMap::cell_centre(cfg.map.base().0, cfg.map.base().1);
-        let ground = Vec3::new(base.0, base.1, m.body.height_m / 2.0);
+        let base = cfg.map.base_point();
+        let ground = Vec3::new(base.x, base.y, m.body.height_m / 2.0);
         let perch = beacon_altitude(&m, cfg.beacon_mode);
         let base_beacon = alg.base();
         let mut msgs = vec![Message::default(); n];
@@ -118,7 +118,7 @@ impl<A: Algorithm> Trial<A> {
         );
         let mut faults = Faults::new(&m, cfg.seed);
         swarm.capacity = faults.capacities(m.faults.battery_spread, n);
-        let coverage = CoverageObserver::new(&cfg.map, &m.coverage, Vec2::new(base.0, base.1));
+        let coverage = CoverageObserver::new(&cfg.map, &m.coverage, base);
         let recorder = (cfg.replay_hz > 0.0).then(|| {
             Recorder::new(
                 &cfg.map,
@@ -128,12 +128,9 @@ impl<A: Algorithm> Trial<A> {
                 cfg.replay_hz,
             )
         });
+        let (width, height) = cfg.map.lattice();
         let mut trial = Trial {
-            engine: Box::new(PointMass::new(
-                BodyParams::from_model(&m),
-                cfg.map.width(),
-                cfg.map.height(),
-            )),
+            engine: Box::new(PointMass::new(BodyParams::from_model(&m), width, height)),
             radio: Radio::new(
                 &cfg.map,
                 n,

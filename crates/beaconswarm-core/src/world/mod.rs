@@ -1,14 +1,19 @@
-//! Buildings: grid maps, their text format, the random generators and measurements.
+//! Buildings: grid maps, their text format, the random generators and measurements;
+//! floor plans as occupancy rasters; and [`World`], either of the two.
 
 pub mod format;
 pub mod generate;
+pub mod geometry;
 pub mod grid;
 pub mod grow;
+pub mod raster;
 pub mod stats;
 
 pub use format::{parse_map, print_map, MapError};
 pub use generate::{GenerateError, Generator, Level, SizeParams};
-pub use grid::{cell_of, Cell, GridMap, CELL_M, DIRS};
+pub use geometry::World;
+pub use grid::{cell_of, line_of_sight, ray_to_wall, Cell, GridMap, CELL_M, DIRS};
+pub use raster::{Raster, RasterError};
 
 /// The three kinds of building of the paper.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
