@@ -21,7 +21,9 @@ fn raster(res: f64, w: f64, h: f64, free: impl Fn(f64, f64) -> bool, base: Vec2)
             )
         })
         .collect();
-    Raster::from_free(res, cols, rows, &pixels, base).unwrap()
+    let mut plan = Raster::from_free(res, cols, rows, &pixels).unwrap();
+    plan.place_base(base).unwrap();
+    plan
 }
 
 /// A grid map drawn into a raster at `res` (each 3 m cell becomes 3 / res pixels a side).
@@ -225,7 +227,8 @@ fn config_json(map: serde_json::Value, extra: serde_json::Value) -> String {
     c.to_string()
 }
 
-/// A plan object: a 3 m x 3 m room in a wall a pixel thick, 0.1 m pixels.
+/// A plan object: a 3 m x 3 m room in a wall a pixel thick, 0.1 m pixels, its south-west
+/// corner at (-1.5, 10) m of the map's frame; `base` in that frame.
 fn room_plan(base: [f64; 2]) -> serde_json::Value {
     let plan = raster(
         0.1,
@@ -235,30 +238,44 @@ fn room_plan(base: [f64; 2]) -> serde_json::Value {
         Vec2::new(1.5, 1.5),
     );
     serde_json::json!({"resolution_m": 0.1, "width": 30, "height": 30,
-                       "runs": plan.runs(), "base": base})
+                       "runs": plan.runs(), "base": base, "origin": [-1.5, 10.0]})
 }
 
 #[test]
 fn a_plan_in_a_config_runs_and_its_mistakes_are_named() {
-    let ok = api::run_trial(&config_json(room_plan([1.5, 1.5]), serde_json::json!({})));
+    let ok = api::run_trial(&config_json(room_plan([-0.5, 11.0]), serde_json::json!({})));
     let r: serde_json::Value = serde_json::from_str(&ok.unwrap()).unwrap();
     assert_eq!(r["wall_violations"], 0);
+    let base = &r["beacons"][0];
+    assert!(
+        (base["x"].as_f64().unwrap() - 1.0).abs() < 1e-9,
+        "x east of the west edge"
+    );
+    assert!(
+        (base["y"].as_f64().unwrap() - 2.0).abs() < 1e-9,
+        "y south of the north edge"
+    );
     let err = |map: serde_json::Value, extra: serde_json::Value| {
         api::check_trial(&config_json(map, extra)).unwrap_err()
     };
-    let e = err(room_plan([0.05, 1.5]), serde_json::json!({}));
-    assert!(e.contains("map.base") && e.contains("inside a wall"), "{e}");
-    let e = err(room_plan([0.2, 1.5]), serde_json::json!({}));
+    let e = err(room_plan([-1.45, 11.0]), serde_json::json!({}));
+    assert!(
+        e.contains("map.base: (-1.45, 11.00) m is inside a wall"),
+        "{e}"
+    );
+    let e = err(room_plan([-1.3, 11.0]), serde_json::json!({}));
     assert!(e.contains("does not fit"), "{e}");
-    let mut bad = room_plan([1.5, 1.5]);
+    let e = err(room_plan([1.5, 1.5]), serde_json::json!({}));
+    assert!(e.contains("outside the plan"), "{e}");
+    let mut bad = room_plan([0.0, 11.5]);
     bad["runs"] = serde_json::json!([10, 10]);
     assert!(err(bad, serde_json::json!({})).contains("map.runs"));
-    let mut bad = room_plan([1.5, 1.5]);
+    let mut bad = room_plan([0.0, 11.5]);
     bad.as_object_mut().unwrap().remove("resolution_m");
     assert!(err(bad, serde_json::json!({})).contains("resolution_m"));
     let limits = serde_json::json!({"limits": {"raster_cells": 100}});
-    let e = err(room_plan([1.5, 1.5]), limits);
+    let e = err(room_plan([0.0, 11.5]), limits);
     assert!(e.contains("limits.raster_cells"), "{e}");
-    let e = api::audit_trial(&config_json(room_plan([1.5, 1.5]), serde_json::json!({})));
+    let e = api::audit_trial(&config_json(room_plan([0.0, 11.5]), serde_json::json!({})));
     assert!(e.unwrap_err().contains("3 m cells"));
 }

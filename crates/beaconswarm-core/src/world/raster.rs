@@ -48,13 +48,13 @@ fn fail<T>(message: String) -> Result<T, RasterError> {
 
 impl Raster {
     /// A raster of `width` x `height` pixels of side `res` metres, `free[i]` true where
-    /// pixel i (row-major, row 0 the north edge) is floor; the base at `base` (metres).
+    /// pixel i (row-major, row 0 the north edge) is floor; the base at the first free
+    /// pixel's centre until [`Raster::place_base`] moves it.
     pub fn from_free(
         res: f64,
         width: usize,
         height: usize,
         free: &[bool],
-        base: Vec2,
     ) -> Result<Self, RasterError> {
         if !(res.is_finite() && res > 0.0) {
             return fail(format!(
@@ -72,18 +72,19 @@ impl Raster {
                 free.len()
             ));
         }
-        let clear = chessboard_clearance(width, height, free);
-        let mut raster = Raster {
+        let Some(first) = free.iter().position(|&f| f) else {
+            return fail("runs: the plan has no floor".into());
+        };
+        let centre = |i: usize| (i as f64 + 0.5) * res;
+        Ok(Raster {
             res,
             inv_res: 1.0 / res,
             width,
             height,
             free_count: free.iter().filter(|&&f| f).count(),
-            clear,
-            base,
-        };
-        raster.place_base(base)?;
-        Ok(raster)
+            clear: chessboard_clearance(width, height, free),
+            base: Vec2::new(centre(first % width), centre(first / width)),
+        })
     }
 
     /// A raster from run lengths: row-major pixels alternating wall, floor, wall...,
@@ -93,7 +94,6 @@ impl Raster {
         width: usize,
         height: usize,
         runs: &[u64],
-        base: Vec2,
     ) -> Result<Self, RasterError> {
         let total = width.checked_mul(height).unwrap_or(usize::MAX);
         let sum = runs.iter().try_fold(0u64, |s, &r| s.checked_add(r));
@@ -107,7 +107,7 @@ impl Raster {
         for (k, &run) in runs.iter().enumerate() {
             free.resize(free.len() + run as usize, k % 2 == 1);
         }
-        Raster::from_free(res, width, height, &free, base)
+        Raster::from_free(res, width, height, &free)
     }
 
     /// Moves the base beacon to `base`, which must lie on the floor.
@@ -405,7 +405,9 @@ mod tests {
                 c > 0 && r > 0 && c + 1 < cols && r + 1 < rows
             })
             .collect();
-        Raster::from_free(res, cols, rows, &free, Vec2::new(w / 2.0, h / 2.0)).unwrap()
+        let mut r = Raster::from_free(res, cols, rows, &free).unwrap();
+        r.place_base(Vec2::new(w / 2.0, h / 2.0)).unwrap();
+        r
     }
 
     #[test]
@@ -435,11 +437,14 @@ mod tests {
     #[test]
     fn runs_round_trip_and_the_base_must_be_on_the_floor() {
         let r = room(1.0, 1.0, 0.1);
-        let again = Raster::from_runs(0.1, 10, 10, &r.runs(), r.base()).unwrap();
+        let mut again = Raster::from_runs(0.1, 10, 10, &r.runs()).unwrap();
+        assert!((again.base() - Vec2::new(0.15, 0.15)).norm() < 1e-12, "the first free pixel");
+        again.place_base(r.base()).unwrap();
         assert_eq!(again, r);
-        let err = Raster::from_runs(0.1, 10, 10, &r.runs(), Vec2::new(0.05, 0.5)).unwrap_err();
+        let err = again.place_base(Vec2::new(0.05, 0.5)).unwrap_err();
         assert!(err.0.contains("inside a wall"), "{err}");
-        assert!(Raster::from_runs(0.1, 10, 10, &[3, 4], r.base()).is_err());
+        assert!(Raster::from_runs(0.1, 10, 10, &[3, 4]).is_err());
+        assert!(Raster::from_runs(0.1, 10, 10, &[100]).is_err(), "no floor");
     }
 
     #[test]
