@@ -20,6 +20,7 @@ from beaconswarm import checks, core
 from beaconswarm.endings import EndReason
 from beaconswarm.errors import UserError
 from beaconswarm.params import algorithm_model, nested, trial_defaults
+from beaconswarm.plans import FloorPlan, load_map_file
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -34,9 +35,12 @@ class TrialConfig:
 
     Every field is checked when the config is made (`checks.FieldError` naming the field or
     the key path in `model`); the core checks the rest when it runs (or on `check()`). A
-    field left None is left out of the core's config (the core's default applies)."""
+    field left None is left out of the core's config (the core's default applies).
 
-    map: str
+    `map` is map text (3 m cells) or a `FloorPlan` (an occupancy raster with its base:
+    `from_map_file` reads ROS map YAML, images and polygons)."""
+
+    map: str | FloorPlan
     robots: int = int(_DEFAULTS["robots"])
     ilp_s: float = float(_DEFAULTS["ilp_s"])
     seed: int = 0
@@ -68,8 +72,9 @@ class TrialConfig:
         if self.profile is not None:
             names = [p["name"] for p in core.profiles()]
             checked["profile"] = checks.choice(self.profile, names, "profile")
-        if not isinstance(self.map, str):
-            raise checks.FieldError("map", f"expected map text, got {type(self.map).__name__}")
+        if not isinstance(self.map, (str, FloorPlan)):
+            raise checks.FieldError("map", "expected map text or a FloorPlan, got "
+                                    f"{type(self.map).__name__}")
         if not isinstance(self.stop_at_complete, bool):
             raise checks.FieldError("stop_at_complete",
                                     f"expected true or false, got {self.stop_at_complete!r}")
@@ -88,6 +93,15 @@ class TrialConfig:
         size = {k: fields.pop(k) for k in list(fields) if k in _SIZE_KEYS}
         return cls(map=generated_map(kind, seed, complexity, obstacles, **size), seed=seed,
                    **fields)
+
+    @classmethod
+    def from_map_file(cls, path: str | os.PathLike[str],
+                      base: tuple[float, float] | None = None,
+                      resolution: float | None = None, **fields: Any) -> TrialConfig:
+        """A trial on a map file: 3 m-cell text, or a floor plan (ROS map YAML with its
+        image, an image with `resolution` m pixels, polygons in JSON or GeoJSON) with its
+        base beacon at `base` (x, y in the map's frame, m). docs/floorplans.md."""
+        return cls(map=load_map_file(path, base, resolution), **fields)
 
     def set(self, **values: Any) -> TrialConfig:
         """A copy with model parameters changed: `cfg.set(radio__range_m=5.0)`."""
@@ -112,6 +126,8 @@ class TrialConfig:
         lie under the config's model values."""
         out = {f.name: getattr(self, f.name) for f in dataclasses.fields(self)
                if getattr(self, f.name) is not None}
+        if isinstance(self.map, FloorPlan):
+            out["map"] = self.map.to_core()
         out["model"] = algorithm_model(self.algorithm, self.model)
         if not out["model"]:
             del out["model"]

@@ -16,6 +16,7 @@ from beaconswarm.errors import UserError, output_path, writing
 from beaconswarm.flags import (
     SEED_HELP,
     add_building_args,
+    add_map_args,
     add_profile_arg,
     add_trial_args,
     add_trial_flags,
@@ -64,22 +65,53 @@ def cmd_env_generate(args: argparse.Namespace) -> int:
 
 
 def cmd_env_stats(args: argparse.Namespace) -> int:
-    """Prints statistics over many generated buildings."""
+    """Prints statistics over many generated buildings, or of one floor plan (`--map`)."""
     from beaconswarm import core
     from beaconswarm.checks import building_settings
-    from beaconswarm.flags import FLAG_OF
+    from beaconswarm.flags import FLAG_OF, refuse_plan_flags
+
+    if args.map is not None:
+        return _print_stats(_plan_stats(args), args.json)
+    refuse_plan_flags(args)
+    if args.kind is None:
+        raise UserError("env stats: give a building kind (corridor, open, mixed) or --map")
 
     complexity, obstacles, size = building_settings(args.kind, args.complexity, args.obstacles,
                                                     size_params(args), FLAG_OF.__getitem__)
     core.check_limit(args.samples, "samples", "--samples")
     stats = core.map_stats(args.kind, args.samples, args.seed, complexity, obstacles,
                            **size, robots=args.robots)
-    if args.json:
+    return _print_stats(stats, args.json)
+
+
+def _print_stats(stats: dict[str, Any], as_json: bool) -> int:
+    """Prints statistics as JSON or as aligned lines."""
+    if as_json:
         print(json.dumps(stats, indent=2))
     else:
         for key, value in stats.items():
             print(f"{key:>20}: {value:.3f}" if isinstance(value, float) else f"{key:>20}: {value}")
     return 0
+
+
+def _plan_stats(args: argparse.Namespace) -> dict[str, Any]:
+    """One floor plan's measures (`env stats --map PLAN [--base X,Y]`)."""
+    from beaconswarm.flags import building_given
+    from beaconswarm.params import by_key
+    from beaconswarm.plans import is_plan_path, parse_point, plan_stats, read_occupancy
+
+    given = building_given(args)
+    if args.kind or given:
+        flag = args.kind or "--" + given[0].replace("_", "-")
+        raise UserError(f"{flag} does not apply with --map (the map file is the building)")
+    if not is_plan_path(args.map):
+        raise UserError(f"--map {args.map}: env stats measures floor plans (YAML, images, "
+                        "polygons); a map of 3 m cells is measured by run and audit")
+    occupancy = read_occupancy(args.map, args.resolution)
+    base = None if args.base is None else parse_point(args.base, "--base")
+    radius = float(by_key()["model.body.radius_m"].default)
+    robots = args.robots or default_robots("map")
+    return plan_stats(occupancy, base, radius, robots)
 
 
 def _check_replay_flags(args: argparse.Namespace) -> None:
@@ -208,8 +240,11 @@ def build_parser() -> argparse.ArgumentParser:
     gen.add_argument("-o", "--output", help="write the map here (default: print it)")
     gen.add_argument("--png", help="also draw the map into this PNG file")
     gen.set_defaults(func=cmd_env_generate)
-    stats = env_sub.add_parser("stats", help="statistics over many generated buildings")
-    add_building_args(stats, seed_help="seed of the first building (the next ones: +1, +2...)")
+    stats = env_sub.add_parser("stats", help="statistics over many generated buildings, or "
+                                             "of one floor plan (--map PLAN --base X,Y)")
+    add_building_args(stats, kind_required=False,
+                      seed_help="seed of the first building (the next ones: +1, +2...)")
+    add_map_args(stats)
     stats.add_argument("--samples", type=positive_int, default=1000,
                        help="buildings to measure (default 1000)")
     stats.add_argument(

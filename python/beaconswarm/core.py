@@ -30,6 +30,7 @@ LIMIT_VARS = {
     "replay_robot_frames": ("BEACONSWARM_MAX_REPLAY_ROBOT_FRAMES", "robot-frames"),
     "stats_cells": ("BEACONSWARM_MAX_STATS_CELLS", "building cells"),
     "open_cells": ("BEACONSWARM_MAX_OPEN_CELLS", "open-space cells"),
+    "raster_cells": ("BEACONSWARM_MAX_RASTER_CELLS", "raster pixels"),
 }
 
 

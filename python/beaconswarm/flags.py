@@ -124,6 +124,12 @@ TRIAL_FLAGS = (
 )
 FIELD_FLAG = {f.field: f.flag for f in TRIAL_FLAGS} | {
     "seed": "--seed", "replay_hz": "--replay-hz", "map": "--map"}
+MAP_HELP = ("a map file instead of a generated building: 3 m-cell text, or a floor plan "
+            "(ROS map YAML with its PGM/PNG, an image with --resolution, polygons in JSON or "
+            "GeoJSON; docs/floorplans.md) with --base")
+BASE_HELP = ("the base beacon's place on a floor plan: X,Y in the map's frame (m); "
+             "a negative X as --base=-5,2")
+RESOLUTION_HELP = "a plain image's pixel side, or a polygon plan's (m; polygons: 0.05)"
 
 
 def add_trial_flags(p: argparse.ArgumentParser, command: str, model: bool = True) -> None:
@@ -173,9 +179,9 @@ def as_flags() -> Iterator[None]:
         raise UserError(f"{flag}: {exc.problem}") from None
 
 
-def config(args: argparse.Namespace, text: str, swarm: int, **fields: Any) -> Any:
-    """The TrialConfig of the flags on the map `text`: `swarm` robots unless `--robots`
-    says otherwise, the flags' fields, then `fields` over them."""
+def config(args: argparse.Namespace, text: Any, swarm: int, **fields: Any) -> Any:
+    """The TrialConfig of the flags on the map `text` (or a FloorPlan): `swarm` robots
+    unless `--robots` says otherwise, the flags' fields, then `fields` over them."""
     from beaconswarm.api import TrialConfig
 
     model = model_overrides(args)
@@ -238,24 +244,45 @@ def default_ilp() -> float:
 def add_trial_args(p: argparse.ArgumentParser, command: str) -> None:
     """The flags of one trial (`run`, `audit`): the building or a map, and TRIAL_FLAGS."""
     add_building_args(p, kind_required=False, seed_help=SEED_HELP)
-    p.add_argument("--map", help="a map file instead of a generated building")
+    add_map_args(p)
     add_trial_flags(p, command)
 
 
-def run_map(args: argparse.Namespace) -> tuple[str, str]:
-    """The map of `run` (a file or a generated building) and its kind."""
-    from beaconswarm import core
+def add_map_args(p: argparse.ArgumentParser) -> None:
+    """`--map FILE`, and a floor plan's `--base X,Y` and `--resolution M`."""
+    p.add_argument("--map", help=MAP_HELP)
+    p.add_argument("--base", metavar="X,Y", help=BASE_HELP)
+    p.add_argument("--resolution", type=positive_float, metavar="M", help=RESOLUTION_HELP)
 
-    if args.map is None:
-        args.kind = args.kind or "mixed"
-        return generate(args), args.kind
+
+def map_file(args: argparse.Namespace) -> Any:
+    """The map of `--map` (text or a FloorPlan at `--base`); the plan flags need `--map`."""
+    from beaconswarm.plans import load_map_file, parse_point
+
     if not args.map:
         raise UserError("--map: empty path")
+    base = None if args.base is None else parse_point(args.base, "--base")
+    return load_map_file(args.map, base, args.resolution)
+
+
+def refuse_plan_flags(args: argparse.Namespace) -> None:
+    """`--base` and `--resolution` belong to a floor plan given with `--map`."""
+    for flag, value in (("--base", args.base), ("--resolution", args.resolution)):
+        if value is not None:
+            raise UserError(f"{flag} applies to a floor plan given with --map")
+
+
+def run_map(args: argparse.Namespace) -> tuple[Any, str]:
+    """The map of `run` (a file, text or a FloorPlan, or a generated building) and its kind."""
+    if args.map is None:
+        refuse_plan_flags(args)
+        args.kind = args.kind or "mixed"
+        return generate(args), args.kind
     given = building_given(args)
     if args.kind or given:
         flag = args.kind or FLAG_OF[given[0]]
         raise UserError(f"{flag} does not apply with --map (the map file is the building)")
-    return core.load_map(args.map), "map"
+    return map_file(args), "map"
 
 
 def run_config(args: argparse.Namespace, **fields: Any) -> tuple[Any, str]:

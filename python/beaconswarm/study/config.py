@@ -14,6 +14,7 @@ from typing import Any
 from beaconswarm.core import check_limit, check_sizes
 from beaconswarm.errors import UserError
 from beaconswarm.params import default_robots
+from beaconswarm.plans import FloorPlan
 from beaconswarm.study import model as study_model
 
 if sys.version_info >= (3, 11):
@@ -28,6 +29,7 @@ TOP_KEYS = {"name", "description", "base_seed", "trials", "time_cap_s", "groups"
 GROUP_KEYS = {
     "kind", "complexity", "obstacles", "map", "robots", "ilp_s", "beacon_mode",
     "trials", "time_cap_s", "description", "size", "model", "algorithm", "profile",
+    "base", "resolution",
 }
 SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height",
              "obstacle_count", "grid")
@@ -66,6 +68,8 @@ class Condition:
     model: study_model.Assignment = ()
     algorithm: str | None = None
     profile: str | None = None
+    # A floor plan's raster and base (a group's `map` of a plan file; then map_text is None).
+    plan: FloorPlan | None = None
 
     @property
     def level(self) -> str:
@@ -86,7 +90,9 @@ class Condition:
         model values, the algorithm and the profile. Those come last and only when given,
         so the keys of conditions without them are those of earlier versions.
         """
-        if self.map_text is not None:
+        if self.plan is not None:
+            parts = [f"map={self.plan.digest()}"]
+        elif self.map_text is not None:
             digest = hashlib.blake2b(self.map_text.encode(), digest_size=8).hexdigest()
             parts = [f"map={digest}"]
         else:
@@ -267,6 +273,8 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
         raise check.fail(f"groups.{gname}", "expected a table")
     check.known_keys(table, GROUP_KEYS, where)
     kind, map_path, map_text = _environment(check, table, where, base_dir)
+    plan = map_text if isinstance(map_text, FloorPlan) else None
+    map_text = None if plan is not None else map_text
     if "ilp_s" not in table:
         raise check.fail(f"{where}ilp_s", "missing (a list of inter-launch periods, seconds)")
     trials = defaults["trials"]
@@ -288,6 +296,7 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
                                   f"{where}obstacles"),
         "map_path": map_path,
         "map_text": map_text,
+        "plan": plan,
         "robots": robots,
         "beacon_mode": check.choice(table.get("beacon_mode", "ceiling"), BEACON_MODES,
                                     f"{where}beacon_mode"),
@@ -342,8 +351,13 @@ def _size_limits(check: _Checker, size: dict[str, int], key: str) -> None:
 
 
 def _environment(check: _Checker, table: dict[str, Any], where: str,
-                 base_dir: Path | None) -> tuple[str, str | None, str | None]:
-    """The group's environment: a generated kind, or a map file (read and validated now)."""
+                 base_dir: Path | None) -> tuple[str, str | None, str | FloorPlan | None]:
+    """The group's environment: a generated kind, or a map file (read and validated now):
+    map text, or a floor plan with its `base` (and an image's `resolution`)."""
+    if "map" not in table:
+        for key in ("base", "resolution"):
+            if key in table:
+                raise check.fail(f"{where}{key}", "applies to a floor plan given as 'map'")
     if "map" in table:
         for key in ("kind", "complexity", "obstacles"):
             if key in table:
@@ -352,16 +366,33 @@ def _environment(check: _Checker, table: dict[str, Any], where: str,
         if not isinstance(value, str) or not value:
             raise check.fail(f"{where}map", f"expected a path to a map file, got {value!r}")
         map_path = Path(value) if base_dir is None else base_dir / value
-        return "map", str(map_path), _read_map(check, map_path, f"{where}map")
+        return "map", str(map_path), _read_map(check, map_path, table, where)
     if "kind" not in table:
         raise check.fail(f"{where}kind", f"missing (one of {', '.join(KINDS)}, or give 'map')")
     return check.choice(table["kind"], KINDS, f"{where}kind"), None, None
 
 
-def _read_map(check: _Checker, path: Path, key: str) -> str:
-    """Read a map file through the core, which validates it."""
+def _read_map(check: _Checker, path: Path, table: dict[str, Any],
+              where: str) -> str | FloorPlan:
+    """Read a map file: text through the core, which validates it, or a floor plan at the
+    group's `base` (errors name the file and its field)."""
     if not path.is_file():
-        raise check.fail(key, f"map file not found: {path}")
-    from beaconswarm import core
+        raise check.fail(f"{where}map", f"map file not found: {path}")
+    from beaconswarm.plans import is_plan_path, load_map_file
 
-    return core.load_map(str(path))
+    if not is_plan_path(path):
+        for key in ("base", "resolution"):
+            if key in table:
+                raise check.fail(f"{where}{key}", "applies to a floor plan, not to a map of "
+                                 "3 m cells")
+        return load_map_file(path)
+    if "base" not in table:
+        raise check.fail(f"{where}base", "missing: a floor plan needs the base beacon's "
+                         "place, [x, y] in the map's frame (m)")
+    base = table["base"]
+    if not (isinstance(base, list) and len(base) == 2):
+        raise check.fail(f"{where}base", f"expected [x, y] (m), got {base!r}")
+    resolution = table.get("resolution")
+    if resolution is not None:
+        resolution = check.positive_number(resolution, f"{where}resolution")
+    return load_map_file(path, base, resolution)

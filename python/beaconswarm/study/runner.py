@@ -92,7 +92,10 @@ def trial_config(spec: TrialSpec) -> dict[str, Any]:
     from beaconswarm import core
 
     cond = spec.condition
-    if cond.map_text is not None:
+    map_text: str | dict[str, Any]
+    if cond.plan is not None:
+        map_text = cond.plan.to_core()
+    elif cond.map_text is not None:
         map_text = cond.map_text
     else:
         map_text = core.generate_map(cond.kind, spec.seed, complexity=cond.complexity,
