@@ -24,6 +24,7 @@ _ROBOT_KEYS = ("x", "y", "z", "state", "dir", "fwd", "rev")
 _FRAME_KEYS = (*_ROBOT_KEYS, "t", "cov_new", "coverage", "collisions", "energy_j", "flying")
 _TOP_KEYS = ("version", "hz", "cell_m", "map", "coverage_grid", "robots", "frames")
 _GRID_KEYS = ("res_m", "cols", "rows", "free")
+_RASTER_KEYS = ("resolution_m", "width", "height", "runs")
 
 
 def _require(mapping: dict[str, Any], keys: Iterable[str], where: str) -> None:
@@ -58,6 +59,17 @@ def validate_replay(replay: dict[str, Any]) -> None:
     cells = int(grid["cols"]) * int(grid["rows"])
     for index, frame in enumerate(replay["frames"]):
         _check_frame(frame, index, int(replay["robots"]), cells)
+    if replay.get("raster") is not None:
+        _check_raster(replay["raster"])
+
+
+def _check_raster(raster: dict[str, Any]) -> None:
+    """Raise ValueError if a floor plan's raster is not whole: its runs cover its pixels."""
+    _require(raster, _RASTER_KEYS, "raster")
+    pixels = int(raster["width"]) * int(raster["height"])
+    if sum(raster["runs"]) != pixels:
+        raise ValueError(f"replay raster: the runs cover {sum(raster['runs'])} pixels, "
+                         f"not {pixels}")
 
 
 def _deltas(values: Iterable[float], scale: float) -> list[int]:
@@ -152,7 +164,13 @@ def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
         "collisions": _deltas((f["collisions"] for f in frames), 1),
         "energy": _deltas((f["energy_j"] for f in frames), 10),
         "flying": _deltas((f["flying"] for f in frames), 1),
-    }
+    } | _raster_of(replay)
+
+
+def _raster_of(replay: dict[str, Any]) -> dict[str, Any]:
+    """A floor plan's raster as the page takes it (nothing for a map of 3 m cells)."""
+    raster = replay.get("raster")
+    return {} if raster is None else {"raster": {k: raster[k] for k in _RASTER_KEYS}}
 
 
 def _undelta(values: Sequence[int], scale: float) -> list[float]:
@@ -200,5 +218,7 @@ def expand_replay(c: dict[str, Any]) -> dict[str, Any]:
     replay = {"version": FORMAT_VERSION, "hz": float(c["hz"]), "cell_m": float(c["cell_m"]),
               "camera_radius_m": float(c.get("camera_m", 3.5)), "map": list(c["map"]),
               "coverage_grid": dict(c["grid"]), "robots": int(c["robots"]), "frames": frames}
+    if "raster" in c:
+        replay["raster"] = dict(c["raster"])
     validate_replay(replay)
     return replay

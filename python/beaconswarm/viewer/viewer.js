@@ -83,12 +83,98 @@
     return { seenAt: seenAt, perFrame: perFrame };
   }
 
+  /* ---------- a floor plan's raster (run lengths, walls first) ---------- */
+
+  var PLAN_MAX_SIDE = 2048; /* a plan is drawn from at most this many pixels a side */
+
+  function decodePlan(p, cell) {
+    /* the raster shrunk by a whole factor to PLAN_MAX_SIDE (a block with a wall pixel is wall),
+       and the floor's bounding box in metres */
+    var f = Math.max(1, Math.ceil(Math.max(p.width, p.height) / PLAN_MAX_SIDE));
+    var w = Math.ceil(p.width / f), h = Math.ceil(p.height / f);
+    var wall = new Uint8Array(w * h), at = 0, box = [Infinity, Infinity, -Infinity, -Infinity];
+    for (var k = 0; k < p.runs.length; k++) {
+      var len = p.runs[k], end = at + len;
+      if (len > 0 && k % 2 === 1) {
+        var r0 = Math.floor(at / p.width), r1 = Math.floor((end - 1) / p.width);
+        box = [Math.min(box[0], r0 === r1 ? at % p.width : 0), Math.min(box[1], r0),
+               Math.max(box[2], r0 === r1 ? (end - 1) % p.width + 1 : p.width), Math.max(box[3], r1 + 1)];
+      } else if (len > 0) {
+        for (var i = at; i < end;) {
+          var row = Math.floor(i / p.width), stop = Math.min(end, (row + 1) * p.width);
+          var c0 = Math.floor((i % p.width) / f), c1 = Math.floor(((stop - 1) % p.width) / f);
+          var o = Math.floor(row / f) * w;
+          for (var c = c0; c <= c1; c++) wall[o + c] = 1;
+          i = stop;
+        }
+      }
+      at = end;
+    }
+    if (!(box[2] > box[0])) box = [0, 0, p.width, p.height];
+    var res = p.resolution_m;
+    return {
+      res: res, width: p.width, height: p.height, widthM: p.width * res, heightM: p.height * res,
+      floorBox: [box[0] * res / cell, box[1] * res / cell, box[2] * res / cell, box[3] * res / cell],
+      floor: planCanvas(wall, w, h, function (v) { return v ? null : COLORS.floor; }),
+      walls: planCanvas(wall, w, h, function (v) { return v ? COLORS.wall : null; }),
+      tops: planCanvas(wall, w, h, function (v, o) { return v && bordersPlanFloor(wall, w, h, o) ? COLORS3D.wallTop : null; })
+    };
+  }
+
+  function bordersPlanFloor(wall, w, h, o) {
+    var x = o % w, y = (o - x) / w;
+    for (var dy = -1; dy <= 1; dy++) {
+      for (var dx = -1; dx <= 1; dx++) {
+        var u = x + dx, v = y + dy;
+        if (u >= 0 && v >= 0 && u < w && v < h && !wall[v * w + u]) return true;
+      }
+    }
+    return false;
+  }
+
+  function planCanvas(wall, w, h, colour) {
+    /* one canvas pixel per (shrunk) raster pixel: the colour a pixel gets, or transparent */
+    var c = document.createElement("canvas");
+    c.width = w; c.height = h;
+    var g = c.getContext("2d"), img = g.createImageData(w, h), d = img.data, cache = {};
+    for (var o = 0; o < w * h; o++) {
+      var col = colour(wall[o], o);
+      if (col === null) continue;
+      var rgb = cache[col] || (cache[col] = rgbOf(col));
+      d[4 * o] = rgb[0]; d[4 * o + 1] = rgb[1]; d[4 * o + 2] = rgb[2]; d[4 * o + 3] = 255;
+    }
+    g.putImageData(img, 0, 0);
+    return c;
+  }
+
+  function rgbOf(hex) {
+    var v = parseInt(hex.slice(1), 16);
+    return [(v >> 16) & 255, (v >> 8) & 255, v & 255];
+  }
+
+  function drawPlan(c, g, layer, z) {
+    /* a plan's layer over its extent: pixels crisp when they are bigger than the screen's */
+    var P = R.plan, smooth = P.res * g.scale * g.dpr * P.width / layer.width < 1.5;
+    c.imageSmoothingEnabled = smooth;
+    if (st.view === "3d") {
+      floorTransform(c, g, z);
+      c.drawImage(layer, 0, 0, P.widthM, P.heightM);
+      c.setTransform(g.dpr, 0, 0, g.dpr, 0, 0);
+    } else {
+      c.drawImage(layer, g.ox, g.oy, P.widthM * g.scale, P.heightM * g.scale);
+    }
+    c.imageSmoothingEnabled = true;
+  }
+
   function decode(c) {
     var width = 0;
     for (var r = 0; r < c.map.length; r++) width = Math.max(width, c.map[r].length);
+    var plan = c.raster ? decodePlan(c.raster, c.cell_m) : null;
     return {
       n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, cameraM: c.camera_m || 3.5, map: c.map, grid: c.grid,
-      widthCells: width, heightCells: c.map.length,
+      plan: plan,
+      widthCells: plan ? Math.ceil(plan.widthM / c.cell_m) : width,
+      heightCells: plan ? Math.ceil(plan.heightM / c.cell_m) : c.map.length,
       times: undelta(c.t, 1000),
       coverage: undelta(c.coverage, 1e5),
       collisions: undelta(c.collisions, 1),
@@ -226,6 +312,7 @@
   }
 
   function drawFloor3d(c, g) {
+    if (R.plan) { drawPlan(c, g, R.plan.floor, 0); return; }
     floorTransform(c, g, 0);
     eachCell(function (ch, col, row) {
       if (ch === "#") return; /* walls stand on it: drawWalls3d */
@@ -264,13 +351,18 @@
   }
 
   function drawWalls3d(c, g) {
-    /* wall blocks up to the ceiling, far ones first: translucent sides, dark tops */
+    /* wall blocks up to the ceiling, far ones first: translucent sides, dark tops
+       (a plan: the tops of its walls next to the floor) */
     var cells = [], d = g.dpr;
-    eachCell(function (ch, col, row) {
+    if (R.plan) {
+      drawPlan(c, g, R.plan.tops, CEILING_M);
+      cells = null;
+    }
+    if (cells !== null) eachCell(function (ch, col, row) {
       if (ch === "#" && bordersFloor(col, row)) cells.push([rawProject((col + 0.5) * R.cell, (row + 0.5) * R.cell, 0)[1], col, row]);
     });
-    cells.sort(function (p, q) { return p[0] - q[0]; });
-    cells.forEach(function (cell) {
+    (cells || []).sort(function (p, q) { return p[0] - q[0]; });
+    (cells || []).forEach(function (cell) {
       var col = cell[1], row = cell[2];
       c.setTransform(d, 0, 0, d, 0, 0);
       wallFaces(col, row).forEach(function (f) {
@@ -290,7 +382,12 @@
   }
 
   function viewBox() {
-    /* the cells to show: every non-wall cell and one cell of wall around them */
+    /* the cells to show: every non-wall cell and one cell of wall around them
+       (a plan: its floor's bounding box and a third of a cell around it) */
+    if (R.plan) {
+      var b = R.plan.floorBox, m = 1 / 3;
+      return [b[0] - m, b[1] - m, b[2] + m, b[3] + m];
+    }
     var box = [R.widthCells, R.heightCells, 0, 0];
     eachCell(function (ch, col, row) {
       if (ch === "#") return;
@@ -327,6 +424,7 @@
   }
 
   function drawFloor(c, g) {
+    if (R.plan) { drawPlan(c, g, R.plan.floor, 0); return; }
     eachCell(function (ch, col, row) {
       if (ch === "#") return;
       var r = cellRect(g, col, row);
@@ -336,6 +434,7 @@
   }
 
   function drawWalls(c, g) {
+    if (R.plan) { drawPlan(c, g, R.plan.walls, 0); return; }
     c.strokeStyle = COLORS.grid; c.lineWidth = 1;
     eachCell(function (ch, col, row) {
       var r = cellRect(g, col, row);
@@ -896,7 +995,9 @@
               arrows: ui.showArrows.checked, trails: ui.showTrails.checked },
       view: st.view, ceiling: CEILING_M, zScale: st.geom.zScale, trailSegments: st.trailSegments,
       panel: JSON.parse(JSON.stringify(st.panel)),
-      robots: st.drawn.map(function (r) { return Object.assign({}, r); })
+      robots: st.drawn.map(function (r) { return Object.assign({}, r); }),
+      plan: R.plan ? { width: R.plan.width, height: R.plan.height, drawnWidth: R.plan.walls.width,
+                       drawnHeight: R.plan.walls.height } : null
     };
   }
 
