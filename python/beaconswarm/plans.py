@@ -111,9 +111,7 @@ class FloorPlan:
 
     def free(self) -> np.ndarray:
         """The floor as a (height, width) boolean array, row 0 the north edge."""
-        values = np.zeros(len(self.runs), dtype=bool)
-        values[1::2] = True
-        return np.repeat(values, self.runs).reshape(self.height, self.width)
+        return free_of_runs(self.runs, self.width, self.height)
 
     def digest(self) -> str:
         """A short hash of what is simulated (pixels, frame, base): the study's spec."""
@@ -124,6 +122,25 @@ class FloorPlan:
         """The same plan with the base moved (the floor joined to the new base)."""
         occupancy = Occupancy(self.source, self.resolution_m, self.free(), self.origin)
         return occupancy.place(base)
+
+
+def free_of_runs(runs: Sequence[int], width: int, height: int) -> np.ndarray:
+    """A (height, width) boolean raster from run lengths (walls first, row-major)."""
+    values = np.zeros(len(runs), dtype=bool)
+    values[1::2] = True
+    return np.repeat(values, np.asarray(runs, dtype=np.int64)).reshape(height, width)
+
+
+def shrunk(free: np.ndarray, most: int) -> np.ndarray:
+    """A raster shrunk by a whole factor to at most `most` pixels a side (a block with a
+    wall pixel is wall: thin walls stay drawn)."""
+    f = max(1, math.ceil(max(free.shape) / most))
+    if f == 1:
+        return free
+    rows, cols = math.ceil(free.shape[0] / f), math.ceil(free.shape[1] / f)
+    padded = np.zeros((rows * f, cols * f), dtype=bool)
+    padded[: free.shape[0], : free.shape[1]] = free
+    return padded.reshape(rows, f, cols, f).all(axis=(1, 3))
 
 
 def runs_of(free: np.ndarray) -> list[int]:

@@ -75,6 +75,10 @@ class Track:
     rows: int
     seen_at: np.ndarray  # (rows * cols,) the frame each raster cell was first seen, -1 never
     summary: Mapping[str, Any] = field(default_factory=dict)
+    # A floor plan's floor (rows of pixels, north first; shrunk for drawing) and its
+    # extent (m); None on a map of 3 m cells.
+    plan: np.ndarray | None = None
+    plan_m: tuple[float, float] = (0.0, 0.0)
 
     @classmethod
     def from_replay(cls, replay: Mapping[str, Any],
@@ -86,9 +90,11 @@ class Track:
         for k in range(len(replay["frames"]) - 1, -1, -1):  # backwards: the first sighting wins
             cells = np.asarray(replay["frames"][k]["cov_new"], dtype=np.int64)
             seen_at[cells] = k
+        plan, plan_m = _plan_of(replay.get("raster"))
         return cls(arrays=replay_arrays(replay), map=list(replay["map"]),
                    cell_m=float(replay["cell_m"]), res_m=float(grid["res_m"]), cols=cols,
-                   rows=rows, seen_at=seen_at, summary=dict(summary or {}))
+                   rows=rows, seen_at=seen_at, summary=dict(summary or {}), plan=plan,
+                   plan_m=plan_m)
 
     @property
     def start(self) -> float:
@@ -103,11 +109,16 @@ class Track:
     @property
     def size_m(self) -> tuple[float, float]:
         """The map's width and height (m)."""
+        if self.plan is not None:
+            return self.plan_m
         width = max((len(row) for row in self.map), default=1)
         return width * self.cell_m, len(self.map) * self.cell_m
 
     def view_box_m(self) -> tuple[float, float, float, float]:
-        """What to show (x0, y0, x1, y1 in m): the non-wall cells and one cell of wall around."""
+        """What to show (x0, y0, x1, y1 in m): the non-wall cells and one cell of wall around
+        (a floor plan: its floor and a metre around)."""
+        if self.plan is not None:
+            return _floor_box(self.plan, self.plan_m)
         cells = [(col, row) for row, line in enumerate(self.map)
                  for col, ch in enumerate(line) if ch != "#"]
         w_m, h_m = self.size_m
@@ -153,6 +164,30 @@ class Track:
         beacons = int(np.isin(a.state[k], (BEACON, REDEPLOYING)).sum())
         return (f"t = {t:.1f} s · coverage {100 * a.coverage[k]:.1f} % · "
                 f"{int(a.flying[k])} flying · {beacons} beacons")
+
+
+PLAN_MOST_PX = 2048  # a plan is drawn from at most this many pixels a side (as the viewer)
+
+
+def _plan_of(raster: Mapping[str, Any] | None) -> tuple[np.ndarray | None, tuple[float, float]]:
+    """A replay's floor plan as a floor raster shrunk for drawing, and its extent (m)."""
+    if raster is None:
+        return None, (0.0, 0.0)
+    from beaconswarm.plans import free_of_runs, shrunk
+
+    width, height, res = int(raster["width"]), int(raster["height"]), raster["resolution_m"]
+    free = free_of_runs(raster["runs"], width, height)
+    return shrunk(free, PLAN_MOST_PX), (width * res, height * res)
+
+
+def _floor_box(floor: np.ndarray, size_m: tuple[float, float]) -> tuple[float, ...]:
+    """The floor's bounding box and a metre around it, within the plan (m)."""
+    rows, cols = np.nonzero(floor)
+    if not len(rows):
+        return 0.0, 0.0, *size_m
+    px = size_m[0] / floor.shape[1]
+    return (max(0.0, cols.min() * px - 1), max(0.0, rows.min() * px - 1),
+            min(size_m[0], (cols.max() + 1) * px + 1), min(size_m[1], (rows.max() + 1) * px + 1))
 
 
 def _runs(line: str, wall: bool) -> list[tuple[int, int]]:
@@ -233,8 +268,20 @@ class Scene:
         for spine in ax.spines.values():
             spine.set_visible(False)
 
+    def _draw_plan(self) -> None:
+        """A floor plan's floor under the coverage and its walls over it, as images."""
+        t = self.track
+        w_m, h_m = t.plan_m
+        for colour, where, z in (("floor", t.plan, 1), ("wall", ~t.plan, 2)):
+            img = np.zeros((*t.plan.shape, 4))
+            img[where] = matplotlib.colors.to_rgba(COLORS[colour])
+            self.ax.imshow(img, extent=(0, w_m, h_m, 0), zorder=z, interpolation="nearest")
+
     def _draw_building(self) -> None:
         """Floor, the base cell, faint 3 m cell lines and walls, as vector shapes."""
+        if self.track.plan is not None:
+            self._draw_plan()
+            return
         t, c = self.track, self.track.cell_m
         floor = PolyCollection(_cell_rects(t, wall=False), facecolors=COLORS["floor"],
                                edgecolors=COLORS["floor"], linewidths=0.3, zorder=1)
