@@ -55,6 +55,9 @@ def model_reference() -> str:
 def profiles() -> str:
     """Every profile (name, description, values with the paper's words), as JSON."""
 
+def bench_rays(json: str) -> str:
+    """Times ray casts on a building (map text or a plan object): casts per second, as JSON."""
+
 def trial_defaults() -> str:
     """The top-level defaults of a trial config and the registered algorithms, as JSON."""
 

@@ -145,6 +145,75 @@ def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
     return rows
 
 
+PLAN_RESOLUTION_M = 0.05  # the floor-plan workloads' pixel
+ROOMS_A_SIDE = 8  # the 99 m x 99 m building: 8 x 8 rooms of 3 x 3 cells, doors of one cell
+
+
+def rooms_map(rooms: int = ROOMS_A_SIDE) -> str:
+    """Map text of `rooms` x `rooms` rooms of 3 x 3 cells, a wall cell between neighbours
+    with a door cell in its middle, the base in the north-west room."""
+    side = 4 * rooms + 1
+    grid = [["#"] * side for _ in range(side)]
+    for r in range(side):
+        for c in range(side):
+            in_room = r % 4 != 0 and c % 4 != 0
+            door = (r % 4 == 2 and c % 4 == 0 or c % 4 == 2 and r % 4 == 0)
+            inside = 0 < r < side - 1 and 0 < c < side - 1
+            if inside and (in_room or door):
+                grid[r][c] = "."
+    grid[2][2] = "B"
+    return "".join("".join(row) + "\n" for row in grid)
+
+
+def plan_of(map_text: str, resolution: float = PLAN_RESOLUTION_M) -> dict[str, Any]:
+    """The same building as a floor plan's raster (the core's `map` object)."""
+    from beaconswarm.plans import occupancy_of_grid
+
+    occupancy, base = occupancy_of_grid(map_text, resolution)
+    return occupancy.place(base).to_core()
+
+
+def bench_rays(plan: Plan) -> dict[str, Any]:
+    """Infrared rays (3.5 m, eight directions, from seeded floor points) per second on the
+    paper's mixed building (seed 1): its 3 m grid against the same walls at 0.05 m."""
+    casts = 4_000_000 if plan is FULL else 40_000
+    text = core.generate_map("mixed", 1)
+    grid = core.bench_rays(text, casts)
+    raster = core.bench_rays(plan_of(text), casts)
+    return {"casts": casts, "grid_casts_per_s": grid["casts_per_s"],
+            "raster_casts_per_s": raster["casts_per_s"],
+            "raster_vs_grid": raster["casts_per_s"] / grid["casts_per_s"],
+            "resolution_m": PLAN_RESOLUTION_M,
+            "mean_ray_m": {"grid": grid["mean_m"], "raster": raster["mean_m"]}}
+
+
+BIG_PLAN_ROBOTS = 100  # enough robots for a search of some minutes in the 64 rooms
+
+
+def bench_big_plan(plan: Plan) -> dict[str, Any]:
+    """A search of the 99 m x 99 m building of 64 rooms (`rooms_map`), 100 robots, ILP 6 s,
+    on its 3 m grid and as a 0.05 m floor plan (1980 x 1980 pixels), the same seeds: the
+    search's speed, and the time to read the building (the config's check)."""
+    rooms = ROOMS_A_SIDE if plan is FULL else 2
+    text = rooms_map(rooms)
+    seeds = range(1, 4 if plan is FULL else 2)
+    rows = {}
+    for name, building in (("grid", text), ("raster", plan_of(text))):
+        configs = [{"map": building, "robots": BIG_PLAN_ROBOTS, "ilp_s": ILP_S, "seed": seed}
+                   for seed in seeds]
+        start = time.perf_counter()
+        core.check_trial(configs[0])
+        setup_s = time.perf_counter() - start
+        run = timed_trials(configs)
+        rows[name] = {"trials": run.trials, "wall_s": run.wall_s, "setup_s": setup_s,
+                      "robot_seconds_per_s": run.robot_seconds / run.wall_s}
+    side = (4 * rooms + 1) * 3.0
+    return {"side_m": side, "pixels": round(side / PLAN_RESOLUTION_M) ** 2,
+            "robots": BIG_PLAN_ROBOTS, **rows,
+            "raster_vs_grid": rows["raster"]["robot_seconds_per_s"]
+            / rows["grid"]["robot_seconds_per_s"]}
+
+
 CONTROL_ROBOTS = 20
 # The ray directions N, NE, E, SE, S, SW, W, NW (y grows south).
 _D = math.sqrt(0.5)
@@ -288,6 +357,7 @@ def run_bench(plan: Plan, profile: str | None = None) -> dict[str, Any]:
         "all_flying": bench_all_flying(plan),
         "parallel": bench_parallel(plan),
         "python_control": bench_python_control(plan),
+        "floor_plans": {"rays": bench_rays(plan), "big_plan": bench_big_plan(plan)},
         "peak_rss_mb": peak_rss_mb(),
         "quick": plan is QUICK,
         "machine": {"nproc": os.cpu_count(), "cpu": cpu_model()},
@@ -307,10 +377,24 @@ def format_report(r: dict[str, Any]) -> str:
           for a in r["all_flying"]),
         f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
         _control_line(r["python_control"]),
+        *_plan_lines(r["floor_plans"]),
         "peak RSS: " + ("unknown on this platform" if r["peak_rss_mb"] is None
                         else f"{r['peak_rss_mb']:.0f} MB"),
     ]
     return "\n".join(lines)
+
+
+def _plan_lines(p: dict[str, Any]) -> list[str]:
+    """The floor-plan figures: rays per second, and the search of the big building."""
+    rays, big = p["rays"], p["big_plan"]
+    return [
+        f"rays of 3.5 m: 3 m grid {rays['grid_casts_per_s'] / 1e6:,.1f} M/s, "
+        f"{rays['resolution_m']:g} m raster {rays['raster_casts_per_s'] / 1e6:,.1f} M/s "
+        f"({rays['raster_vs_grid']:.2f}x)",
+        f"a search of a {big['side_m']:.0f} m x {big['side_m']:.0f} m building, robot-seconds/s: "
+        f"grid {big['grid']['robot_seconds_per_s']:,.0f}, raster "
+        f"{big['raster']['robot_seconds_per_s']:,.0f} ({big['raster_vs_grid']:.2f}x)",
+    ]
 
 
 def _control_line(c: dict[str, Any]) -> str:

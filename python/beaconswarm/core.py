@@ -267,6 +267,13 @@ def _at(config: Any, path: str) -> Any:
     return value
 
 
+def bench_rays(map_: str | dict[str, Any], casts: int) -> dict[str, Any]:
+    """Times `casts` infrared rays on a building (map text or a plan object): casts per
+    second, their mean length (beaconswarm bench)."""
+    payload = {"map": map_, "casts": casts, "limits": _core_payload_limits()}
+    return json.loads(_call(_core.bench_rays, json.dumps(payload)))
+
+
 def profiles() -> list[dict[str, Any]]:
     """Every profile: name, description and values, each with the paper's words."""
     return json.loads(_core.profiles())

@@ -32,6 +32,7 @@ IMAGE_SUFFIXES = (".pgm", ".png", ".bmp", ".gif", ".jpg", ".jpeg", ".tif", ".tif
 IMAGE_DEFAULTS = {"negate": False, "occupied_thresh": 0.65, "free_thresh": 0.25}
 POLYGON_RESOLUTION_M = 0.05  # a polygon plan's pixel unless it or --resolution says
 WALL_THICKNESS_M = 0.1  # a polygon plan's walls unless it says
+CELL_M = 3.0  # the paper's cells
 RESOLUTION_RANGE_M = (0.001, 3.0)  # the core's
 ROS_KEYS = ("image", "resolution", "origin", "negate", "occupied_thresh", "free_thresh")
 GEOJSON_TYPES = ("FeatureCollection", "Feature", "GeometryCollection", "LineString",
@@ -534,6 +535,22 @@ class _PixelGrid:
         for hole in rings[1:]:
             inside &= ~Outline(np.asarray(hole)).contains_points(centres)
         wall[rs, cs] |= inside.reshape(px.shape)
+
+
+def occupancy_of_grid(text: str, resolution: float, source: str = "<map>"
+                      ) -> tuple[Occupancy, Point]:
+    """A map of 3 m cells (canonical text) as a raster of `resolution` pixels (3 m must be a
+    whole number of them), and its base cell's centre in the map's frame (y north)."""
+    per = round(CELL_M / resolution)
+    if per < 1 or abs(per * resolution - CELL_M) > 1e-9:
+        raise UserError(f"{source}: {resolution:g} m does not divide a 3 m cell")
+    rows = text.splitlines()
+    width = max(len(r) for r in rows)
+    cells = np.array([[ch != "#" for ch in r.ljust(width, "#")] for r in rows])
+    free = np.repeat(np.repeat(cells, per, axis=0), per, axis=1)
+    row = next(i for i, r in enumerate(rows) if "B" in r)
+    base = ((rows[row].index("B") + 0.5) * CELL_M, (len(rows) - row - 0.5) * CELL_M)
+    return Occupancy(source=source, resolution_m=resolution, free=free), base
 
 
 # ---------- the entry points ----------

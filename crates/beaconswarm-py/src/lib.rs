@@ -142,8 +142,15 @@ fn trial_defaults() -> String {
     api::trial_defaults()
 }
 
+/// Times ray casts on a building (`beaconswarm bench`): JSON in, JSON out.
+#[pyfunction]
+fn bench_rays(py: Python<'_>, json: &str) -> PyResult<String> {
+    to_py(py.detach(|| api::bench_rays(json)))
+}
+
 #[pymodule]
 fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
+    m.add_function(wrap_pyfunction!(bench_rays, m)?)?;
     m.add_function(wrap_pyfunction!(generate_map, m)?)?;
     m.add_function(wrap_pyfunction!(parse_map, m)?)?;
     m.add_function(wrap_pyfunction!(map_stats, m)?)?;

@@ -9,8 +9,10 @@ use crate::world::{self, Kind, Level, SizeParams};
 
 mod limits;
 mod plan;
+mod rays;
 
 pub use limits::{default_limits, Limits};
+pub use rays::bench_rays;
 
 /// `Err` naming the key, value and limit when `value > limit`.
 fn at_most<T: PartialOrd + std::fmt::Display>(

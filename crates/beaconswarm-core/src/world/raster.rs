@@ -438,7 +438,10 @@ mod tests {
     fn runs_round_trip_and_the_base_must_be_on_the_floor() {
         let r = room(1.0, 1.0, 0.1);
         let mut again = Raster::from_runs(0.1, 10, 10, &r.runs()).unwrap();
-        assert!((again.base() - Vec2::new(0.15, 0.15)).norm() < 1e-12, "the first free pixel");
+        assert!(
+            (again.base() - Vec2::new(0.15, 0.15)).norm() < 1e-12,
+            "the first free pixel"
+        );
         again.place_base(r.base()).unwrap();
         assert_eq!(again, r);
         let err = again.place_base(Vec2::new(0.05, 0.5)).unwrap_err();
