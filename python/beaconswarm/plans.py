@@ -283,12 +283,14 @@ class _Pixels:
 
 
 @contextmanager
-def _pillow_limit(pixels: float) -> Iterator[None]:
-    """Pillow's decompression-bomb guard set to our own raster limit while reading."""
+def _own_pixel_limit() -> Iterator[None]:
+    """Pillow's decompression-bomb guard off while an image is opened: opening reads only
+    its header, and `_read_pixels` checks the size against our raster limit (which names
+    the variable that raises it) before any pixel is decoded."""
     from PIL import Image
 
     before = Image.MAX_IMAGE_PIXELS
-    Image.MAX_IMAGE_PIXELS = int(pixels)
+    Image.MAX_IMAGE_PIXELS = None
     try:
         yield
     finally:
@@ -302,17 +304,14 @@ def _read_pixels(path: Path, doc: str, key: str) -> _Pixels:
     where = f"{doc}: {key}" if doc != str(path) else str(path)
     if not path.is_file():
         raise UserError(f"{where}: {path} not found")
-    limit = core.limits()["raster_cells"]
     try:
-        with _pillow_limit(2 * limit), Image.open(path) as img:
+        with _own_pixel_limit(), Image.open(path) as img:
             width, height = img.size
             core.check_limit(width * height, "raster_cells",
                              f"{where}: {path.name} ({width} x {height} pixels)")
             return _channels(img, where)
     except UnidentifiedImageError:
         raise UserError(f"{where}: {path} is not an image Pillow can read") from None
-    except Image.DecompressionBombError:
-        raise UserError(f"{where}: {path} is too many pixels for the raster limit") from None
     except OSError as exc:
         raise UserError(f"{where}: {path}: cannot read: {exc}") from None
 

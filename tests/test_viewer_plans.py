@@ -1,0 +1,119 @@
+"""The replay viewer on floor plans: walls at any angle drawn from the raster, in the page
+and in pictures, and a 200 m x 200 m plan at 0.05 m (4000 x 4000 pixels) that the page
+draws shrunk and plays."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+from playwright.sync_api import sync_playwright
+
+from beaconswarm.api import TrialConfig
+from beaconswarm.pictures import Track
+from beaconswarm.plans import Occupancy, load_map_file
+from beaconswarm.viewer import render_replay_html, write_replay_html
+from beaconswarm.viewer.compact import compact_replay, expand_replay
+from test_viewer import CHROMIUM, CHROMIUM_ARGS, Page
+
+REPO = Path(__file__).resolve().parents[1]
+WALL, FLOOR = (0x2B, 0x30, 0x3B), (0xF8, 0xF6, 0xF1)
+
+
+@pytest.fixture(scope="module")
+def browser():
+    with sync_playwright() as p:
+        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
+        yield b
+        b.close()
+
+
+@pytest.fixture(scope="module")
+def hall_result() -> dict:
+    """A search of the hall with pillars at random angles, with its replay."""
+    plan = load_map_file(REPO / "experiments" / "maps" / "hall-pillars.yaml", (2.5, 10.0))
+    from beaconswarm import core
+
+    cfg = TrialConfig(map=plan, robots=8, time_cap_s=120, replay_hz=4.0)
+    return core.run_trial(cfg.to_dict())
+
+
+def big_plan() -> Occupancy:
+    """200 m x 200 m at 0.05 m: rooms of 10 m with 1.5 m doors, walls 0.15 m."""
+    n, room, wall, door = 4000, 200, 3, 15
+    free = np.ones((n, n), dtype=bool)
+    free[:wall], free[-wall:], free[:, :wall], free[:, -wall:] = False, False, False, False
+    for k in range(room, n, room):
+        free[k:k + wall], free[:, k:k + wall] = False, False
+        for j in range(room // 2, n, room):
+            free[k:k + wall, j - door:j + door] = True
+            free[j - door:j + door, k:k + wall] = True
+    return Occupancy("big", 0.05, free, (0.0, 0.0))
+
+
+def colour_near(page: Page, x: float, y: float) -> tuple[int, int, int]:
+    """The page's colour where the plan's point (x east, y south; m) is drawn."""
+    px, py = page.page.evaluate("([x, y]) => window.beaconswarmViewer.project(x, y, 0)", [x, y])
+    return tuple(page.pixel(px, py)[:3])
+
+
+def test_a_plan_replay_keeps_its_raster_through_the_compact_page(hall_result):
+    replay = hall_result["replay"]
+    assert replay["map"] == [] and replay["raster"]["width"] == 605
+    again = expand_replay(compact_replay(replay))
+    assert again["raster"] == replay["raster"]
+
+
+def test_the_page_draws_a_plans_walls_and_pillars(browser, tmp_path, hall_result):
+    html = write_replay_html(hall_result, tmp_path / "hall.html")
+    page = Page(browser, html)
+    try:
+        state = page.page.evaluate("window.beaconswarmViewer.setView('top')")
+        assert state["plan"] == {"width": 605, "height": 405, "drawnWidth": 605,
+                                 "drawnHeight": 405}
+        page.page.evaluate("() => { for (const id of ['show-coverage', 'show-cameras']) "
+                           "document.getElementById(id).click(); }")
+        page.seek(0.0)
+        height_m = 405 * 0.05
+        # the hall's west wall (x 0 of the map frame, 0.125 m into the plan) and its floor
+        assert colour_near(page, 0.125, height_m / 2) == WALL
+        assert colour_near(page, 15.0, height_m - 2.0) == FLOOR
+        assert not page.errors and not [r for r in page.requests if not r.startswith("file:")]
+    finally:
+        page.context.close()
+
+
+def test_pictures_draw_a_plan(tmp_path, hall_result):
+    track = Track.from_replay(hall_result["replay"])
+    assert track.plan is not None and track.plan.shape == (405, 605)
+    x0, y0, x1, y1 = track.view_box_m()
+    assert 0 <= x0 < 1 and x1 > 29 and y1 > 19
+    from beaconswarm.pictures import SceneStyle, save_snapshot
+
+    out = save_snapshot(track, 60.0, tmp_path / "hall.png", SceneStyle())
+    assert out.stat().st_size > 5_000
+
+
+def test_a_200_m_plan_at_5_cm_is_drawn_shrunk_and_plays(browser, tmp_path):
+    plan = big_plan().place((5.0, 5.0))
+    from beaconswarm import core
+
+    result = core.run_trial(TrialConfig(map=plan, robots=20, time_cap_s=150,
+                                        replay_hz=4.0).to_dict())
+    html = tmp_path / "big.html"
+    html.write_text(render_replay_html(result), encoding="utf-8")
+    page = Page(browser, html)
+    try:
+        state = page.state()
+        assert state["plan"]["width"] == 4000 and state["plan"]["drawnWidth"] <= 2048
+        times = page.page.evaluate("window.beaconswarmViewer.times()")
+        for t in np.linspace(times[0], times[-1], 12):
+            assert page.seek(float(t))["frame"] >= 0
+        page.page.evaluate("window.beaconswarmViewer.setView('3d')")
+        page.page.evaluate("window.beaconswarmViewer.play()")
+        page.page.wait_for_timeout(500)
+        assert page.page.evaluate("window.beaconswarmViewer.pause()")["t"] > times[0]
+        assert not page.errors
+    finally:
+        page.context.close()
