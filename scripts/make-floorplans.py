@@ -90,7 +90,8 @@ def office() -> Plan:
     for y in (6, 12, 18):
         lines += [[(0, y), (6, y)], [(30, y), (36, y)]]
     return Plan("office", walls_shapes(lines), (18.0, 7.2),
-                "an office floor: 19 rooms and their doors round a 2.4 m corridor loop, 36 m x 24 m")
+                "an office floor: 19 rooms and their doors round a 2.4 m corridor loop, "
+                "36 m x 24 m")
 
 
 def turned(p: Point, degrees: float) -> Point:

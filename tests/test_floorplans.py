@@ -159,13 +159,17 @@ def test_geojson_walls_and_pillars(tmp_path):
                       "coordinates": [[0, 0], [12, 0], [12, 9], [0, 9], [0, 0]]}},
         {"type": "Feature", "properties": {},
          "geometry": {"type": "Polygon",
-                      "coordinates": [[[5, 4], [7, 4], [7, 5], [5, 5], [5, 4]]]}}]}
+                      "coordinates": [[[5, 4], [7, 4], [7, 5], [5, 5], [5, 4]]]}},
+        {"type": "Feature", "properties": {"thickness_m": 0.2},  # a closet with no door
+         "geometry": {"type": "LineString",
+                      "coordinates": [[8, 6], [10, 6], [10, 8], [8, 8], [8, 6]]}}]}
     path = tmp_path / "hall.geojson"
     path.write_text(json.dumps(doc))
     plan = load_map_file(path, (2.0, 2.0), resolution=0.1)
     area = plan.free().sum() * 0.01
-    assert area == pytest.approx((12 - 0.2) * (9 - 0.2) - 2, abs=0.3)  # inside, less the pillar
-    assert plan.dropped_px > 0, "the outside of the walls is not floor"
+    # the hall inside its walls, less the pillar and the closet (its walls and its inside)
+    assert area == pytest.approx((12 - 0.2) * (9 - 0.2) - 2 - 2.2**2, abs=0.3)
+    assert plan.dropped_px * 0.01 == pytest.approx(1.8**2, abs=0.1), "the closet is not floor"
     cfg = TrialConfig(map=plan, robots=6, time_cap_s=300)
     r = cfg.run()
     assert r.wall_violations == 0 and r.coverage > 0.5
@@ -178,13 +182,13 @@ def test_geojson_walls_and_pillars(tmp_path):
 def test_a_grid_building_drawn_at_5_cm_flies_as_the_grid_does():
     text = core.generate_map("mixed", 1)
     occupancy, base = occupancy_of_grid(text, 0.05)
-    plan = occupancy.place(base)
+    drawn = load_map_file(MAPS / "mixed-r00.yaml", (16.5, -31.5))  # the script's polygons
+    assert drawn.runs == occupancy.place(base).runs
     for seed in (1, 2):
-        grid = TrialConfig(map=text, seed=seed).run()
-        fine = TrialConfig(map=plan, seed=seed).run()
-        assert fine.coverage == pytest.approx(grid.coverage, abs=0.02)
-        assert fine.end_reason == grid.end_reason
-        assert fine.sim_time_s == pytest.approx(grid.sim_time_s, rel=0.1)
+        grid, fine = TrialConfig(map=text, seed=seed).run(), TrialConfig(map=drawn, seed=seed).run()
+        assert (fine.coverage, fine.end_reason, fine.collisions) == (
+            grid.coverage, grid.end_reason, grid.collisions)
+        assert fine.sim_time_s == pytest.approx(grid.sim_time_s, rel=1e-9)
 
 
 def test_the_api_reads_plans_and_the_study_runs_one_trial_per_plan(tmp_path):

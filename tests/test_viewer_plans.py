@@ -30,12 +30,17 @@ def browser():
 
 
 @pytest.fixture(scope="module")
-def hall_result() -> dict:
-    """A search of the hall with pillars at random angles, with its replay."""
-    plan = load_map_file(REPO / "experiments" / "maps" / "hall-pillars.yaml", (2.5, 10.0))
+def hall():
+    """The hall with pillars at random angles (30 m x 20 m, walls on its bounding box)."""
+    return load_map_file(REPO / "experiments" / "maps" / "hall-pillars.yaml", (2.5, 10.0))
+
+
+@pytest.fixture(scope="module")
+def hall_result(hall) -> dict:
+    """A search of the hall, with its replay."""
     from beaconswarm import core
 
-    cfg = TrialConfig(map=plan, robots=8, time_cap_s=120, replay_hz=4.0)
+    cfg = TrialConfig(map=hall, robots=8, time_cap_s=120, replay_hz=4.0)
     return core.run_trial(cfg.to_dict())
 
 
@@ -58,35 +63,35 @@ def colour_near(page: Page, x: float, y: float) -> tuple[int, int, int]:
     return tuple(page.pixel(px, py)[:3])
 
 
-def test_a_plan_replay_keeps_its_raster_through_the_compact_page(hall_result):
+def test_a_plan_replay_keeps_its_raster_through_the_compact_page(hall, hall_result):
     replay = hall_result["replay"]
-    assert replay["map"] == [] and replay["raster"]["width"] == 605
+    assert replay["map"] == [] and replay["raster"]["width"] == hall.width
     again = expand_replay(compact_replay(replay))
     assert again["raster"] == replay["raster"]
 
 
-def test_the_page_draws_a_plans_walls_and_pillars(browser, tmp_path, hall_result):
+def test_the_page_draws_a_plans_walls_and_pillars(browser, tmp_path, hall, hall_result):
     html = write_replay_html(hall_result, tmp_path / "hall.html")
     page = Page(browser, html)
     try:
         state = page.page.evaluate("window.beaconswarmViewer.setView('top')")
-        assert state["plan"] == {"width": 605, "height": 405, "drawnWidth": 605,
-                                 "drawnHeight": 405}
+        assert state["plan"] == {"width": hall.width, "height": hall.height,
+                                 "drawnWidth": hall.width, "drawnHeight": hall.height}
         page.page.evaluate("() => { for (const id of ['show-coverage', 'show-cameras']) "
                            "document.getElementById(id).click(); }")
         page.seek(0.0)
-        height_m = 405 * 0.05
-        # the hall's west wall (x 0 of the map frame, 0.125 m into the plan) and its floor
-        assert colour_near(page, 0.125, height_m / 2) == WALL
-        assert colour_near(page, 15.0, height_m - 2.0) == FLOOR
+        # the hall's west wall (x 0 of the map frame) and its floor, in the plan's frame
+        west, north = -hall.origin[0], hall.height * 0.05 + hall.origin[1]
+        assert colour_near(page, west, north - 10.0) == WALL
+        assert colour_near(page, west + 15.0, north - 18.0) == FLOOR
         assert not page.errors and not [r for r in page.requests if not r.startswith("file:")]
     finally:
         page.context.close()
 
 
-def test_pictures_draw_a_plan(tmp_path, hall_result):
+def test_pictures_draw_a_plan(tmp_path, hall, hall_result):
     track = Track.from_replay(hall_result["replay"])
-    assert track.plan is not None and track.plan.shape == (405, 605)
+    assert track.plan is not None and track.plan.shape == (hall.height, hall.width)
     x0, y0, x1, y1 = track.view_box_m()
     assert 0 <= x0 < 1 and x1 > 29 and y1 > 19
     from beaconswarm.pictures import SceneStyle, save_snapshot

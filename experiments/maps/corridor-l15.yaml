@@ -1,7 +1,7 @@
 # an L of two 2.4 m corridors (30 m, a right turn, 20 m) turned by 15 deg; made by scripts/make-floorplans.py
 image: corridor-l15.png
 resolution: 0.05
-origin: [-0.436, -11.990, 0.0]
+origin: [-0.386, -11.940, 0.0]
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196

@@ -1,7 +1,7 @@
 # the paper's generated mixed building (seed 1) turned by 0 deg; made by scripts/make-floorplans.py
 image: mixed-r00.png
 resolution: 0.05
-origin: [-0.050, -36.050, 0.0]
+origin: [0.000, -36.000, 0.0]
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196

@@ -1,7 +1,7 @@
 # the paper's generated mixed building (seed 1) turned by 15 deg; made by scripts/make-floorplans.py
 image: mixed-r15.png
 resolution: 0.05
-origin: [1.503, -31.718, 0.0]
+origin: [1.553, -31.668, 0.0]
 negate: 0
 occupied_thresh: 0.65
 free_thresh: 0.196

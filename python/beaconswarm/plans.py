@@ -472,7 +472,7 @@ def rasterise(shapes: Shapes, resolution: float, source: str) -> Occupancy:
     solid polygon (outside its holes). Judging pixels by their centres keeps an edge on
     a pixel boundary exact: a plan of 3 m cells turned by 0 degrees is the grid itself."""
     points = [p for w in shapes.walls for p in w] + [p for s in shapes.solids for p in s[0]]
-    margin = max(shapes.thickness, default=0.0) / 2 + resolution
+    margin = max(shapes.thickness, default=0.0) / 2  # the walls' bands; solids are their extent
     x0, y0 = min(p[0] for p in points) - margin, min(p[1] for p in points) - margin
     x1, y1 = max(p[0] for p in points) + margin, max(p[1] for p in points) + margin
     cols, rows = math.ceil((x1 - x0) / resolution), math.ceil((y1 - y0) / resolution)

@@ -1,0 +1,103 @@
+"""Makes docs/results/floorplans/ from a database of experiments/floorplans.toml.
+
+    beaconswarm study run experiments/floorplans.toml --db floorplans.sqlite
+    python scripts/floorplans-results.py floorplans.sqlite docs/results/floorplans
+
+The study's report (`beaconswarm study report`: summary.md, conditions.csv, trials.csv,
+trials.parquet; without its per-ILP figures, which one ILP makes empty), a figure of the
+plans' coverage, complete share, time and energy (fig_plans.png), and per plan the first
+trial again with its replay (replays/NAME.html) and its end drawn (replays/NAME.png).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+from pathlib import Path
+
+import pandas as pd
+
+from beaconswarm import core
+from beaconswarm.pictures import SceneStyle, Track, save_snapshot
+from beaconswarm.study.config import load_study
+from beaconswarm.study.runner import plan, trial_config
+from beaconswarm.viewer import write_replay_html
+
+REPLAY_HZ = 2.0
+STUDY = Path("experiments/floorplans.toml")
+
+
+def report(db: str, out: Path) -> None:
+    """The study's report into `out`, its per-ILP figures left out."""
+    subprocess.run([sys.executable, "-m", "beaconswarm", "study", "report", db, "--out",
+                    str(out)], check=True)
+    for figure in out.glob("fig_map-*.png"):
+        figure.unlink()
+
+
+def plans_figure(out: Path) -> None:
+    """Per plan: mean coverage (area and cells), complete share, time to the end, energy."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    trials = pd.read_csv(out / "trials.csv")
+    order = load_study(STUDY).groups()
+    by = trials.groupby("group_name")
+    means = by[["coverage", "coverage_cells", "complete", "complete_cells",
+                "sim_time_s"]].mean().reindex(order)
+    means["energy_kj"] = by["energy_total_j"].mean().reindex(order) / 1e3
+    sems = by[["coverage", "sim_time_s"]].sem().reindex(order)
+    fig, axes = plt.subplots(1, 4, figsize=(15, 4.2), sharey=True)
+    names = list(means.index)
+    y = range(len(names))
+    axes[0].barh(y, means["coverage"], xerr=sems["coverage"], color="#20aaa0", label="area")
+    axes[0].plot(means["coverage_cells"], y, "k|", ms=12, label="3 m cells")
+    axes[0].set(xlim=(0, 1), xlabel="coverage (mean)")
+    axes[0].legend(loc="upper right", fontsize=8)
+    axes[1].barh(y, means["complete"], color="#7c3aed", label="area")
+    axes[1].plot(means["complete_cells"], y, "k|", ms=12, label="3 m cells")
+    axes[1].set(xlim=(0, 1), xlabel="complete (share of trials)")
+    axes[1].legend(loc="upper right", fontsize=8)
+    axes[2].barh(y, means["sim_time_s"], xerr=sems["sim_time_s"], color="#1c7ed6")
+    axes[2].set(xlabel="time to the end of the search (s)")
+    axes[3].barh(y, means["energy_kj"], color="#e8590c")
+    axes[3].set(xlabel="swarm energy (kJ)")
+    axes[0].set_yticks(list(y), names)
+    axes[0].invert_yaxis()
+    fig.suptitle("The paper's algorithm on floor plans (20 robots, ILP 6 s, 50 trials each)")
+    fig.tight_layout()
+    fig.savefig(out / "fig_plans.png", dpi=100)
+    plt.close(fig)
+
+
+def replays(out: Path) -> None:
+    """Each plan's first trial again, with its replay page and its last moment drawn."""
+    folder = out / "replays"
+    folder.mkdir(parents=True, exist_ok=True)
+    study = load_study(STUDY, trials_override=1)
+    for spec in plan(study):
+        name = spec.condition.group
+        result = core.run_trial({**trial_config(spec), "replay_hz": REPLAY_HZ})
+        write_replay_html(result, folder / f"{name}.html", title=f"floor plan: {name}")
+        track = Track.from_replay(result["replay"])
+        save_snapshot(track, track.end, folder / f"{name}.png", SceneStyle(trail_s=0.0))
+        print(f"{name}: coverage {result['coverage']:.3f}, {result['end_reason']}")
+
+
+def main() -> None:
+    """The command line above."""
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("db")
+    p.add_argument("out")
+    args = p.parse_args()
+    out = Path(args.out)
+    report(args.db, out)
+    plans_figure(out)
+    replays(out)
+
+
+if __name__ == "__main__":
+    main()
