@@ -95,7 +95,7 @@ impl Raster {
         height: usize,
         runs: &[u64],
     ) -> Result<Self, RasterError> {
-        let total = width.checked_mul(height).unwrap_or(usize::MAX);
+        let total = width.saturating_mul(height);
         let sum = runs.iter().try_fold(0u64, |s, &r| s.checked_add(r));
         if sum != Some(total as u64) {
             return fail(format!(
