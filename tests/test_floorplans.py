@@ -220,3 +220,9 @@ def test_the_committed_plans_are_what_the_script_makes(tmp_path):
     for made in sorted((tmp_path / "maps").iterdir()):
         assert made.read_bytes() == (MAPS / made.name).read_bytes(), made.name
     assert study.read_text() == (REPO / "experiments" / "floorplans.toml").read_text()
+
+
+def test_audit_refuses_a_plan_in_one_line(cli):
+    done = cli("audit", "--map", str(MAPS / "office.yaml"), "--base", "18,7.2")
+    assert done.returncode == 2 and "3 m cells only" in done.stderr
+    assert len(done.stderr.strip().splitlines()) == 1

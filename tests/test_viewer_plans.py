@@ -8,25 +8,18 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from playwright.sync_api import sync_playwright
 
+import test_viewer
 from beaconswarm.api import TrialConfig
 from beaconswarm.pictures import Track
 from beaconswarm.plans import Occupancy, load_map_file
 from beaconswarm.viewer import render_replay_html, write_replay_html
 from beaconswarm.viewer.compact import compact_replay, expand_replay
-from test_viewer import CHROMIUM, CHROMIUM_ARGS, Page
+from test_viewer import Page
 
 REPO = Path(__file__).resolve().parents[1]
+browser = test_viewer.browser  # Chromium, one per module: the viewer tests' fixture
 WALL, FLOOR = (0x2B, 0x30, 0x3B), (0xF8, 0xF6, 0xF1)
-
-
-@pytest.fixture(scope="module")
-def browser():
-    with sync_playwright() as p:
-        b = p.chromium.launch(executable_path=CHROMIUM, args=CHROMIUM_ARGS)
-        yield b
-        b.close()
 
 
 @pytest.fixture(scope="module")

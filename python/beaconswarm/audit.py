@@ -163,6 +163,9 @@ def _one_plan(args: argparse.Namespace) -> list[tuple[dict[str, Any], dict[str, 
     from beaconswarm.flags import default_ilp, level_args, run_config
 
     cfg, kind = run_config(args, ilp_s=args.ilp_s or default_ilp())
+    if not isinstance(cfg.map, str):
+        raise UserError(f"--map {args.map}: audit works on maps of 3 m cells only (its ideal "
+                        "and classes are stated in cells), not on a floor plan")
     complexity, obstacles = level_args(args)
     level = "" if kind == "map" else (obstacles if kind == "open" else complexity)
     return [({"kind": kind, "level": level}, cfg.to_dict())]
