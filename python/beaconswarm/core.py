@@ -30,6 +30,7 @@ LIMIT_VARS = {
     "replay_robot_frames": ("BEACONSWARM_MAX_REPLAY_ROBOT_FRAMES", "robot-frames"),
     "stats_cells": ("BEACONSWARM_MAX_STATS_CELLS", "building cells"),
     "open_cells": ("BEACONSWARM_MAX_OPEN_CELLS", "open-space cells"),
+    "raster_cells": ("BEACONSWARM_MAX_RASTER_CELLS", "raster pixels"),
 }
 
 
@@ -264,6 +265,13 @@ def _at(config: Any, path: str) -> Any:
     for part in path.replace("[", ".").replace("]", "").split("."):
         value = value[int(part)] if isinstance(value, (list, tuple)) else value[part]
     return value
+
+
+def bench_rays(map_: str | dict[str, Any], casts: int) -> dict[str, Any]:
+    """Times `casts` infrared rays on a building (map text or a plan object): casts per
+    second, their mean length (beaconswarm bench)."""
+    payload = {"map": map_, "casts": casts, "limits": _core_payload_limits()}
+    return json.loads(_call(_core.bench_rays, json.dumps(payload)))
 
 
 def profiles() -> list[dict[str, Any]]:

@@ -7,9 +7,8 @@
 
 use beaconswarm_core::geom::Vec2;
 use beaconswarm_core::params::{DetachCue, LaunchPolicy};
-use beaconswarm_core::sensing::line_of_sight;
 use beaconswarm_core::trial::{registry, run_trial, EndReason, Life, Snapshot, TrialConfig};
-use beaconswarm_core::world::{self, GridMap, Kind, Level, SizeParams};
+use beaconswarm_core::world::{self, GridMap, Kind, Level, SizeParams, World};
 
 /// The paper's trial on a generated building, with `robots` robots and `policy`.
 fn config(kind: Kind, seed: u64, robots: usize, policy: LaunchPolicy) -> TrialConfig {
@@ -35,7 +34,7 @@ fn explorer(life: Life) -> bool {
 
 /// The explorers robot `i` hears in snapshot `s`: within the radio range (3-D), with
 /// line of sight on `map` (the radio's own rule; a perfect radio hears all of them).
-fn explorers_heard(s: &Snapshot, map: &GridMap, i: usize, range: f64) -> Vec<usize> {
+fn explorers_heard(s: &Snapshot, map: &World, i: usize, range: f64) -> Vec<usize> {
     let at = s.pos[i];
     (0..s.pos.len())
         .filter(|&j| j != i && explorer(s.life[j]))
@@ -43,7 +42,7 @@ fn explorers_heard(s: &Snapshot, map: &GridMap, i: usize, range: f64) -> Vec<usi
             let p = s.pos[j];
             let d =
                 ((p[0] - at[0]).powi(2) + (p[1] - at[1]).powi(2) + (p[2] - at[2]).powi(2)).sqrt();
-            d <= range && line_of_sight(map, Vec2::new(at[0], at[1]), Vec2::new(p[0], p[1]))
+            d <= range && map.line_of_sight(Vec2::new(at[0], at[1]), Vec2::new(p[0], p[1]))
         })
         .collect()
 }
