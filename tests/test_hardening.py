@@ -347,6 +347,29 @@ def test_a_full_disk_is_called_a_full_disk(tmpfs, tmp_path):
     one_line_error(proc, "s.sqlite", "disk is full")
 
 
+def test_dask_logs_no_lost_connection_once_a_study_has_connected():
+    """The killed-scheduler test below depends on timing; this is its cause, every time:
+    Dask's client logs a lost connection at INFO with a traceback, and the first import
+    of distributed (in a study's process: when it connects) sets its loggers to INFO."""
+    pytest.importorskip("dask.distributed")
+    from dask.distributed import LocalCluster
+
+    probe = textwrap.dedent("""
+        import logging, sys
+        from beaconswarm.study.dask_runner import run_dask
+        assert "distributed" not in sys.modules
+        execute = run_dask(sys.argv[1])
+        print(logging.getLogger("distributed.batched").getEffectiveLevel())
+        list(execute([], 0))
+    """)
+    with LocalCluster(n_workers=1, threads_per_worker=1, processes=False, protocol="tcp",
+                      dashboard_address=None) as cluster:
+        proc = subprocess.run([sys.executable, "-c", probe, cluster.scheduler_address],
+                              capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stderr
+    assert int(proc.stdout.split()[-1]) >= 40  # logging.ERROR: no INFO tracebacks
+
+
 def test_a_killed_dask_scheduler_is_one_line_and_the_stored_trials_stay(tmp_path):
     import socket
     import time

@@ -90,10 +90,11 @@ def _refill(client: Client, parts: Iterator[list[TrialSpec]], pending: dict[Any,
 
 def run_dask(address: str, size: int | None = None) -> Executor:
     """An executor that sends batches of trials to the cluster at `address` (connected now)."""
-    # Dask's client logs a lost connection at INFO with its traceback, from its own thread
-    # and before the loss reaches us: a killed scheduler must still be one line.
-    logging.getLogger("distributed").setLevel(logging.ERROR)
     client = connect(address)
+    # Dask's client logs a lost connection at INFO with its traceback, from its own thread
+    # and before the loss reaches us: a killed scheduler must still be one line. Set after
+    # connect(): importing distributed configures its loggers anew (at INFO).
+    logging.getLogger("distributed").setLevel(logging.ERROR)
     lost = _lost_errors()
 
     def execute(specs: Iterable[TrialSpec], count: int) -> Iterator[TrialRecord]:
