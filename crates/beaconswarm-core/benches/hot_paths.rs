@@ -11,7 +11,8 @@ fn paper_mixed(seed: u64) -> GridMap {
     world::generate(Kind::Mixed, Level::Medium, &SizeParams::default(), seed).unwrap()
 }
 
-/// DESIGN.md's walled 60 m x 60 m building: 20 x 20 free cells.
+/// The all-flying benchmark's walled 60 m x 60 m building (docs/performance.md):
+/// 20 x 20 free cells.
 fn room() -> GridMap {
     let wall = "#".repeat(22);
     let row = format!("#{}#\n", ".".repeat(20));

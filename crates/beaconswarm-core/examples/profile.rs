@@ -25,7 +25,8 @@ fn paper_trials(kind: Kind, count: u64) {
     );
 }
 
-/// DESIGN.md's walled 60 m x 60 m building: a 20 x 20-cell room.
+/// The all-flying benchmark's walled 60 m x 60 m building (docs/performance.md):
+/// a 20 x 20-cell room.
 fn room() -> world::GridMap {
     let wall = "#".repeat(22);
     let row = format!("#{}#\n", ".".repeat(20));

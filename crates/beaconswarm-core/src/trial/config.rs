@@ -59,7 +59,7 @@ pub enum EndReason {
     TimeCap,
 }
 
-/// A trial's metrics (DESIGN.md's `run --json` fields and a few more).
+/// A trial's metrics (the fields of `run --json`; docs/core-api.md lists them).
 #[derive(Clone, Debug, Serialize)]
 pub struct TrialResult {
     pub coverage: f64,
