@@ -62,7 +62,7 @@ class TrialConfig:
             "time_cap_s": checks.number(self.time_cap_s, "time_cap_s"),
             "replay_hz": checks.number(self.replay_hz, "replay_hz", high=checks.MAX_REPLAY_HZ,
                                        low_ok=True),
-            "algorithm": checks.choice(self.algorithm, _DEFAULTS["algorithms"], "algorithm"),
+            "algorithm": checks.algorithm(self.algorithm, "algorithm"),
             "model": checks.model_values(self.model),
         }
         if self.profile is not None:

@@ -57,6 +57,21 @@ def number(value: Any, key: str, low: float = 0.0, high: float = math.inf,
     return value
 
 
+def algorithm(value: Any, key: str) -> str:
+    """An algorithm a trial can run: the core's, a registered Python pair's, or
+    `python:package.module:Class` (imported now, so that a bad path is named at once)."""
+    from beaconswarm import controllers
+
+    if not controllers.known(value):
+        raise FieldError(key, f"expected {controllers.describe_known()}, got {value!r}")
+    if controllers.is_python(value):
+        try:
+            controllers.resolve(value)
+        except UserError as e:
+            raise FieldError(key, str(e)) from None
+    return value
+
+
 def within(value: float, limit: str, key: str) -> None:
     """Refuse a value above one of the core's limits (FieldError saying how to raise it)."""
     try:

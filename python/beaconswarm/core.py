@@ -271,13 +271,29 @@ def profiles() -> list[dict[str, Any]]:
     return json.loads(_core.profiles())
 
 
+def _python_algorithm(config: dict[str, Any]) -> bool:
+    """Whether the config names a Python controller pair (beaconswarm.controllers)."""
+    from beaconswarm import controllers
+
+    return controllers.is_python(config.get("algorithm"))
+
+
 def run_trial(config: dict[str, Any]) -> dict[str, Any]:
     """Runs one trial (a pure function of its config and seed) and returns its metrics."""
+    if _python_algorithm(config):
+        from beaconswarm import controllers
+
+        return controllers.run_trial(config)
     return json.loads(_call(_core.run_trial, _trial_json(config)))
 
 
 def check_trial(config: dict[str, Any]) -> None:
     """Raise UserError (naming the key path) if the core would refuse `config`."""
+    if _python_algorithm(config):
+        from beaconswarm import controllers
+
+        controllers.check_trial(config)
+        return
     _call(_core.check_trial, _trial_json(config))
 
 
@@ -300,7 +316,24 @@ def run_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str
     A config the core refuses is named by its index before any trial runs; a trial that
     fails while running raises TrialsError, which keeps every other result.
     """
+    if any(_python_algorithm(c) for c in configs if isinstance(c, dict)):
+        return _batch(_run_each, configs, threads)
     return _batch(_core.run_trials, configs, threads)
+
+
+def _run_each(texts: list[str], threads: int) -> list[tuple[bool, str]]:
+    """`_core.run_trials` for configs some of which name Python controller pairs: each trial
+    on a thread of a pool (the core releases the GIL while it works), outcomes in order."""
+    from concurrent.futures import ThreadPoolExecutor
+
+    def one(text: str) -> tuple[bool, str]:
+        try:
+            return True, json.dumps(run_trial(json.loads(text)))
+        except UserError as e:
+            return False, str(e)
+
+    with ThreadPoolExecutor(max_workers=threads or os.cpu_count() or 1) as pool:
+        return list(pool.map(one, texts))
 
 
 def audit_trials(configs: list[dict[str, Any]], threads: int = 0) -> list[dict[str, Any]]:
@@ -314,7 +347,7 @@ def _batch(func: Any, configs: list[dict[str, Any]], threads: int) -> list[dict[
     for i, config in enumerate(configs):
         try:
             text = _trial_json(config)
-            _call(_core.check_trial, text)
+            check_trial(config)
         except UserError as exc:
             raise UserError(f"configs[{i}]: {exc}") from None
         texts.append(text)

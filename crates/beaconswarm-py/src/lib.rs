@@ -2,6 +2,7 @@
 //! while the core works, so Python threads run trials in parallel. `Sim` (sim.rs)
 //! is a trial stepped from Python.
 
+mod controller;
 mod sim;
 
 use beaconswarm_core::api;
@@ -124,6 +125,30 @@ fn check_trial(config_json: &str) -> PyResult<()> {
     to_py(api::check_trial(config_json))
 }
 
+/// Runs one trial of a Python controller pair (`bridge`, beaconswarm/controllers.py) whose
+/// robots keep `width` numbers of memory each; the result as JSON. A controller that
+/// fails raises ValueError with the trial's one line; an interrupt is raised again.
+#[pyfunction]
+fn run_batched(
+    py: Python<'_>,
+    config_json: &str,
+    bridge: Py<PyAny>,
+    width: usize,
+) -> PyResult<String> {
+    let mut pair = controller::PyPair::new(bridge, width);
+    let out = py.detach(|| api::run_batched(config_json, &mut pair));
+    if let Some(interrupt) = pair.interrupt.take() {
+        return Err(interrupt);
+    }
+    to_py(out)
+}
+
+/// The model a batched controller of this config is configured from, as JSON.
+#[pyfunction]
+fn batched_model(config_json: &str) -> PyResult<String> {
+    to_py(api::batched_model(config_json))
+}
+
 /// Every model parameter (key, default, unit, source, allowed, meaning) as JSON.
 #[pyfunction]
 fn model_reference() -> String {
@@ -156,6 +181,8 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(model_reference, m)?)?;
     m.add_function(wrap_pyfunction!(trial_defaults, m)?)?;
     m.add_function(wrap_pyfunction!(profiles, m)?)?;
+    m.add_function(wrap_pyfunction!(run_batched, m)?)?;
+    m.add_function(wrap_pyfunction!(batched_model, m)?)?;
     m.add_class::<sim::Sim>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A panic reaches Python as this BaseException; the Python layer catches it by name.

@@ -89,11 +89,19 @@ def unit(path: str) -> str:
 
 
 def algorithm(value: Any, fail: Fail, key: str) -> str | None:
-    """A registered algorithm's name; None for the core's default (keys stay unchanged)."""
+    """A registered algorithm's name (the core's or a Python pair's) or a Python pair's
+    `python:package.module:Class` (imported now); None for the core's default (keys stay
+    unchanged)."""
+    from beaconswarm import controllers
+
     defaults = trial_defaults()
-    names = defaults["algorithms"]
-    if not isinstance(value, str) or value not in names:
-        raise fail(key, f"expected one of {', '.join(names)}, got {value!r}")
+    if not isinstance(value, str) or not controllers.known(value):
+        raise fail(key, f"expected {controllers.describe_known()}, got {value!r}")
+    if controllers.is_python(value):
+        try:
+            controllers.resolve(value)
+        except UserError as e:
+            raise fail(key, str(e).removeprefix(f"algorithm {value!r}: ")) from None
     return None if value == defaults["algorithm"] else value
 
 

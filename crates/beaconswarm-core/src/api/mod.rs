@@ -7,8 +7,10 @@ use crate::params::{ModelParams, Profile, PROFILES};
 use crate::trial::registry;
 use crate::world::{self, Kind, Level, SizeParams};
 
+mod batched;
 mod limits;
 
+pub use batched::{batched_model, run_batched};
 pub use limits::{default_limits, Limits};
 
 /// `Err` naming the key, value and limit when `value > limit`.
@@ -337,13 +339,22 @@ fn check_trial_numbers(c: &TrialConfigJson, l: &Limits) -> Result<(), String> {
 
 /// Parses and checks a trial config.
 fn trial_config(config_json: &str) -> Result<crate::trial::TrialConfig, String> {
+    checked_config(config_json, true)
+}
+
+/// Parses and checks a trial config; with `registered`, its algorithm must be in the
+/// registry (a batched controller's name is only a label: `batched.rs`).
+fn checked_config(
+    config_json: &str,
+    registered: bool,
+) -> Result<crate::trial::TrialConfig, String> {
     let c: TrialConfigJson =
         from_json_at(config_json).map_err(|e| format!("bad trial config: {e}"))?;
     let limits = c.limits.checked()?;
     check_trial_numbers(&c, &limits)?;
     let model = model_params(c.profile.as_deref(), c.model)?;
     model.check()?;
-    if registry::runner(&c.algorithm).is_none() {
+    if registered && registry::runner(&c.algorithm).is_none() {
         return Err(format!(
             "algorithm = {:?} is not registered; expected one of {}",
             c.algorithm,

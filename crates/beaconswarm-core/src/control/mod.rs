@@ -7,6 +7,7 @@
 
 pub mod algorithm;
 pub mod baselines;
+pub mod batch;
 pub mod flight;
 pub mod message;
 pub mod stirling2010;

@@ -7,7 +7,7 @@ use crate::control::{Algorithm, BeaconObs, Explore, ExplorerObs, Message};
 
 impl<A: Algorithm> Trial<A> {
     /// Robot `i` listens: the radio holds what it heard until the next robot listens.
-    fn listen(&mut self, i: usize, attached: bool) {
+    pub(super) fn listen(&mut self, i: usize, attached: bool) {
         let (s, p) = (&self.swarm, &self.sensors);
         self.radio.hear(
             i,
@@ -70,7 +70,7 @@ impl<A: Algorithm> Trial<A> {
     }
 
     /// An explorer's infrared readings: walls, and robots' bodies if the sensors see them.
-    fn explorer_rays(&mut self, i: usize) -> [f64; 8] {
+    pub(super) fn explorer_rays(&mut self, i: usize) -> [f64; 8] {
         if !self.m.sensing.sees_robots {
             return self.read_walls(i, 1);
         }

@@ -5,6 +5,7 @@
 //! replay frames `record.rs`; the radio is `sensing/radio.rs`, the controllers
 //! a plug-in (`control/algorithm.rs`).
 
+mod batch;
 mod breakdown;
 mod config;
 mod control;
@@ -17,6 +18,7 @@ mod robot;
 mod step;
 mod timeline;
 
+pub use batch::{run_batched, shaped_model, step_batched, Batched, Slots};
 pub use breakdown::FlightParts;
 pub use config::{BeaconState, EndReason, TrialConfig, TrialResult};
 pub use faults::{FailedRobot, FailedRole, FaultReport};
@@ -191,6 +193,12 @@ impl<A: Algorithm> Trial<A> {
     /// substeps move them (public for the benchmarks).
     pub fn tick(&mut self) {
         self.control_step();
+        self.after_control();
+    }
+
+    /// The rest of a tick once every robot has decided: the physics substeps and the
+    /// tick's bookkeeping (the batched control path, `batch.rs`, shares it).
+    fn after_control(&mut self) {
         for _ in 0..self.m.sim.physics_substeps {
             self.physics_step();
         }
@@ -262,17 +270,7 @@ impl<A: Algorithm> Trial<A> {
     }
 
     fn control_step(&mut self) {
-        self.launch_due();
-        self.inject_faults();
-        let life = &self.swarm.life;
-        self.radio
-            .sync_beacons(&self.scene, &self.swarm.bodies, |i| life[i] == Life::Beacon);
-        let moving = self.swarm.bodies.iter().zip(life);
-        self.radio
-            .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
-        self.watch_network();
-        self.wants_detach = false;
-        self.detach_wait = false;
+        self.before_decisions();
         for i in 0..self.swarm.len() {
             let life = self.swarm.life[i];
             if life.airborne() || life == Life::Beacon {
@@ -287,6 +285,26 @@ impl<A: Algorithm> Trial<A> {
                 self.swarm.altimeter_noise[i] = self.sensors.altitude_std_m * gauss(&mut self.rng);
             }
         }
+        self.after_decisions();
+    }
+
+    /// A control step's start: launches, faults, the radio's picture of who is where.
+    fn before_decisions(&mut self) {
+        self.launch_due();
+        self.inject_faults();
+        let life = &self.swarm.life;
+        self.radio
+            .sync_beacons(&self.scene, &self.swarm.bodies, |i| life[i] == Life::Beacon);
+        let moving = self.swarm.bodies.iter().zip(life);
+        self.radio
+            .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
+        self.watch_network();
+        self.wants_detach = false;
+        self.detach_wait = false;
+    }
+
+    /// A control step's end: this tick's messages go out, and the bodies drift.
+    fn after_decisions(&mut self) {
         self.quiet_ticks = if self.msgs == self.next_msgs {
             self.quiet_ticks + 1
         } else {

@@ -2,7 +2,7 @@
 //! controller pair is one new module implementing [`Algorithm`] plus one line in
 //! [`BUILT_IN`]; code outside the core (a test, an example) can [`register`] its own.
 
-use super::{run_with, step_with, Steppable, TrialConfig, TrialResult};
+use super::{run_batched, run_with, step_batched, step_with, Steppable, TrialConfig, TrialResult};
 use crate::control::{baselines, stirling2010, Algorithm};
 use std::sync::{LazyLock, RwLock};
 
@@ -26,6 +26,16 @@ const BUILT_IN: &[(&str, Runner, Stepper)] = &[
         "stirling2010_external",
         run_with::<stirling2010::external::External>,
         step_with::<stirling2010::external::External>,
+    ),
+    (
+        "stirling2010_learner",
+        run_with::<stirling2010::learner::Learner>,
+        step_with::<stirling2010::learner::Learner>,
+    ),
+    (
+        "stirling2010_batched",
+        run_batched::<stirling2010::Stirling2010>,
+        step_batched::<stirling2010::Stirling2010>,
     ),
     (
         "random_walk",

@@ -5,6 +5,7 @@
 pub mod beacon;
 pub mod explorer;
 pub mod external;
+pub mod learner;
 mod params;
 
 pub use beacon::{BeaconDecision, BeaconMemory, BeaconParams};
