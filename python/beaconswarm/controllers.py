@@ -418,7 +418,7 @@ def _whole(value: Any, n: int, name: str, most: int, source: np.ndarray) -> np.n
         | (numbers > most)
     if bad.any():
         row = int(np.flatnonzero(bad)[0])
-        raise ControllerError(f"returned {name} = {array[row]!r}{_robot(source, row)}, "
+        raise ControllerError(f"returned {name} = {array[row].item()!r}{_robot(source, row)}, "
                               f"expected a whole number from 0 to {most}")
     return numbers.astype(np.uint8)
 

@@ -95,8 +95,8 @@ impl BatchController for East {
             return Err("no way east".into());
         }
         out.clear();
-        for k in 0..b.len() {
-            mem[k] += 1.0; // counts the robot's own ticks as an explorer
+        for (k, ticks) in mem.iter_mut().enumerate() {
+            *ticks += 1.0; // counts the robot's own ticks as an explorer (a slot of 1)
             let side = (b.ir[k][4] - b.ir[k][0]) * 0.5;
             let nan = strike && matches!(self.fault, Fault::NanT);
             out.push(ExplorerOut {

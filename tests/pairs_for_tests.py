@@ -1,0 +1,70 @@
+"""Controller pairs the tests name as `python:pairs_for_tests:NAME` (tests/ is on the path).
+
+`Wrong` goes wrong in the way and at the tick its class attributes say; `Counting`
+keeps its robots' ticks in their memory slots and lands them after 8 s of flight.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from beaconswarm import controllers as c
+
+AT_TICK = 60  # when `Wrong` goes wrong (the first explorers fly from about tick 36)
+
+
+class Counting(c.Controller):
+    """Explorers fly east off the side walls, count their ticks, land after 8 s of flight;
+    beacons say they are there (forwards hop-count 1)."""
+
+    memory_size = 2
+
+    def explore(self, obs: c.ExplorerObs) -> c.ExplorerActions:
+        """East, the north and south rays centring it."""
+        n = len(obs)
+        obs.memory[:, 0] += 1.0
+        t = np.stack([np.ones(n), (obs.ir[:, 4] - obs.ir[:, 0]) * 0.5], axis=1)
+        act = np.where(obs.flown_s > 8.0, c.LAND, c.FLY)
+        return c.ExplorerActions(t=t, act=act)
+
+    def relay(self, obs: c.BeaconObs) -> c.BeaconActions:
+        """A beacon that only says it is there."""
+        obs.memory[:, 1] += 1.0
+        return c.BeaconActions(msg=c.Messages.beacons(0, 0, 1, 0))
+
+
+class Wrong(Counting):
+    """Counting until AT_TICK; then `how` (raise, shape, nan, inf, type, act, message)."""
+
+    how = "raise"
+
+    def explore(self, obs: c.ExplorerObs) -> c.ExplorerActions:
+        """Counting's answer, or a wrong one from AT_TICK on."""
+        out = super().explore(obs)
+        if obs.tick < AT_TICK:
+            return out
+        n = len(obs)
+        if self.how == "raise":
+            raise ZeroDivisionError("east is not a direction")
+        if self.how == "shape":
+            out.t = np.zeros((n, 3))
+        elif self.how in ("nan", "inf"):
+            out.t = np.full((n, 2), float(self.how))
+        elif self.how == "type":
+            return {"t": out.t}  # type: ignore[return-value]
+        elif self.how == "act":
+            out.act = np.full(n, 7)
+        elif self.how == "message":
+            out.msg = c.Messages.explorer(n, goal_cm=300)
+        return out
+
+
+def wrong(how: str) -> type:
+    """A `Wrong` that goes wrong by `how` (registered under `wrong-HOW` by the tests)."""
+    return type(f"Wrong_{how}", (Wrong,), {"how": how})
+
+
+class Raises(Wrong):
+    """Wrong by raising (importable by path, for the study's workers)."""
+
+    how = "raise"
