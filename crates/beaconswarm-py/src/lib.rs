@@ -4,6 +4,7 @@
 
 mod controller;
 mod sim;
+mod vec_env;
 
 use beaconswarm_core::api;
 use pyo3::exceptions::PyValueError;
@@ -184,6 +185,7 @@ fn _core(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run_batched, m)?)?;
     m.add_function(wrap_pyfunction!(batched_model, m)?)?;
     m.add_class::<sim::Sim>()?;
+    m.add_class::<vec_env::VecEnv>()?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     // A panic reaches Python as this BaseException; the Python layer catches it by name.
     m.add(

@@ -1,7 +1,10 @@
 """Learning environments over the core (docs/envs.md); needs the `envs` extra.
 
 `SearchEnv` is a PettingZoo `ParallelEnv`: the explorers are the agents, the
-beacons stay the paper's (the algorithm `stirling2010_external`).
+beacons stay the paper's (the algorithm `stirling2010_external`). `VecSearchEnv`
+steps N such searches in one call on all cores, with arrays `[n_envs, agents, ...]`;
+`LearnerEnv` is a Gymnasium `Env` whose one agent is robot 1 among the paper's
+explorers.
 """
 
 from __future__ import annotations
@@ -15,6 +18,8 @@ except ImportError as e:  # pragma: no cover - depends on the installation
         "(in a checkout: pip install -e '.[envs]')"
     ) from e
 
+from beaconswarm.envs.learner import LearnerEnv
 from beaconswarm.envs.search import OBS_FIELDS, SearchEnv, env_config
+from beaconswarm.envs.vec import VecSearchEnv
 
-__all__ = ["OBS_FIELDS", "SearchEnv", "env_config"]
+__all__ = ["OBS_FIELDS", "LearnerEnv", "SearchEnv", "VecSearchEnv", "env_config"]

@@ -10,7 +10,7 @@ use crate::world::{self, Kind, Level, SizeParams};
 mod batched;
 mod limits;
 
-pub use batched::{batched_model, run_batched};
+pub use batched::{batched_model, run_batched, vec_env};
 pub use limits::{default_limits, Limits};
 
 /// `Err` naming the key, value and limit when `value > limit`.
