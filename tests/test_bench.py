@@ -65,3 +65,13 @@ def test_the_all_flying_room_is_60_m_square():
 def test_swarm_buildings_grow_with_the_swarm():
     small, big = bench.swarm_map(20), bench.swarm_map(200)
     assert big.count(".") > 5 * small.count(".")
+
+
+def test_bench_times_the_python_pair_and_the_batched_environment(quick_json):
+    pair = quick_json["python_pair"]
+    assert pair["ticks"] == bench.QUICK.control_ticks
+    assert all(pair[f"{k}_us_per_tick"] > 0 for k in ("rust", "batched", "python"))
+    vec = quick_json["vec_env"]
+    assert (vec["n_envs"], vec["agents"], vec["steps"]) == (64, 6, bench.QUICK.vec_steps)
+    assert vec["agent_steps_per_s"] > 0 and vec["search_env_agent_steps_per_s"] > 0
+    assert vec["slot_steps_per_s"] >= vec["agent_steps_per_s"]

@@ -36,10 +36,11 @@ class Plan:
     small_swarm_s: float
     all_flying_s: float
     control_ticks: int  # ticks of the Python-controlled workload
+    vec_steps: int  # steps of the batched environment (and of SearchEnv beside it)
 
 
-FULL = Plan(60, (20, 200, 2000, 10000), 1_000_000, 120.0, 600.0, 600.0, 2000)
-QUICK = Plan(2, (20, 200), 5_000, 10.0, 10.0, 10.0, 30)
+FULL = Plan(60, (20, 200, 2000, 10000), 1_000_000, 120.0, 600.0, 600.0, 2000, 2000)
+QUICK = Plan(2, (20, 200), 5_000, 10.0, 10.0, 10.0, 30, 20)
 
 
 @dataclass
@@ -229,6 +230,71 @@ def bench_env_step(n: int) -> float | None:
     return _per_tick_us(stepped)
 
 
+PAPER_PAIR = "python:beaconswarm.examples.paper:PaperPair"
+
+
+def bench_python_pair(plan: Plan) -> dict[str, Any]:
+    """One control tick of the paper's pair written in Python (`PaperPair`, both roles)
+    against the Rust pair, robot by robot and batched: the paper's mixed building (seed 1,
+    20 robots), its first `control_ticks` ticks."""
+    config = {**paper_configs("mixed", 1)[0], "time_cap_s": plan.control_ticks / 10.0}
+    out: dict[str, Any] = {"building": "mixed", "robots": PAPER_KINDS["mixed"]}
+    for name, algorithm in (("rust", "stirling2010"), ("batched", "stirling2010_batched"),
+                            ("python", PAPER_PAIR)):
+        walls = []
+        for _ in range(2):  # the best of two: the first also pays for imports and caches
+            start = time.perf_counter()
+            result = core.run_trial({**config, "algorithm": algorithm})
+            walls.append(time.perf_counter() - start)
+        out[f"{name}_us_per_tick"] = 1e6 * min(walls) / result["ticks"]
+        out["ticks"] = result["ticks"]
+    out["python_vs_rust"] = out["python_us_per_tick"] / out["rust_us_per_tick"]
+    return out
+
+
+VEC_ENVS = 64
+
+
+def bench_vec_env(plan: Plan) -> dict[str, Any] | None:
+    """`VecSearchEnv(64)` stepped with random actions (drawn beforehand) against
+    `SearchEnv` on the same building (`env_config()`): agent-steps per second, an
+    agent-step one action of an active agent. None without the `envs` extra."""
+    import numpy as np
+
+    try:
+        from beaconswarm.envs import SearchEnv, VecSearchEnv
+    except ImportError:
+        return None
+    env = VecSearchEnv(VEC_ENVS, seed=1)
+    env.reset()
+    rng = np.random.default_rng(1)
+    actions = [env.random_actions(rng) for _ in range(plan.vec_steps)]
+    start = time.perf_counter()
+    for a in actions:
+        env.step(a)
+    wall = time.perf_counter() - start
+    return {"n_envs": VEC_ENVS, "agents": env.n_agents, "steps": plan.vec_steps,
+            "agent_steps_per_s": env.agent_steps / wall,
+            "slot_steps_per_s": plan.vec_steps * VEC_ENVS * env.n_agents / wall,
+            "us_per_step": 1e6 * wall / plan.vec_steps,
+            "search_env_agent_steps_per_s": search_env_rate(SearchEnv, plan.vec_steps, rng)}
+
+
+def search_env_rate(search_env: Any, steps: int, rng: Any) -> float:
+    """Agent-steps per second of `SearchEnv` over `steps` steps of random actions (episodes
+    started over as they end)."""
+    env = search_env()
+    env.reset(seed=1)
+    actions = rng.uniform(-3.0, 3.0, (steps, env.config.robots + 1, 2)).astype("float32")
+    agent_steps, start = 0, time.perf_counter()
+    for k in range(steps):
+        if not env.agents:
+            env.reset()
+        agent_steps += len(env.agents)
+        env.step({a: actions[k, int(a[6:])] for a in env.agents})
+    return agent_steps / (time.perf_counter() - start)
+
+
 def bench_parallel(plan: Plan) -> dict[str, Any]:
     """Trials per second on one thread and on all cores, through core.run_trials.
 
@@ -288,6 +354,8 @@ def run_bench(plan: Plan, profile: str | None = None) -> dict[str, Any]:
         "all_flying": bench_all_flying(plan),
         "parallel": bench_parallel(plan),
         "python_control": bench_python_control(plan),
+        "python_pair": bench_python_pair(plan),
+        "vec_env": bench_vec_env(plan),
         "peak_rss_mb": peak_rss_mb(),
         "quick": plan is QUICK,
         "machine": {"nproc": os.cpu_count(), "cpu": cpu_model()},
@@ -307,6 +375,8 @@ def format_report(r: dict[str, Any]) -> str:
           for a in r["all_flying"]),
         f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
         _control_line(r["python_control"]),
+        _pair_line(r["python_pair"]),
+        *_vec_lines(r["vec_env"]),
         "peak RSS: " + ("unknown on this platform" if r["peak_rss_mb"] is None
                         else f"{r['peak_rss_mb']:.0f} MB"),
     ]
@@ -320,6 +390,22 @@ def _control_line(c: dict[str, Any]) -> str:
     return (f"one tick of {c['robots']} explorers: all-Rust {c['rust_us_per_tick']:,.0f} us, "
             f"Python-controlled {c['python_us_per_tick']:,.0f} us "
             f"({c['python_vs_rust']:.1f}x){env}")
+
+
+def _pair_line(p: dict[str, Any]) -> str:
+    """The Python pair's figures in one line."""
+    return (f"the paper's pair, one tick of {p['robots']} robots: Rust {p['rust_us_per_tick']:,.0f}"
+            f" us (batched {p['batched_us_per_tick']:,.0f} us), Python "
+            f"{p['python_us_per_tick']:,.0f} us ({p['python_vs_rust']:.0f}x)")
+
+
+def _vec_lines(v: dict[str, Any] | None) -> list[str]:
+    """The batched environment's figures (none without the envs extra)."""
+    if v is None:
+        return []
+    return [f"VecSearchEnv({v['n_envs']}), random actions: {v['agent_steps_per_s']:,.0f} "
+            f"agent-steps/s ({v['us_per_step']:,.0f} us a step); SearchEnv: "
+            f"{v['search_env_agent_steps_per_s']:,.0f} agent-steps/s"]
 
 
 def cmd_bench(args: argparse.Namespace) -> int:

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -20,6 +21,7 @@ from gymnasium import spaces
 from beaconswarm import _core, checks, core
 from beaconswarm.api import TrialConfig
 from beaconswarm.envs.search import ACTION_LIMIT_M, ENERGY_WEIGHT, OBS_FIELDS, env_config
+from beaconswarm.errors import UserError
 
 END_REASONS = ("complete", "finished", "exhausted", "time_cap")  # info["end_reason"] codes
 
@@ -84,13 +86,24 @@ class VecSearchEnv:
         self.agent_steps = 0  # actions taken by active agents so far (what `bench` counts)
         self._active = np.zeros((self.num_envs, self.n_agents), bool)
 
-    def reset(self, seed: int | None = None) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        """Every environment anew (environment e seeded `seed + e`); observations (E, A, F)
-        and `info["active"]` (E, A)."""
-        if seed is not None:
-            self.seed = core.check_seed(checks.whole(seed, "seed", low=0), "seed")
-        step = _arrays(core._call(self._core.reset, None, self.seed), self.num_envs,
-                       self.n_agents)
+    def reset(self, seed: int | None = None, seeds: Any = None
+              ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
+        """Every environment anew, environment e seeded `seed + e`, or `seeds[e]` (the
+        same seed in every environment compares policies on the same noise); observations
+        (E, A, F) and `info["active"]` (E, A)."""
+        if seeds is not None:
+            given = [checks.whole(s, "seeds", low=0) for s in np.asarray(seeds).reshape(-1)]
+            if len(given) != self.num_envs:
+                raise UserError(f"seeds: {len(given)} for {self.num_envs} environments")
+            raw = None
+            for e, s in enumerate(given):
+                raw = core._call(self._core.reset, e, core.check_seed(s, "seeds"))
+            step = _arrays(raw, self.num_envs, self.n_agents)
+        else:
+            if seed is not None:
+                self.seed = core.check_seed(checks.whole(seed, "seed", low=0), "seed")
+            step = _arrays(core._call(self._core.reset, None, self.seed), self.num_envs,
+                           self.n_agents)
         self._active = step.info["active"]
         return step.obs, step.info
 

@@ -9,13 +9,15 @@ compare on the same buildings.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 import pandas as pd
 
+from beaconswarm.study import model as study_model
 from beaconswarm.study import tables as rep
+from beaconswarm.study.factors import PAIRED_METRICS, _difference
 
 # (metric, panel title, scale): what the comparison shows, medians with quartiles.
 METRICS = (("coverage", "coverage (share of the floor)", 1.0),
@@ -28,10 +30,12 @@ BY = ["group_name", "algorithm", "model", "robots", "ilp_s"]
 
 @dataclass
 class Comparison:
-    """One building family's settings side by side."""
+    """One building family's settings side by side, and each against the reference."""
 
     family: str
     summary: pd.DataFrame
+    reference: str = ""  # the setting the paired differences are taken against
+    paired: pd.DataFrame = field(default_factory=pd.DataFrame)
 
     @property
     def stem(self) -> str:
@@ -56,8 +60,45 @@ def comparisons(frame: pd.DataFrame) -> list[Comparison]:
         if (part["group_name"].nunique() < 2
                 or len(part[["algorithm", "model"]].drop_duplicates()) < 2):
             continue
-        out.append(Comparison(family, rep.summarise(part, BY)))
+        reference, paired = paired_differences(part)
+        out.append(Comparison(family, rep.summarise(part, BY), reference, paired))
     return out
+
+
+PAIR_KEYS = ["level", "robots", "ilp_s", "seed"]  # what makes two groups' trials one building
+
+
+def paired_differences(part: pd.DataFrame) -> tuple[str, pd.DataFrame]:
+    """Every other group against the reference group, building by building: the family's
+    group running the core's default algorithm without model values, else its first.
+
+    Per group, ILP and metric: the mean of the per-building differences (group minus
+    reference) with its standard error, median and Wilcoxon p, and whether the mean lies
+    within two standard errors of zero."""
+    ok = part[part["status"] == "ok"].assign(setting=lambda f: f.apply(setting, axis=1))
+    groups = list(dict.fromkeys(ok["group_name"]))
+    if not groups:
+        return "", pd.DataFrame()
+    default = study_model.trial_defaults()["algorithm"]
+    plain = ok[(ok["algorithm"] == default) & (ok["model"] == "")]
+    ref_group = plain["group_name"].iloc[0] if len(plain) else groups[0]
+    base = ok[ok["group_name"] == ref_group].set_index(PAIR_KEYS)
+    rows = []
+    for group in (g for g in groups if g != ref_group):
+        mine = ok[ok["group_name"] == group]
+        pairs = mine.set_index(PAIR_KEYS).join(base.add_suffix("_ref"), how="inner")
+        if pairs.empty:
+            continue
+        row: dict[str, Any] = {"group_name": group, "setting": mine["setting"].iloc[0],
+                               "reference_group": ref_group, "n_pairs": len(pairs)}
+        for metric in PAIRED_METRICS:
+            diff = _difference(pairs[metric] - pairs[f"{metric}_ref"], metric)
+            mean, se = diff[f"{metric}_diff_mean"], diff[f"{metric}_diff_se"]
+            diff[f"{metric}_within_2se"] = (None if mean is None or se is None
+                                            else bool(abs(mean) <= 2.0 * se))
+            row.update(diff)
+        rows.append(row)
+    return str(base["setting"].iloc[0]), pd.DataFrame(rows)
 
 
 def describe(c: Comparison) -> dict[str, Any]:
@@ -72,7 +113,8 @@ def describe(c: Comparison) -> dict[str, Any]:
             for stat in rep.STATS:
                 row[f"{metric}_{stat}"] = rep.jsonable(r[f"{metric}_{stat}"])
         rows.append(row)
-    return {"family": c.family, "rows": rows}
+    paired = rep.records(c.paired) if len(c.paired) else []
+    return {"family": c.family, "rows": rows, "reference": c.reference, "paired": paired}
 
 
 def write_csv(found: list[Comparison], out: Path) -> list[str]:

@@ -238,7 +238,30 @@ def comparison_sections(report: Report) -> list[str]:
         lines += table(header, [[md(r["group_name"]), md(r["setting"]), r["ilp_s"]]
                                 + [cell(r, k, how) for k, _, how in COMPARE_COLUMNS]
                                 for r in c["rows"]])
+        lines += compare_paired_table(c)
     return lines
+
+
+def compare_paired_table(c: dict[str, Any]) -> list[str]:
+    """Each group against the family's reference group, building by building."""
+    if not c.get("paired"):
+        return []
+    ref = c["paired"][0]["reference_group"]
+    lines = [f"Paired against {md(ref)} ({md(c['reference'])}), building by building (group "
+             "minus reference, same seeds): the differences' mean ± standard error, and "
+             "whether the mean lies within 2 standard errors of 0.", ""]
+    header = ["group", "setting", "pairs"]
+    for _, name, _ in PAIRED_COLUMNS:
+        header += [f"Δ {name}", "within 2 SE"]
+    rows = []
+    for row in c["paired"]:
+        cells = [md(row["group_name"]), md(row["setting"]), row["n_pairs"]]
+        for metric, _, scale in PAIRED_COLUMNS:
+            within = row[f"{metric}_within_2se"]
+            cells += [_mean_se(row[f"{metric}_diff_mean"], row[f"{metric}_diff_se"], scale),
+                      "-" if within is None else ("yes" if within else "no")]
+        rows.append(cells)
+    return lines + table(header, rows)
 
 
 def factor_sections(report: Report) -> list[str]:
