@@ -20,10 +20,11 @@ from beaconswarm.errors import UserError  # noqa: E402
 SHORT = env_config(seed=3, time_cap_s=60.0)
 
 
-def test_observations_and_agents_are_search_envs():
+@pytest.mark.parametrize("seed", [3, 59])  # 59: a beacon detaches, flies on as no agent
+def test_observations_and_agents_are_search_envs(seed):
     search, vec = SearchEnv(SHORT), VecSearchEnv(1, SHORT)
-    obs, _ = search.reset(seed=3)
-    vec_obs, info = vec.reset(seed=3)
+    obs, _ = search.reset(seed=seed)
+    vec_obs, info = vec.reset(seed=seed)
     rng = np.random.default_rng(5)
     steps = 0
     while search.agents:
@@ -112,3 +113,48 @@ def test_bad_settings_are_refused_naming_them():
         env.step(np.zeros((2, 5, 2)))
     robots = dataclasses.replace(SHORT, robots=2)
     assert VecSearchEnv(1, robots).n_agents == 2
+
+
+def sb3_adapter():
+    """docs/examples/sb3_vec_env.py as a module (it lives in docs/, not in the package)."""
+    import importlib.util
+    import sys
+
+    from conftest import ROOT
+
+    path = ROOT / "docs" / "examples" / "sb3_vec_env.py"
+    spec = importlib.util.spec_from_file_location("sb3_vec_env", path)
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["sb3_vec_env"] = module
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_sb3_adapter_ends_each_flight_once_with_its_last_observation():
+    env = sb3_adapter().SearchVecEnv(2, config=SHORT, seed=30)
+    agents = env.venv.n_agents
+    assert env.num_envs == 2 * agents
+    obs = env.reset()
+    assert obs.shape == (env.num_envs, 24) and obs.dtype == np.float32
+    rng = np.random.default_rng(4)
+    flew, ended = np.zeros(env.num_envs, bool), np.zeros(env.num_envs, int)
+    over, capped = np.zeros(2, bool), 0
+    while not over.all():
+        obs, rewards, dones, infos = env.step(rng.uniform(-3, 3, (env.num_envs, 2)))
+        assert rewards.shape == dones.shape == (env.num_envs,) and rewards.dtype == np.float32
+        active = env.last_info["active"].reshape(-1)
+        assert not obs[~active].any(), "an idle slot's observation is zeros"
+        for k in np.flatnonzero(~np.repeat(over, agents)):
+            flew[k] |= active[k] or dones[k]
+            if dones[k]:
+                ended[k] += 1
+                last = infos[k]["terminal_observation"]
+                assert last.shape == (24,) and last.any() and not np.array_equal(last, obs[k])
+                capped += infos[k]["TimeLimit.truncated"]
+            else:
+                assert not infos[k] and (rewards[k] == 0.0 or active[k])
+        over |= env.last_info["done"]
+    # Every robot that flew as an agent ended its flight once (an agent is never revived),
+    # those still flying at the time cap truncated.
+    assert (ended == flew).all() and flew.sum() >= 4, (ended, flew)
+    assert 0 < capped < flew.sum()

@@ -65,6 +65,9 @@ struct Env {
     trial: Box<dyn Steppable>,
     seed: u64,
     active: Vec<bool>,
+    /// Agents whose flight as an agent is over: never active again in this episode (every
+    /// explorer an agent: a beacon that detaches flies on as no agent, as in `SearchEnv`).
+    retired: Vec<bool>,
     /// Floor seen less weighted energy so far (the reward is its change).
     progress: f64,
     episode_return: f64,
@@ -250,6 +253,7 @@ impl Env {
             trial,
             seed,
             active: vec![false; agents],
+            retired: vec![false; agents],
             progress: 0.0,
             episode_return: 0.0,
             episode_steps: 0,
@@ -265,13 +269,16 @@ impl Env {
         s.coverage * s.floor_m2 - spec.energy_weight * s.energy_j.total
     }
 
-    /// Which agents' robots are flying explorers whose controllers ran at the last tick.
+    /// Which agents' robots are flying explorers whose controllers ran at the last tick,
+    /// retired agents left out.
     fn live(&self) -> Vec<bool> {
         let life = self.trial.snapshot().life;
         (0..self.active.len())
             .map(|a| {
                 let i = a + 1;
-                life.get(i) == Some(&Life::Flying) && self.trial.observation(i).is_some()
+                !self.retired[a]
+                    && life.get(i) == Some(&Life::Flying)
+                    && self.trial.observation(i).is_some()
             })
             .collect()
     }
@@ -338,6 +345,13 @@ impl Env {
             .map(|a| u8::from(before[a] && (over.is_some() || !live[a]) && !capped))
             .collect();
         let truncated = (0..agents).map(|a| u8::from(before[a] && capped)).collect();
+        if matches!(spec.agents, Agents::All) {
+            // The learner (robot 1 among the paper's explorers) flies as the agent again
+            // after a redeployment: its episode is the whole trial (`LearnerEnv`).
+            for a in 0..agents {
+                self.retired[a] |= before[a] && !live[a];
+            }
+        }
         self.active = if over.is_some() {
             vec![false; agents]
         } else {
