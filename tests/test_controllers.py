@@ -197,7 +197,8 @@ def test_a_dask_cluster_runs_a_python_pair_as_the_local_workers_do(tmp_path):
             if name == "local":
                 runner.run_study(study, store, runner.local_executor(2), quiet=True)
             else:
-                with LocalCluster(n_workers=1, threads_per_worker=2, processes=False,
+                # A worker process, as on a real cluster: it imports the pair itself.
+                with LocalCluster(n_workers=1, threads_per_worker=2, processes=True,
                                   dashboard_address=None) as cluster:
                     runner.run_study(study, store, run_dask(cluster.scheduler_address),
                                      quiet=True)

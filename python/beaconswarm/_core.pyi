@@ -58,6 +58,29 @@ def profiles() -> str:
 def trial_defaults() -> str:
     """The top-level defaults of a trial config and the registered algorithms, as JSON."""
 
+def run_batched(config_json: str, bridge: object, width: int) -> str:
+    """Runs one trial of a Python controller pair (beaconswarm.controllers' bridge); the
+    result as JSON, or ValueError with the trial's one line if the controller fails."""
+
+def batched_model(config_json: str) -> str:
+    """The model a batched controller of the config is configured from, as JSON."""
+
+class VecEnv:
+    """N environments whose explorers are agents; `beaconswarm.envs.VecSearchEnv` is its face."""
+
+    def __init__(self, config_json: str, n_envs: int, seed: int, learner: bool,
+                 energy_weight: float, action_limit_m: float) -> None: ...
+    @property
+    def n_envs(self) -> int: ...
+    @property
+    def agents(self) -> int: ...
+    @property
+    def bounds(self) -> tuple[list[float], list[float]]: ...
+    def reset(self, env: int | None, seed: int) -> tuple[bytes, ...]:
+        """Every environment (or `env`) anew; a step's arrays as bytes."""
+    def step(self, actions: bytes) -> tuple[bytes, ...]:
+        """One step of every environment; `actions` [E, A, 2] little-endian f64."""
+
 class Sim:
     """A trial stepped from Python; `beaconswarm.sim.Sim` is its typed face."""
 

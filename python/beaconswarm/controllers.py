@@ -17,6 +17,8 @@ from __future__ import annotations
 
 import importlib
 import json
+import os
+import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any
@@ -252,7 +254,7 @@ def resolve(name: str) -> type:
     if not colon or not module_name or not attr:
         raise UserError(f"algorithm {name!r}: expected python:package.module:Class")
     try:
-        module = importlib.import_module(module_name)
+        module = _import(module_name)
     except Exception as e:  # an import that fails for any reason is the user's module
         raise UserError(f"algorithm {name!r}: cannot import {module_name} "
                         f"({type(e).__name__}: {e})") from None
@@ -263,6 +265,21 @@ def resolve(name: str) -> type:
             raise UserError(f"algorithm {name!r}: {module_name} has no {attr}")
     _check_pair(pair, name)
     return pair
+
+
+def _import(module_name: str) -> Any:
+    """The module, found as `python -m` finds it: on the path, or else in the working
+    directory (which the `beaconswarm` script leaves off the path; appended, so that it
+    never shadows an installed module)."""
+    try:
+        return importlib.import_module(module_name)
+    except ModuleNotFoundError as e:
+        here = os.getcwd()
+        if e.name != module_name.partition(".")[0] or {"", here} & set(sys.path):
+            raise
+        sys.path.append(here)
+        importlib.invalidate_caches()
+        return importlib.import_module(module_name)
 
 
 def context(config: dict[str, Any]) -> Context:

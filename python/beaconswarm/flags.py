@@ -65,17 +65,29 @@ def positive_float(text: str) -> float:
     return _typed(text, float, lambda v: math.isfinite(v) and v > 0, "a finite number above 0")
 
 
+STEERED = (EXTERNAL, "stirling2010_learner")  # explorers steered from Python only
+
+
 def algorithm_arg(text: str) -> str:
-    """An argparse type: a registered algorithm the command line can run on its own."""
+    """An argparse type: an algorithm the command line can run on its own: a registered
+    one, or a Python controller pair's `python:package.module:Class` (imported now)."""
+    from beaconswarm import controllers
     from beaconswarm.params import trial_defaults
 
-    if text == EXTERNAL:
+    if text in STEERED:
         raise argparse.ArgumentTypeError(
-            f"{EXTERNAL}'s explorers are steered from Python (beaconswarm.Sim, "
-            "docs/core-api.md); on the command line nothing would steer them")
-    names = [n for n in trial_defaults()["algorithms"] if n != EXTERNAL]
+            f"{text}'s explorers are steered from Python (beaconswarm.Sim, "
+            "docs/core-api.md; beaconswarm.envs); on the command line nothing would steer them")
+    if text.startswith(controllers.PREFIX):
+        try:
+            controllers.resolve(text)
+        except UserError as e:
+            raise argparse.ArgumentTypeError(str(e)) from None
+        return text
+    names = [n for n in trial_defaults()["algorithms"] if n not in STEERED]
     if text not in names:
-        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, or "
+                                         f"python:package.module:Class, got {text!r}")
     return text
 
 
@@ -115,7 +127,9 @@ TRIAL_FLAGS = (
     TrialFlag("--algorithm", "algorithm", ("run",),
               {"type": algorithm_arg, "metavar": "NAME",
                "help": "the controller pair: stirling2010 (the paper's, default), "
-                       "random_walk, potential_field (docs/model.md, Baselines); "
+                       "random_walk, potential_field (docs/model.md, Baselines), "
+                       "stirling2010_batched, or a Python pair's python:package.module:Class "
+                       "(docs/controllers.md); "
                        f"{EXTERNAL} is for Python's beaconswarm.Sim only"}),
     TrialFlag("--time-cap", "time_cap_s", ("run",),
               {"type": positive_float, "help": "simulated seconds before giving up"}),
