@@ -8,8 +8,15 @@ that is 50 numbers. Each iteration flies every perturbed policy through one epis
 of its own environment of a `VecSearchEnv` (all of them stepped together, on the
 same seed: the policies meet the same noise) and moves the policy towards the
 better ones. It prints each iteration's mean return beside a random policy's on
-the same seeds; the paper's explorer, L = N + D, is linear in these numbers, so a
-linear policy can learn to fly out to a free place and stop there (attach).
+the same seeds, and at the end both policies' coverage on a seed neither met.
+
+What it learns is what the reward pays for. Under this example's reward (floor
+newly seen, less 0.002 m^2 per J of the swarm's energy) its return rises well above
+the random policy's by ending the search early: its explorers stop (attach) or land
+soon, so the swarm spends little energy and sees less floor than random flight does
+(docs/envs.md, "Learning with NumPy", has a run). The paper's explorer, L = N + D,
+is linear in these numbers, so a linear policy could fly out to a free place and
+stop there; finding it takes a reward (or a search) that values the floor more.
 
     python docs/examples/learn_es.py [ITERATIONS]
 """
@@ -63,6 +70,23 @@ def returns(env: VecSearchEnv, policies: np.ndarray | None, seed: int,
     return out
 
 
+def episode(env: VecSearchEnv, policy: np.ndarray | None, seed: int,
+            rng: np.random.Generator) -> tuple[float, float, int]:
+    """Environment 0's first episode on `seed`, flown by `policy` (None: random actions):
+    its return, coverage and steps (ticks with no agent in the air run inside a step)."""
+    space = env.single_observation_space
+    obs, _ = env.reset(seeds=np.full(env.num_envs, seed))
+    while True:
+        if policy is None:
+            actions = env.random_actions(rng)
+        else:
+            actions = np.einsum("eaf,kf->eak", scaled(obs, space.low, space.high), policy)
+        obs, _, _, _, info = env.step(actions)
+        if info["done"][0]:
+            return (float(info["episode_return"][0]), float(info["coverage"][0]),
+                    int(info["episode_steps"][0]))
+
+
 def centred_ranks(values: np.ndarray) -> np.ndarray:
     """Fitness shaping: ranks mapped to [-0.5, 0.5] (robust to the returns' scale)."""
     ranks = np.empty(len(values))
@@ -93,6 +117,12 @@ def learn(s: Setup, report: bool = True) -> tuple[list[float], list[float]]:
         if report:
             print(f"iteration {it:>3}: policy's return {now:8.1f}, random policy's "
                   f"{baseline:8.1f} (perturbed: mean {got.mean():8.1f}, best {got.max():8.1f})")
+    if report:
+        seed = s.seed + s.iterations
+        for name, policy in (("the learned policy", theta), ("a random policy", None)):
+            ret, coverage, steps = episode(env, policy, seed, rng)
+            print(f"on seed {seed}, {name}: return {ret:.1f}, coverage {coverage:.1%}, "
+                  f"the episode over after {steps} steps")
     return learned, random_
 
 
