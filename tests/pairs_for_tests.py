@@ -34,7 +34,8 @@ class Counting(c.Controller):
 
 
 class Wrong(Counting):
-    """Counting until AT_TICK; then `how` (raise, shape, nan, inf, type, act, message)."""
+    """Counting until AT_TICK; then `how` (raise, shape, nan, inf, type, act, message,
+    memory; relay-raise and relay-inf go wrong in the beacons' role)."""
 
     how = "raise"
 
@@ -56,6 +57,18 @@ class Wrong(Counting):
             out.act = np.full(n, 7)
         elif self.how == "message":
             out.msg = c.Messages.explorer(n, goal_cm=300)
+        elif self.how == "memory":
+            out.memory = np.full_like(obs.memory, np.nan)
+        return out
+
+    def relay(self, obs: c.BeaconObs) -> c.BeaconActions:
+        """Counting's answer, or from AT_TICK on a beacon role that goes wrong too."""
+        out = super().relay(obs)
+        if obs.tick < AT_TICK or not self.how.startswith("relay-"):
+            return out
+        if self.how == "relay-raise":
+            raise KeyError("no such neighbour")
+        out.t = np.full((len(obs), 2), np.inf)  # relay-inf
         return out
 
 

@@ -115,6 +115,9 @@ def test_observations_hold_only_the_robots_own_senses():
     ("act", "explore: returned act = 7 for robot 1, expected a whole number from 0 to 3"),
     ("message", "explore: returned msg.goal_cm = 300 for robot 1, expected a whole number "
                 "from 0 to 127"),
+    ("memory", "explore: returned a non-finite memory for robot 1: nan"),
+    ("relay-raise", "relay: raised KeyError: 'no such neighbour'"),
+    ("relay-inf", "relay: returned a non-finite t for robot 0: inf"),
 ])
 def test_a_controller_that_goes_wrong_fails_its_trial_in_one_line(how, says):
     name = f"wrong-{how}"
