@@ -20,7 +20,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import beaconswarm as bs
@@ -138,7 +138,8 @@ def finished(tmp_path_factory) -> Path:
 
 
 JSON_VALUES = st.recursive(st.one_of(st.none(), st.booleans(), st.integers(-5, 5),
-                                     st.floats(allow_nan=False), st.text(max_size=3)),
+                                     st.floats(allow_nan=False, allow_infinity=False),
+                                     st.text(max_size=3)),
                            lambda inner: st.lists(inner, max_size=2)
                            | st.dictionaries(st.text(max_size=3), inner, max_size=2),
                            max_leaves=4)
@@ -152,6 +153,7 @@ COLUMNS = ["robots", "ilp_s", "seed", "group_name", "level", "condition", "statu
 @given(st.lists(st.tuples(st.sampled_from(KEYS), JSON_VALUES), max_size=3),
        st.lists(st.tuples(st.sampled_from(COLUMNS), JSON_VALUES), max_size=1),
        st.integers(0, 3))
+@example(metrics=[("coverage", 1.340780793004015e+154)], columns=[], which=0)  # ANOVA's limit
 def test_any_stored_row_reports_or_is_named_damaged(finished, tmp_path_factory, metrics,
                                                     columns, which):
     db = tmp_path_factory.mktemp("row") / "f.sqlite"

@@ -230,7 +230,10 @@ def anova(part: pd.DataFrame, metric: str) -> tuple[dict[str, Any] | None, str |
         return None, "no residual degrees of freedom (too few trials per condition)"
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        table = anova_lm(model, typ=2)
+        try:
+            table = anova_lm(model, typ=2)
+        except (ValueError, np.linalg.LinAlgError) as e:  # e.g. values near the float limit
+            return None, f"the ANOVA cannot be computed ({type(e).__name__}: {e})"
     return {"design": design, "n": len(data), "terms": _anova_terms(table)}, None
 
 
