@@ -115,6 +115,7 @@ TRIAL_FLAGS = (
     TrialFlag("--algorithm", "algorithm", ("run",),
               {"type": algorithm_arg, "metavar": "NAME",
                "help": "the controller pair: stirling2010 (the paper's, default), "
+                       "stirling2010_scanner (K scanned directions, docs/model.md), "
                        "random_walk, potential_field (docs/model.md, Baselines); "
                        f"{EXTERNAL} is for Python's beaconswarm.Sim only"}),
     TrialFlag("--time-cap", "time_cap_s", ("run",),

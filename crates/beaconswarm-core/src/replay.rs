@@ -93,6 +93,10 @@ pub struct Replay {
     pub raster: Option<RasterView>,
     pub coverage_grid: CoverageGrid,
     pub robots: usize,
+    /// How many directions a beacon's `dir` is one of, clockwise from North (absent: 4,
+    /// the paper's; the scanner's K otherwise).
+    #[serde(skip_serializing_if = "is_cardinal")]
+    pub directions: usize,
     pub frames: Vec<Frame>,
     /// Every take-off and why (newer replays only; the viewer lists them).
     pub launches: Vec<crate::trial::Launch>,
@@ -104,7 +108,16 @@ pub struct Recorder {
     next_t: f64,
 }
 
+fn is_cardinal(k: &usize) -> bool {
+    *k == 4
+}
+
 impl Recorder {
+    /// Beacons' directions are of `k` (the algorithm's: `Algorithm::directions`).
+    pub fn set_directions(&mut self, k: usize) {
+        self.replay.directions = k;
+    }
+
     /// A recorder for `robots` robots (the base included) at `hz` frames per second.
     pub fn new(
         map: &World,
@@ -137,6 +150,7 @@ impl Recorder {
                     free,
                 },
                 robots,
+                directions: 4,
                 frames: Vec::new(),
                 launches: Vec::new(),
             },

@@ -249,6 +249,7 @@ impl<'a> IdealWorld<'a> {
         };
         let obs = BeaconObs {
             dist: &robot.rays,
+            scan: &robot.rays,
             heard: &heard,
             dt: self.m.sim.control_dt_s,
             attached: true,

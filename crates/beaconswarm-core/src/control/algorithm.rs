@@ -26,6 +26,10 @@ pub struct ExplorerObs<'a> {
 pub struct BeaconObs<'a> {
     /// Infrared readings N, NE, E, SE, S, SW, W, NW (m).
     pub dist: &'a [f64; 8],
+    /// The beacon's scanner: [`Algorithm::scan_rays`] readings clockwise from North,
+    /// evenly spaced, read where it hangs (m); an algorithm that asks for none gets
+    /// its eight infrared readings here (the same as `dist`).
+    pub scan: &'a [f64],
     /// Every robot heard this tick (beacons and explorers).
     pub heard: &'a [Heard],
     /// Control period (s).
@@ -83,13 +87,15 @@ pub struct Relay {
 pub struct BeaconReport {
     pub fwd: u8,
     pub rev: u8,
-    /// Desired direction (0 N .. 3 W), if it has one.
+    /// Desired direction (0 N .. 3 W; of K, [`Algorithm::directions`]), if it has one.
     pub dir: Option<u8>,
     pub redeploying: bool,
     pub open_space: bool,
-    /// Radio source of the lattice neighbour in each direction N, E, S, W.
+    /// Radio source of the lattice neighbour in each direction N, E, S, W (of K: the
+    /// link in each cardinal direction).
     pub links: [Option<u32>; 4],
-    /// Directions where this beacon, a frontier, wants a new beacon.
+    /// Directions where this beacon, a frontier, wants a new beacon (of K: each folded
+    /// to its nearest cardinal, ties clockwise).
     pub frontier_dirs: [bool; 4],
 }
 
@@ -118,6 +124,15 @@ pub trait Algorithm: Sized + Send + Sync + 'static {
     /// What an explorer did in its last step (default: travelling).
     fn activity(&self, _mem: &Self::Explorer) -> Activity {
         Activity::Travel
+    }
+    /// How many rays a beacon's scanner reads, evenly spaced clockwise from North, where
+    /// it hangs (0, the default: none; its scan is its eight infrared readings).
+    fn scan_rays(&self) -> usize {
+        0
+    }
+    /// How many directions a beacon's desired direction is one of (the viewer's arrows).
+    fn directions(&self) -> usize {
+        4
     }
     /// The message a beacon sends when it has just attached.
     fn message(&self, mem: &Self::Beacon) -> Message;

@@ -3,8 +3,12 @@
 //! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24,
 //! and one documented extra bit, the demand launch's request (bit 24), which is 0 under
 //! every other launch policy: their messages stay within the paper's 3 bytes.
+//! The scanner's desired direction, one of K (docs/model.md, "Scanner beacons"), sends
+//! its bits above 2 in bits 25-27 (log2 K bits in all: 4 at K = 16); a cardinal
+//! direction leaves them 0.
 
-/// A cardinal direction, clockwise from North: 0 N, 1 E, 2 S, 3 W.
+/// A direction, clockwise from North: of four, 0 N, 1 E, 2 S, 3 W; of K (the scanner),
+/// 360/K degrees apart.
 pub type Dir = u8;
 
 /// What a robot tells its radio neighbours.
@@ -65,6 +69,7 @@ impl Message {
             | ((self.rev & 0x7f) as u32) << 11
             | ((self.room_rev & 0x3f) as u32) << 18
             | (self.demand as u32) << 24
+            | ((self.dir >> 2 & 7) as u32) << 25
     }
 
     /// The message the 24 bits carry.
@@ -74,7 +79,7 @@ impl Message {
         Message {
             beacon,
             redeploying: bits >> 1 & 1 != 0,
-            dir: (bits >> 2 & 3) as u8,
+            dir: (bits >> 2 & 3 | (bits >> 25 & 7) << 2) as u8,
             fwd: if beacon { hop } else { 0 },
             rev: (bits >> 11 & 0x7f) as u8,
             room_rev: (bits >> 18 & 0x3f) as u8,
@@ -128,6 +133,13 @@ mod tests {
             demand: false,
         };
         assert_eq!(Message::unpack(m.pack()), m);
+        let scan = Message { dir: 13, ..m };
+        assert_eq!(
+            Message::unpack(scan.pack()),
+            scan,
+            "a direction of 16 round-trips"
+        );
+        assert!(scan.pack() < 1 << 28);
         let e = Message::explorer(0.42);
         assert_eq!(Message::unpack(e.pack()), e);
         assert_eq!(e.goal_cm, 42);

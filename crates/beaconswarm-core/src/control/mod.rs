@@ -39,3 +39,36 @@ pub fn dir_vec(d: Dir) -> Vec2 {
         _ => Vec2::new(-1.0, 0.0),
     }
 }
+
+/// The unit vector of direction `d` of `k`, clockwise from North 360/k degrees apart
+/// (y grows south). Directions on a cardinal are [`dir_vec`]'s exact vectors, so at
+/// k = 4 this is [`dir_vec`] bit for bit.
+pub fn unit_dir(d: usize, k: usize) -> Vec2 {
+    let d = d % k;
+    if (4 * d).is_multiple_of(k) {
+        return dir_vec((4 * d / k) as Dir);
+    }
+    let a = std::f64::consts::TAU * d as f64 / k as f64;
+    Vec2::new(a.sin(), -a.cos())
+}
+
+#[cfg(test)]
+mod unit_dir_tests {
+    use super::*;
+
+    #[test]
+    fn cardinals_are_exact_and_the_rest_clockwise() {
+        for d in 0..4u8 {
+            assert_eq!(unit_dir(d as usize, 4), dir_vec(d));
+            assert_eq!(unit_dir(4 * d as usize, 16), dir_vec(d));
+        }
+        // 45 degrees: north-east (x east, y south).
+        let ne = unit_dir(2, 16);
+        assert!((ne.x - ne.y.abs()).abs() < 1e-12 && ne.x > 0.0 && ne.y < 0.0);
+        for k in [8, 16, 32] {
+            for d in 0..k {
+                assert!((unit_dir(d, k).norm() - 1.0).abs() < 1e-12);
+            }
+        }
+    }
+}

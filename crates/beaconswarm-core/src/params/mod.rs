@@ -239,6 +239,33 @@ section! {
 }
 
 section! {
+    /// The scanner generalisation of the paper's beacons (Sect. 5; docs/model.md,
+    /// "Scanner beacons"): `stirling2010_scanner` reads these, `stirling2010` none.
+    Scanner "scanner" {
+        directions: usize = 16, "", "assumed (paper 5: a higher angular resolution)",
+            Choice("4, 8, 16, 32"),
+            "K, the labelled directions, clockwise from North 360/K degrees apart; a beacon \
+             scans 2K rays (the directions and their bisectors, as the paper's eight rays are \
+             the four directions and the diagonals) and sends its desired direction as one of K";
+        sector_half_width_deg: f64 = 11.25, "deg", "assumed (180/K at K = 16)", Angle,
+            "a beacon becomes the link in a direction when heard within this angle of it \
+             (half the spacing of the directions: the sectors tile the circle)";
+        sector_keep_deg: f64 = 15.0, "deg", "assumed (beacon.sector_keep_deg x 4/K at K = 16: 10; \
+             widened to keep the hysteresis above the bearing noise)", Angle,
+            "a link stays while heard within this wider angle (hysteresis)";
+        link_sure_deg: f64 = 5.0, "deg", "assumed", Angle,
+            "a beacon heard this close to a direction becomes its link at once";
+        occupied_radius_m: f64 = 2.5, "m", "assumed", NonNegative,
+            "a direction is occupied if a beacon is heard this close to where a new one would \
+             go (2.5 m: the places two steps, 45 degrees, from a neighbour at K = 16 are 2.3 m \
+             from it, so new beacons go at least about 67 degrees apart around a beacon)";
+        points_back_steps: usize = 1, "", "assumed (D ~ -N to 360/K at K = 16)", Any,
+            "a neighbour's desired direction points back at a beacon (D ~ -N) when it is \
+             within this many directions of the opposite one";
+    }
+}
+
+section! {
     /// The random-walk baseline (`control/random_walk.rs`): explorers fly straight,
     /// turn at random on walls and robots, attach where no beacon is heard within I_r.
     RandomWalk "random_walk" {
@@ -446,6 +473,7 @@ pub struct ModelParams {
     pub radio: Radio,
     pub beacon: Beacon,
     pub explorer: Explorer,
+    pub scanner: Scanner,
     pub random_walk: RandomWalk,
     pub potential_field: PotentialField,
     pub energy: Energy,
@@ -457,7 +485,7 @@ pub struct ModelParams {
 impl ModelParams {
     /// Every parameter's documentation, sections in order, as (section key, doc).
     pub fn docs() -> Vec<(&'static str, &'static ParamDoc)> {
-        let sections: [(&str, &[ParamDoc]); 14] = [
+        let sections: [(&str, &[ParamDoc]); 15] = [
             (Sim::KEY, Sim::DOCS),
             (Body::KEY, Body::DOCS),
             (Building::KEY, Building::DOCS),
@@ -466,6 +494,7 @@ impl ModelParams {
             (Radio::KEY, Radio::DOCS),
             (Beacon::KEY, Beacon::DOCS),
             (Explorer::KEY, Explorer::DOCS),
+            (Scanner::KEY, Scanner::DOCS),
             (RandomWalk::KEY, RandomWalk::DOCS),
             (PotentialField::KEY, PotentialField::DOCS),
             (Energy::KEY, Energy::DOCS),
@@ -489,6 +518,7 @@ impl ModelParams {
         self.radio.check()?;
         self.beacon.check()?;
         self.explorer.check()?;
+        self.scanner.check()?;
         self.random_walk.check()?;
         self.potential_field.check()?;
         self.energy.check()?;
@@ -518,6 +548,18 @@ impl ModelParams {
             return Err(format!(
                 "model.beacon.sector_keep_deg = {}: must be at least sector_half_width_deg ({})",
                 self.beacon.sector_keep_deg, self.beacon.sector_half_width_deg
+            ));
+        }
+        if ![4, 8, 16, 32].contains(&self.scanner.directions) {
+            return Err(format!(
+                "model.scanner.directions = {}: must be one of 4, 8, 16, 32",
+                self.scanner.directions
+            ));
+        }
+        if self.scanner.sector_keep_deg < self.scanner.sector_half_width_deg {
+            return Err(format!(
+                "model.scanner.sector_keep_deg = {}: must be at least sector_half_width_deg ({})",
+                self.scanner.sector_keep_deg, self.scanner.sector_half_width_deg
             ));
         }
         Ok(())

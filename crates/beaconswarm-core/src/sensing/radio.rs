@@ -82,6 +82,30 @@ impl Scene {
         out
     }
 
+    /// A beacon scanner's readings at `at` along `dirs` (any number of rays, walls
+    /// only), each the mean of `samples` noisy ones, into `out`: as [`Scene::read_walls`].
+    pub fn read_scan(
+        &self,
+        at: Vec2,
+        dirs: &[Vec2],
+        samples: usize,
+        p: &SensorParams,
+        rng: &mut ChaCha8Rng,
+        out: &mut Vec<f64>,
+    ) {
+        out.clear();
+        if self.is_open(at) {
+            out.resize(dirs.len(), p.ir_range_m);
+            return;
+        }
+        let k = samples.max(1);
+        for &d in dirs {
+            let truth = self.map.ray(at, d, p.ir_range_m);
+            let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
+            out.push(sum / k as f64);
+        }
+    }
+
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
     #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {

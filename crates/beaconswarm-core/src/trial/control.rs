@@ -31,8 +31,14 @@ impl<A: Algorithm> Trial<A> {
         };
         let heard = self.radio.heard();
         let dist = &self.swarm.rays[i];
+        let scan = &self.swarm.scan[i];
         let obs = BeaconObs {
             dist,
+            scan: if self.scan_dirs.is_empty() {
+                dist
+            } else {
+                scan
+            },
             heard,
             dt,
             attached,
@@ -124,6 +130,7 @@ impl<A: Algorithm> Trial<A> {
             Explore::Attach(beacon) => {
                 let msg = self.alg.message(&beacon);
                 self.swarm.rays[i] = dist;
+                self.read_scan(i, 1);
                 self.swarm.attach(i, beacon, self.t);
                 msg
             }

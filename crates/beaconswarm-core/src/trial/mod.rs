@@ -95,6 +95,8 @@ pub struct Trial<A: Algorithm> {
     launches: Vec<Launch>,
     t: f64,
     ray_dirs: [Vec2; 8],
+    /// The beacons' scanner rays (none unless the algorithm asks: `Algorithm::scan_rays`).
+    scan_dirs: Vec<Vec2>,
     /// What each robot's controller received last (kept only for a stepped trial).
     observed: Option<Vec<Observation>>,
 }
@@ -171,12 +173,20 @@ impl<A: Algorithm> Trial<A> {
             launches: Vec::new(),
             t: 0.0,
             ray_dirs: ray_dirs(),
+            scan_dirs: {
+                let k = alg.scan_rays();
+                (0..k).map(|j| crate::control::unit_dir(j, k)).collect()
+            },
             observed: None,
             alg,
             sensors,
             m,
         };
+        if let Some(rec) = trial.recorder.as_mut() {
+            rec.set_directions(trial.alg.directions());
+        }
         trial.swarm.rays[0] = trial.read_walls(0, 1);
+        trial.read_scan(0, trial.sensors.beacon_wall_samples);
         trial.scatter(policy);
         trial
     }
@@ -259,6 +269,19 @@ impl<A: Algorithm> Trial<A> {
         let at = self.swarm.bodies[i].pos.xy();
         self.scene
             .read_walls(at, &self.ray_dirs, samples, &self.sensors, &mut self.rng)
+    }
+
+    /// Robot `i`'s scanner readings where it is, each the mean of `samples` noisy
+    /// ones (nothing, and no random draw, unless the algorithm asks for a scanner).
+    pub(super) fn read_scan(&mut self, i: usize, samples: usize) {
+        if self.scan_dirs.is_empty() {
+            return;
+        }
+        let at = self.swarm.bodies[i].pos.xy();
+        let out = &mut self.swarm.scan[i];
+        let (dirs, p) = (&self.scan_dirs, &self.sensors);
+        self.scene
+            .read_scan(at, dirs, samples, p, &mut self.rng, out);
     }
 
     fn control_step(&mut self) {

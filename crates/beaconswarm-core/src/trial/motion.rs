@@ -65,6 +65,7 @@ impl<A: Algorithm> Trial<A> {
                     // Walls read where the beacon now hangs, averaged over its first
                     // readings (it watches them continuously; neither moves).
                     self.swarm.rays[i] = self.read_walls(i, self.sensors.beacon_wall_samples);
+                    self.read_scan(i, self.sensors.beacon_wall_samples);
                     let at = self.swarm.bodies[i].pos.xy();
                     self.coverage.attached(&self.scene.map, at);
                     self.faults.attached(at, self.t);

@@ -22,6 +22,7 @@ const BUILT_IN: &[(&str, Runner, Stepper)] = &[
         run_with::<stirling2010::Stirling2010>,
         step_with::<stirling2010::Stirling2010>,
     ),
+    ("stirling2010_scanner", run_scanner, step_scanner),
     (
         "stirling2010_external",
         run_with::<stirling2010::external::External>,
@@ -38,6 +39,28 @@ const BUILT_IN: &[(&str, Runner, Stepper)] = &[
         step_with::<baselines::potential_field::PotentialField>,
     ),
 ];
+
+/// The scanner generalisation (Sect. 5) at `model.scanner.directions` K.
+fn run_scanner(cfg: TrialConfig) -> TrialResult {
+    use stirling2010::Scanner;
+    match cfg.model.scanner.directions {
+        4 => run_with::<Scanner<4>>(cfg),
+        8 => run_with::<Scanner<8>>(cfg),
+        32 => run_with::<Scanner<32>>(cfg),
+        _ => run_with::<Scanner<16>>(cfg),
+    }
+}
+
+/// The scanner's stepper (as [`run_scanner`]).
+fn step_scanner(cfg: TrialConfig) -> Box<dyn Steppable> {
+    use stirling2010::Scanner;
+    match cfg.model.scanner.directions {
+        4 => step_with::<Scanner<4>>(cfg),
+        8 => step_with::<Scanner<8>>(cfg),
+        32 => step_with::<Scanner<32>>(cfg),
+        _ => step_with::<Scanner<16>>(cfg),
+    }
+}
 
 type Table = Vec<(String, Runner, Stepper)>;
 

@@ -70,6 +70,9 @@ pub struct Swarm<A: Algorithm> {
     pub targets: Vec<Vec2>,
     /// Each robot's infrared readings: this tick's for a flier, the averaged ones of a beacon.
     pub rays: Vec<[f64; 8]>,
+    /// Each beacon's scanner readings where it hangs (empty unless its algorithm asks
+    /// for a scanner: `Algorithm::scan_rays`).
+    pub scan: Vec<Vec<f64>>,
     /// Seconds of flight each robot's battery has given (carried across sorties).
     pub flown: Vec<f64>,
     /// This control step's altimeter error of each airborne robot (m).
@@ -118,6 +121,7 @@ impl<A: Algorithm> Swarm<A> {
             minds,
             targets: vec![Vec2::default(); n],
             rays: vec![[0.0; 8]; n],
+            scan: vec![Vec::new(); n],
             flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
             settled_once: (0..n).map(|i| i == 0).collect(),

@@ -2,7 +2,7 @@
 //! attach and become a beacon when |T| <= epsilon.
 
 use crate::control::message::{Dir, HOP_MAX};
-use crate::control::{dir_vec, Activity, ExplorerObs, Heard, Message};
+use crate::control::{unit_dir, Activity, ExplorerObs, Heard, Message};
 use crate::geom::Vec2;
 use crate::params::AttachRule;
 
@@ -11,6 +11,8 @@ use crate::params::AttachRule;
 pub struct ExplorerParams {
     /// Beacon interspace distance I_r (m).
     pub interspace_m: f64,
+    /// How many directions a beacon's desired direction is one of (4: the paper's).
+    pub directions: usize,
     /// Attach threshold epsilon on |T| (m).
     pub epsilon_m: f64,
     /// Collision-avoidance gain (m^2): |C| = gain (1/s - 1/range) at surface distance s.
@@ -300,7 +302,7 @@ impl Station {
 
 /// The desired location L = N + D (Sect. 3.4.1): `dir` of the beacon at `n`, I_r along.
 fn place(n: Vec2, dir: Dir, p: &ExplorerParams) -> Vec2 {
-    n + dir_vec(dir) * p.interspace_m
+    n + unit_dir(usize::from(dir), p.directions) * p.interspace_m
 }
 
 /// A goal distance as sent in a message (cm, capped at 127).

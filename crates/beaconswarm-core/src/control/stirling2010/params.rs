@@ -18,6 +18,9 @@ impl BeaconParams {
             diagonal_free_m: b.diagonal_free_m,
             detach_clearance_m: b.detach_clearance_m,
             ilp_s,
+            scan_range_m: m.sensing.ir_range_m,
+            spot_clearance_m: spot_clearance_m(m),
+            points_back_steps: 0,
             sector_half_width_deg: b.sector_half_width_deg,
             sector_keep_deg: b.sector_keep_deg,
             interspace_m: b.interspace_m,
@@ -47,6 +50,7 @@ impl ExplorerParams {
         let e = &m.explorer;
         ExplorerParams {
             interspace_m: m.beacon.interspace_m,
+            directions: 4,
             epsilon_m: e.epsilon_m,
             avoid_gain: e.avoid_gain,
             avoid_range_m: e.avoid_range_m,
@@ -68,6 +72,45 @@ impl ExplorerParams {
             guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
         }
     }
+}
+
+impl BeaconParams {
+    /// The scanner's beacon rules (docs/model.md, "Scanner beacons"): the cardinal ones
+    /// with the scanner's sectors, occupied radius and D ~ -N tolerance.
+    pub fn scanner(m: &ModelParams, ilp_s: f64) -> Self {
+        let s = &m.scanner;
+        BeaconParams {
+            sector_half_width_deg: s.sector_half_width_deg,
+            sector_keep_deg: s.sector_keep_deg,
+            link_sure_deg: s.link_sure_deg,
+            occupied_radius_m: s.occupied_radius_m,
+            points_back_steps: s.points_back_steps,
+            ..BeaconParams::from_model(m, ilp_s)
+        }
+    }
+}
+
+impl ExplorerParams {
+    /// The explorer rules of the scanner: the cardinal ones, directions of K.
+    pub fn scanner(m: &ModelParams) -> Self {
+        ExplorerParams {
+            directions: m.scanner.directions,
+            ..ExplorerParams::from_model(m)
+        }
+    }
+}
+
+/// The nearest a wall may be to a new beacon's place (m): there the walls' avoidance
+/// alone, gain (1/s - 1/range) at surface distance s, reaches the attach threshold
+/// epsilon, so no explorer could settle (a body radius plus s = 1 / (1/range + eps/gain)).
+fn spot_clearance_m(m: &ModelParams) -> f64 {
+    let e = &m.explorer;
+    let surface = if e.avoid_gain > 0.0 && e.epsilon_m > 0.0 {
+        1.0 / (1.0 / e.avoid_range_m + e.epsilon_m / e.avoid_gain)
+    } else {
+        e.avoid_range_m
+    };
+    m.body.radius_m + surface
 }
 
 /// How long an explorer keeps a silent guide on a radio that loses `loss` of its

@@ -4,8 +4,8 @@ use super::{BeaconMemory, BeaconParams, Label};
 use crate::control::message::{Dir, Message, HOP_MAX};
 
 /// The labelled beacon direction whose message maximises `key`; ties go clockwise from North.
-pub(super) fn best_dir(
-    labels: &[Label; 4],
+pub(super) fn best_dir<const K: usize>(
+    labels: &[Label; K],
     allowed: impl Fn(usize) -> bool,
     key: impl Fn(&Message) -> i32,
 ) -> Option<Dir> {
@@ -24,7 +24,9 @@ pub(super) fn best_dir(
 /// The messages of the lattice neighbours: the beacons that label a direction.
 /// The network is the paper's square lattice: a beacon heard near a diagonal
 /// (across a corner, say) is not one of its links.
-pub(super) fn lattice<'a>(labels: &'a [Label; 4]) -> impl Iterator<Item = Message> + 'a {
+pub(super) fn lattice<'a, const K: usize>(
+    labels: &'a [Label; K],
+) -> impl Iterator<Item = Message> + 'a {
     labels.iter().filter_map(move |l| match *l {
         Label::Beacon(link) => Some(link.msg),
         _ => None,
@@ -34,8 +36,8 @@ pub(super) fn lattice<'a>(labels: &'a [Label; 4]) -> impl Iterator<Item = Messag
 /// Forwards hop-count from the neighbours: the smallest known plus one (the base: 1).
 /// A beacon cut off from the base takes only a route shorter than the one it lost,
 /// until `hold_s` has passed (its own deeper neighbours still repeat the old one).
-pub(super) fn forwards(
-    mem: &mut BeaconMemory,
+pub(super) fn forwards<const K: usize>(
+    mem: &mut BeaconMemory<K>,
     links: impl Iterator<Item = Message>,
     dt: f64,
     hold_s: f64,
@@ -80,6 +82,14 @@ pub(super) fn relay_max(
         .saturating_sub(1)
 }
 
+/// Whether desired direction `dir` (of `k`), sent by the neighbour in our direction `d`,
+/// points back at us (D ~ -N): within `steps` directions of the opposite of `d`
+/// (0: exactly the opposite, `(d + 2) % 4` at k = 4).
+pub(super) fn points_back(dir: Dir, d: usize, k: usize, steps: usize) -> bool {
+    let off = (usize::from(dir) + k - (d + k / 2) % k) % k;
+    off.min(k - off) <= steps
+}
+
 /// Whether a neighbour sending `m` lies deeper than forwards hop-count `fwd`: higher,
 /// or unknown (0).
 fn deeper_than(m: &Message, fwd: u8) -> bool {
@@ -87,9 +97,9 @@ fn deeper_than(m: &Message, fwd: u8) -> bool {
 }
 
 /// Whether an unblocked neighbour lies deeper (higher or unknown forwards hop-count).
-pub(super) fn has_deeper_unblocked(
-    mem: &BeaconMemory,
-    labels: &[Label; 4],
+pub(super) fn has_deeper_unblocked<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
     blocked: &impl Fn(usize) -> bool,
 ) -> bool {
     labels.iter().enumerate().any(|(d, l)| match *l {
@@ -103,20 +113,25 @@ pub(super) fn has_deeper_unblocked(
 /// explorers that way (a room beside a corridor, steering by the reverse gradient,
 /// points at the door beacon while the door beacon, steering by the forwards one,
 /// points into the room: explorers crowd the door for ever).
-pub(super) fn deeper_points_back(mem: &BeaconMemory, labels: &[Label; 4], d: usize) -> bool {
+pub(super) fn deeper_points_back<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
+    d: usize,
+    steps: usize,
+) -> bool {
     match labels[d] {
         Label::Beacon(link) => {
             let m = link.msg;
-            usize::from(m.dir) == (d + 2) % 4 && deeper_than(&m, mem.fwd)
+            points_back(m.dir, d, K, steps) && deeper_than(&m, mem.fwd)
         }
         _ => false,
     }
 }
 
 /// The desired direction for the phase (Fig. 2), or `None` to keep the last one.
-pub(super) fn choose_direction(
-    mem: &BeaconMemory,
-    labels: &[Label; 4],
+pub(super) fn choose_direction<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
     empty: Option<usize>,
     blocked: &impl Fn(usize) -> bool,
     p: &BeaconParams,
@@ -124,7 +139,7 @@ pub(super) fn choose_direction(
     let unknown_deepest = |m: &Message| if m.fwd == 0 { 128 } else { m.fwd as i32 };
     if !mem.redeploying {
         // A failed neighbour's place first: what lies beyond it is cut off.
-        if let Some(d) = (0..4).find(|&d| mem.gap[d] && mem.empty[d]) {
+        if let Some(d) = (0..K).find(|&d| mem.gap[d] && mem.empty[d]) {
             return Some(d as Dir);
         }
         if p.strict_dfs && !mem.open_space {
@@ -135,11 +150,13 @@ pub(super) fn choose_direction(
                     // calls no neighbour deeper: two such, each sending explorers to
                     // the other unless it points back, flip their directions for ever.
                     let deeper = mem.fwd > 0 && deeper_than(&link.msg, mem.fwd);
-                    deeper && !blocked(d) && !deeper_points_back(mem, labels, d)
+                    deeper
+                        && !blocked(d)
+                        && !deeper_points_back(mem, labels, d, p.points_back_steps)
                 }
                 _ => false,
             };
-            if let Some(d) = (0..4).find(|&d| onward(d)) {
+            if let Some(d) = (0..K).find(|&d| onward(d)) {
                 return Some(d as Dir);
             }
         }
@@ -149,7 +166,7 @@ pub(super) fn choose_direction(
         let deploy = if mem.open_space {
             best_dir(labels, |d| !blocked(d), |m| m.rev as i32)
         } else {
-            let sends_back = |d: usize| deeper_points_back(mem, labels, d);
+            let sends_back = |d: usize| deeper_points_back(mem, labels, d, p.points_back_steps);
             best_dir(labels, |d| !blocked(d) && !sends_back(d), unknown_deepest)
         };
         if deploy.is_some() {

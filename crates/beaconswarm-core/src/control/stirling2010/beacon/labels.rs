@@ -1,8 +1,8 @@
-//! How a beacon labels its four directions (Fig. 3) and keeps its lattice links,
+//! How a beacon labels its four directions (Fig. 3), or the scanner's K, and keeps its lattice links,
 //! from averaged readings of the beacons it hears.
 
 use super::{BeaconMemory, BeaconParams};
-use crate::control::{dir_vec, BeaconObs, Dir, Heard, Message};
+use crate::control::{unit_dir, BeaconObs, Heard, Message};
 use crate::geom::Vec2;
 
 /// How a beacon labels one cardinal direction (Fig. 3).
@@ -35,8 +35,6 @@ pub struct LostLink {
     pub established: bool,
 }
 
-/// The most beacons whose positions a beacon averages (a lattice has 4 near ones).
-const TRACKED: usize = 8;
 /// Readings after which a neighbour's average stops growing its memory.
 const TRACK_MAX_N: u16 = 50;
 /// A link's silence can mean a failure once it has been heard this long while this
@@ -49,47 +47,46 @@ const WATCH_AFTER_S: f64 = 3.0;
 /// move, so averaging a neighbour's readings over time removes most of the range and
 /// bearing noise; without it, labels near a threshold flip from step to step and the
 /// hop-counts, phase and detach decisions flicker with them (DESIGN.md).
-#[derive(Clone, Copy, Debug)]
+/// At most `cap` of them: twice the labelled directions (8 on the paper's lattice,
+/// which has 4 near ones).
+#[derive(Clone, Debug, Default)]
 pub(super) struct NeighbourTrack {
-    slots: [(u32, Vec2, u16); TRACKED],
-    len: usize,
-}
-
-impl Default for NeighbourTrack {
-    fn default() -> Self {
-        NeighbourTrack {
-            slots: [(u32::MAX, Vec2::default(), 0); TRACKED],
-            len: 0,
-        }
-    }
+    slots: Vec<(u32, Vec2, u16)>,
+    spare: Vec<(u32, Vec2, u16)>,
+    cap: usize,
 }
 
 impl NeighbourTrack {
+    /// An empty track of at most `cap` beacons.
+    pub(super) fn new(cap: usize) -> Self {
+        NeighbourTrack {
+            slots: Vec::with_capacity(cap),
+            spare: Vec::with_capacity(cap),
+            cap,
+        }
+    }
+
     /// Adds this step's readings of the beacons heard; forgets those no longer heard.
     fn update(&mut self, heard: &[Heard]) {
-        let old = *self;
-        self.len = 0;
+        std::mem::swap(&mut self.slots, &mut self.spare);
+        self.slots.clear();
         for h in heard.iter().filter(|h| h.msg.beacon) {
-            if self.len == TRACKED {
+            if self.slots.len() == self.cap {
                 break;
             }
-            let (mean, n) = match old.find(h.source) {
+            let (mean, n) = match find(&self.spare, h.source) {
                 Some((mean, n)) => (
                     mean + (h.rel - mean) * (1.0 / f64::from(n + 1)),
                     (n + 1).min(TRACK_MAX_N),
                 ),
                 None => (h.rel, 1),
             };
-            self.slots[self.len] = (h.source, mean, n);
-            self.len += 1;
+            self.slots.push((h.source, mean, n));
         }
     }
 
     fn find(&self, source: u32) -> Option<(Vec2, u16)> {
-        self.slots[..self.len]
-            .iter()
-            .find(|s| s.0 == source)
-            .map(|s| (s.1, s.2))
+        find(&self.slots, source)
     }
 
     /// How many readings of `h` the average holds (0 if it is not tracked).
@@ -103,14 +100,14 @@ impl NeighbourTrack {
     }
 }
 
-/// Whether `h` is heard within the angle whose cosine is `cos_limit` of cardinal
-/// direction `d` (a dot product: no atan2 per neighbour and direction).
-fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
+/// Whether `h` is heard within the angle whose cosine is `cos_limit` of direction `d`
+/// of `k` (a dot product: no atan2 per neighbour and direction).
+fn within(rel: Vec2, d: usize, k: usize, cos_limit: f64) -> bool {
     let len = rel.norm();
     if len == 0.0 {
-        return d == 2; // a zero vector's bearing is pi: South
+        return d == k / 2; // a zero vector's bearing is pi: South
     }
-    rel.dot(dir_vec(d as Dir)) >= cos_limit * len
+    rel.dot(unit_dir(d, k)) >= cos_limit * len
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
@@ -120,19 +117,19 @@ fn within(rel: Vec2, d: usize, cos_limit: f64) -> bool {
 /// whether it was established says if its silence can mean a failure.
 /// An empty direction takes the nearest beacon heard within `sector_half_width_deg`.
 /// Without a link: obstacle or empty.
-pub fn label_directions(
-    mem: &mut BeaconMemory,
+pub fn label_directions<const K: usize>(
+    mem: &mut BeaconMemory<K>,
     obs: &BeaconObs<'_>,
     p: &BeaconParams,
-) -> ([Label; 4], Option<LostLink>) {
-    let mut labels = [Label::Empty; 4];
+) -> ([Label; K], Option<LostLink>) {
+    let mut labels = [Label::Empty; K];
     let (strict, keep, sure) = (
         p.sector_half_width_deg.to_radians().cos(),
         p.sector_keep_deg.to_radians().cos(),
         p.link_sure_deg.to_radians().cos(),
     );
     mem.track.update(obs.heard);
-    let track = mem.track;
+    let track = std::mem::take(&mut mem.track);
     let rel = |h: &Heard| track.rel(h);
     let beacons = || obs.heard.iter().filter(|h| h.msg.beacon);
     let link = |h: &Heard| {
@@ -144,7 +141,7 @@ pub fn label_directions(
     let mut lost = None;
     for (d, label) in labels.iter_mut().enumerate() {
         let source = mem.links[d];
-        if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, keep)) {
+        if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, K, keep)) {
             *label = link(h);
             mem.silent_s[d] = 0.0;
             mem.linked_s[d] += if obs.attached { obs.dt } else { 0.0 };
@@ -166,7 +163,7 @@ pub fn label_directions(
             }
         }
     }
-    for d in 0..4 {
+    for d in 0..K {
         if labels[d] != Label::Empty {
             continue;
         }
@@ -177,7 +174,7 @@ pub fn label_directions(
         };
         let settled = |h: &Heard| track.readings(h) >= p.link_min_readings;
         let accepted =
-            |h: &Heard| within(rel(h), d, strict) && (settled(h) || within(rel(h), d, sure));
+            |h: &Heard| within(rel(h), d, K, strict) && (settled(h) || within(rel(h), d, K, sure));
         let nearest = beacons()
             .filter(|h| !taken(h) && accepted(h))
             .min_by(|a, b| rel(a).norm().total_cmp(&rel(b).norm()));
@@ -194,11 +191,15 @@ pub fn label_directions(
             mem.linked_s[d] = 0.0;
         }
         (mem.links[d], mem.link_msgs[d]) = link;
+        if let Some((at, _)) = track.find(link.0) {
+            mem.link_rel[d] = at;
+        }
         if !matches!(label, Label::Beacon(_)) {
             mem.silent_s[d] = 0.0;
         }
-        let spot = dir_vec(d as Dir) * p.interspace_m;
-        if *label == Label::Empty && obs.dist[2 * d] < p.obstacle_m {
+        let spot = unit_dir(d, K) * p.interspace_m;
+        let clear = || spot_clear(obs.scan, d, K, spot, p);
+        if *label == Label::Empty && (obs.scan[2 * d] < p.obstacle_m || !clear()) {
             *label = Label::Obstacle;
         } else if *label == Label::Empty
             && beacons().any(|h| (rel(h) - spot).norm() < p.occupied_radius_m)
@@ -206,13 +207,43 @@ pub fn label_directions(
             *label = Label::Occupied;
         }
     }
+    mem.track = track;
     (labels, lost)
 }
 
-/// Open space: some quadrant is free (two adjacent cardinals and the diagonal between).
-pub fn is_open_space(dist: &[f64; 8], p: &BeaconParams) -> bool {
-    (0..4).any(|q| {
-        let (a, diag, b) = (2 * q, 2 * q + 1, (2 * q + 2) % 8);
-        dist[a] >= p.obstacle_m && dist[b] >= p.obstacle_m && dist[diag] >= p.diagonal_free_m
+/// Whether the place `spot` (I_r along direction `d` of `k`) lies at least
+/// `spot_clearance_m` from every wall the `2k` rays of `scan` met, the ray along `d`
+/// aside (its own test is the obstacle threshold). At k = 4 it always holds: the other
+/// rays lie 45 degrees or more from `d`, so the points they meet lie at least
+/// I_r sin 45 = 2.1 m from the place.
+fn spot_clear(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams) -> bool {
+    let rays = 2 * k;
+    scan.iter().enumerate().all(|(j, &r)| {
+        j == 2 * d
+            || r + 1e-9 >= p.scan_range_m
+            || (unit_dir(j, rays) * r - spot).norm() >= p.spot_clearance_m
     })
+}
+
+/// Open space: some quadrant is free. Of the 2k rays of `scan` (directions at even
+/// indices, bisectors at odd ones), the k/2 + 1 that span 90 degrees from some
+/// direction: its directions at least the obstacle threshold, its bisectors at least
+/// `diagonal_free_m`. At k = 4: two adjacent cardinals and the diagonal between.
+pub fn is_open_space(scan: &[f64], k: usize, p: &BeaconParams) -> bool {
+    let rays = 2 * k;
+    (0..k).any(|q| {
+        (0..=k / 2).all(|i| {
+            let j = (2 * q + i) % rays;
+            let least = if j.is_multiple_of(2) {
+                p.obstacle_m
+            } else {
+                p.diagonal_free_m
+            };
+            scan[j] >= least
+        })
+    })
+}
+
+fn find(slots: &[(u32, Vec2, u16)], source: u32) -> Option<(Vec2, u16)> {
+    slots.iter().find(|s| s.0 == source).map(|s| (s.1, s.2))
 }

@@ -1,6 +1,7 @@
-//! The beacon controller (Figs. 2 and 3): label the four directions, keep the
-//! searched-direction memory, relay the hop-count gradients, choose the phase
-//! and the desired direction, and decide when to detach.
+//! The beacon controller (Figs. 2 and 3): label the four directions (or K, the
+//! scanner's, Sect. 5), keep the searched-direction memory, relay the hop-count
+//! gradients, choose the phase and the desired direction, and decide when to detach.
+//! Every rule is written once over K directions; K = 4 is the paper's.
 //!
 //! Decisions the paper leaves open (docs/model.md, "Beacon rules"):
 //! - open space iff some quadrant is free (two adjacent cardinals and the diagonal);
@@ -22,8 +23,11 @@ pub use labels::{is_open_space, label_directions, Label, Link, LostLink};
 
 use super::super::message::{Dir, Message};
 use super::super::message::{HOP_MAX, ROOM_HOP_MAX};
-use super::super::BeaconObs;
-use direction::{choose_direction, forwards, has_deeper_unblocked, lattice, relay_max};
+use super::super::{unit_dir, BeaconObs};
+use crate::geom::Vec2;
+use direction::{
+    choose_direction, forwards, has_deeper_unblocked, lattice, points_back, relay_max,
+};
 use labels::NeighbourTrack;
 
 /// Beacon settings (I_r from the paper; thresholds assumed, docs/model.md).
@@ -37,6 +41,15 @@ pub struct BeaconParams {
     pub detach_clearance_m: f64,
     /// The inter-launch period: how long a beacon waits before detaching (s).
     pub ilp_s: f64,
+    /// The scanner's readings stop at this range: a reading this long saw no wall (m).
+    pub scan_range_m: f64,
+    /// A direction is empty only if no wall the scan saw lies this close to where a new
+    /// beacon would go (m): nearer, the walls' avoidance alone exceeds the attach
+    /// threshold epsilon there (docs/model.md, "Scanner beacons"; never binding at K = 4).
+    pub spot_clearance_m: f64,
+    /// A neighbour's desired direction points back at us (D ~ -N) when within this many
+    /// directions of the opposite one (0: exactly the opposite, the cardinal rule).
+    pub points_back_steps: usize,
     /// A beacon becomes the link in a direction when heard within this angle of it (degrees).
     pub sector_half_width_deg: f64,
     /// A link stays while heard within this wider angle (degrees): hysteresis
@@ -99,32 +112,34 @@ pub struct BeaconParams {
     pub quiet_announce_s: f64,
 }
 
-/// A beacon's own memory.
+/// A beacon's own memory, over its `K` labelled directions.
 #[derive(Clone, Debug)]
-pub struct BeaconMemory {
+pub struct BeaconMemory<const K: usize = 4> {
     pub is_base: bool,
     pub fwd: u8,
     pub rev: u8,
     pub room_rev: u8,
-    pub searched: [bool; 4],
+    pub searched: [bool; K],
     pub redeploying: bool,
     pub open_space: bool,
     pub dir: Dir,
     /// The demand launch's request: sent towards the base (always false unless on).
     pub demand: bool,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
-    pub links: [u32; 4],
+    pub links: [u32; K],
     /// The directions labelled empty and unblocked: where this frontier wants a beacon.
-    pub empty: [bool; 4],
+    pub empty: [bool; K],
     /// The last message of each direction's link.
-    link_msgs: [Message; 4],
+    link_msgs: [Message; K],
+    /// Where each direction's link was last heard (averaged; relative, m).
+    link_rel: [Vec2; K],
     /// Seconds each direction's link has been silent (not heard at all).
-    silent_s: [f64; 4],
+    silent_s: [f64; K],
     /// Seconds each direction's link has been heard while this beacon hangs: only an
     /// established link's silence means a failure.
-    linked_s: [f64; 4],
+    linked_s: [f64; K],
     /// Where a failed neighbour was: this beacon wants a replacement there first.
-    pub gap: [bool; 4],
+    pub gap: [bool; K],
     /// Cut off from the base: the forwards hop-count it had (0: not cut off). Until a
     /// route shorter than that is heard, or the timeout has passed, it sends 0, so
     /// the hop-counts beyond a failure cannot count up for ever through each other.
@@ -155,7 +170,7 @@ pub struct BeaconDecision {
     pub lost: Option<u32>,
 }
 
-impl BeaconMemory {
+impl<const K: usize> BeaconMemory<K> {
     /// A new beacon; the base starts at forwards hop-count 1.
     pub fn new(is_base: bool, fwd: u8) -> Self {
         BeaconMemory {
@@ -163,20 +178,21 @@ impl BeaconMemory {
             fwd: if is_base { 1 } else { fwd },
             rev: 0,
             room_rev: 0,
-            searched: [false; 4],
+            searched: [false; K],
             redeploying: false,
             open_space: false,
             dir: 0,
             demand: false,
-            links: [u32::MAX; 4],
-            empty: [false; 4],
-            link_msgs: [Message::default(); 4],
-            silent_s: [0.0; 4],
-            linked_s: [0.0; 4],
-            gap: [false; 4],
+            links: [u32::MAX; K],
+            empty: [false; K],
+            link_msgs: [Message::default(); K],
+            link_rel: [Vec2::default(); K],
+            silent_s: [0.0; K],
+            linked_s: [0.0; K],
+            gap: [false; K],
             lost_fwd: 0,
             cut_off_s: 0.0,
-            track: NeighbourTrack::default(),
+            track: NeighbourTrack::new(2 * K),
             wait_s: 0.0,
             idle_s: 0.0,
         }
@@ -198,10 +214,14 @@ impl BeaconMemory {
 }
 
 /// One control step of a beacon.
-pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> BeaconDecision {
+pub fn step<const K: usize>(
+    mem: &mut BeaconMemory<K>,
+    obs: &BeaconObs<'_>,
+    p: &BeaconParams,
+) -> BeaconDecision {
     let before = (mem.links, mem.link_msgs);
     let (labels, lost) = label_directions(mem, obs, p);
-    mem.open_space = is_open_space(obs.dist, p);
+    mem.open_space = is_open_space(obs.scan, K, p);
     record_searched(mem, &labels, p);
     let failed = lost.filter(|&l| on_silent(mem, l, p));
     for (gap, label) in mem.gap.iter_mut().zip(&labels) {
@@ -215,13 +235,13 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
     // The paper's open-space beacons label every direction unblocked (3.3.1).
     let literal_open = p.searched_points_back && mem.open_space;
     let searched = if literal_open {
-        [false; 4]
+        [false; K]
     } else {
         mem.searched
     };
     let blocked = |d: usize| searched[d] || labels[d] == Label::Obstacle;
     mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
-    let empty = (0..4).find(|&d| mem.empty[d]);
+    let empty = (0..K).find(|&d| mem.empty[d]);
     let frontier = empty.is_some();
 
     mem.fwd = forwards(mem, lattice(&labels), obs.dt, p.silence_timeout_s);
@@ -283,8 +303,13 @@ pub fn step(mem: &mut BeaconMemory, obs: &BeaconObs<'_>, p: &BeaconParams) -> Be
 /// hop-count) sends a request and it hears fewer than `relay_k` (fewer: none is on its
 /// way here). Requests flow only towards lower forwards hop-counts, so they cannot
 /// circle in a loop, and reach the base within a tick per hop.
-fn requests(mem: &BeaconMemory, labels: &[Label; 4], explorers: usize, p: &BeaconParams) -> bool {
-    let asks = mem.empty[usize::from(mem.dir & 3)] && explorers < usize::from(p.ask_k);
+fn requests<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
+    explorers: usize,
+    p: &BeaconParams,
+) -> bool {
+    let asks = mem.empty[usize::from(mem.dir) % K] && explorers < usize::from(p.ask_k);
     let relayed = mem.fwd > 0
         && explorers < usize::from(p.relay_k)
         && lattice(labels).any(|m| m.demand && m.fwd > mem.fwd);
@@ -299,7 +324,7 @@ fn requests(mem: &BeaconMemory, labels: &[Label; 4], explorers: usize, p: &Beaco
 /// leaves; its labels need not show us as its link): its place is recorded as
 /// searched, as when it is heard leaving, and so is a failed neighbour's when the
 /// repair is off.
-fn on_silent(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) -> bool {
+fn on_silent<const K: usize>(mem: &mut BeaconMemory<K>, l: LostLink, p: &BeaconParams) -> bool {
     if !l.established {
         return false; // heard only briefly: gone out of range after a climb, as before
     }
@@ -313,10 +338,10 @@ fn on_silent(mem: &mut BeaconMemory, l: LostLink, p: &BeaconParams) -> bool {
 /// Whether this beacon's route home has just gone: a link that offered a shorter
 /// forwards hop-count than ours was declared failed, or now says it has none, and no
 /// other link offers one.
-fn route_home_lost(
-    mem: &BeaconMemory,
-    (links, msgs): ([u32; 4], [Message; 4]),
-    labels: &[Label; 4],
+fn route_home_lost<const K: usize>(
+    mem: &BeaconMemory<K>,
+    (links, msgs): ([u32; K], [Message; K]),
+    labels: &[Label; K],
     lost: Option<LostLink>,
 ) -> bool {
     let had = mem.fwd;
@@ -325,7 +350,7 @@ fn route_home_lost(
         return false;
     }
     let failed = lost.is_some_and(|l| offers(&l.last.msg));
-    let unknown = (0..4).any(|d| {
+    let unknown = (0..K).any(|d| {
         matches!(labels[d], Label::Beacon(k) if k.source == links[d] && k.msg.fwd == 0)
             && offers(&msgs[d])
     });
@@ -338,13 +363,13 @@ fn route_home_lost(
 /// no shallower than itself (whose robot may be about to fly), resets the count. Frontiers that send
 /// explorers elsewhere (a junction whose first branch is being searched) wait.
 /// Returns (still waiting within its patience, gave up this step).
-fn give_up_if_starved(
-    mem: &mut BeaconMemory,
-    labels: &[Label; 4],
+fn give_up_if_starved<const K: usize>(
+    mem: &mut BeaconMemory<K>,
+    labels: &[Label; K],
     obs: &BeaconObs<'_>,
     p: &BeaconParams,
 ) -> (bool, bool) {
-    let d = usize::from(mem.dir & 3);
+    let d = usize::from(mem.dir) % K;
     let asking = labels[d] == Label::Empty && !mem.searched[d];
     // A redeploying link no shallower than us is a supply on its way: it may detach
     // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock;
@@ -377,21 +402,35 @@ fn give_up_if_starved(
 /// (while it is there the flag follows its phase); with `searched_points_back`, the
 /// paper's rule for corridor beacons instead: a deeper neighbour whose desired direction
 /// points back here (D ~ -N, Fig. 3), stored for good.
-fn record_searched(mem: &mut BeaconMemory, labels: &[Label; 4], p: &BeaconParams) {
+fn record_searched<const K: usize>(
+    mem: &mut BeaconMemory<K>,
+    labels: &[Label; K],
+    p: &BeaconParams,
+) {
     if mem.fwd == 0 || (p.searched_points_back && mem.open_space) {
         return;
     }
     for (d, label) in labels.iter().enumerate() {
         if let Label::Beacon(link) = *label {
             let m = link.msg;
-            if p.searched_points_back {
-                mem.searched[d] |= m.fwd > mem.fwd && usize::from(m.dir) == (d + 2) % 4;
-            } else if m.redeploying && m.fwd >= mem.fwd {
-                mem.searched[d] = true;
-            } else if !m.redeploying {
-                // A link back in deployment has found more to search: the memory
-                // matters only for places a redeployed beacon has left empty.
-                mem.searched[d] = false;
+            // The directions whose places the link occupies (docs/model.md, "Scanner
+            // beacons"): at K = 4 only its own, d (the next cardinal place lies at least
+            // 3 sin 50 = 2.3 m from a link within the sectors' 40 degrees).
+            let at = mem.link_rel[d];
+            let near = |e: usize| {
+                e == d || (unit_dir(e, K) * p.interspace_m - at).norm() < p.occupied_radius_m
+            };
+            for e in (0..K).filter(|&e| near(e)) {
+                if p.searched_points_back {
+                    mem.searched[e] |=
+                        m.fwd > mem.fwd && points_back(m.dir, d, K, p.points_back_steps);
+                } else if m.redeploying && m.fwd >= mem.fwd {
+                    mem.searched[e] = true;
+                } else if !m.redeploying {
+                    // A link back in deployment has found more to search: the memory
+                    // matters only for places a redeployed beacon has left empty.
+                    mem.searched[e] = false;
+                }
             }
         }
     }

@@ -19,6 +19,7 @@ fn step_once(mem: &mut BeaconMemory, dist: &[f64; 8], heard: &[Heard]) -> Beacon
         mem,
         &BeaconObs {
             dist,
+            scan: dist,
             heard,
             dt: 0.1,
             attached: true,
@@ -77,6 +78,7 @@ fn the_papers_searched_memory_needs_a_deeper_neighbour_pointing_back() {
         ];
         let obs = BeaconObs {
             dist: &NS_CORRIDOR,
+            scan: &NS_CORRIDOR,
             heard: &heard,
             dt: 0.1,
             attached: true,
@@ -130,13 +132,14 @@ fn dead_end_redeploys_and_detaches_after_the_wait() {
         ilp_s: 1.0,
         ..BeaconParams::default()
     };
-    let mut mem = BeaconMemory::new(false, 8);
+    let mut mem: BeaconMemory = BeaconMemory::new(false, 8);
     let mut detached_at = None;
     for tick in 0..20 {
         let out = step(
             &mut mem,
             &BeaconObs {
                 dist: &dist,
+                scan: &dist,
                 heard: &heard,
                 dt: 0.1,
                 attached: true,
@@ -254,6 +257,7 @@ fn with_the_repair_off_a_failed_neighbours_place_counts_as_searched() {
     };
     let obs = BeaconObs {
         dist: &NS_CORRIDOR,
+        scan: &NS_CORRIDOR,
         heard: &heard[1..],
         dt: 0.1,
         attached: true,
