@@ -103,6 +103,7 @@ fn at_four_directions_the_scanner_is_the_paper_bit_for_bit() {
         s.link_sure_deg = b.link_sure_deg;
         s.occupied_radius_m = b.occupied_radius_m;
         s.points_back_steps = 0;
+        s.guide_commit = paper.model.explorer.guide_commit;
         let (a, z) = (run_trial(paper), run_trial(cfg));
         let json = |r: &TrialResult| {
             let mut v = serde_json::to_value(r).unwrap();

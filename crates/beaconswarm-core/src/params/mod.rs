@@ -259,6 +259,11 @@ section! {
             "a direction is occupied if a beacon is heard this close to where a new one would \
              go (2.5 m: the places two steps, 45 degrees, from a neighbour at K = 16 are 2.3 m \
              from it, so new beacons go at least about 67 degrees apart around a beacon)";
+        guide_commit: bool = true, "", "assumed (explorer.guide_commit: false)", Choice("true, false"),
+            "the scanner's explorers keep the guide that sends them to a free place until they \
+             attach there or it changes its direction (explorer.guide_commit for the scanner: on \
+             a network that is no lattice, a frontier's place can lie nearer a beacon the \
+             frontier cannot hear, which the nearest-beacon rule then follows)";
         points_back_steps: usize = 1, "", "assumed (D ~ -N to 360/K at K = 16)", Any,
             "a neighbour's desired direction points back at a beacon (D ~ -N) when it is \
              within this many directions of the opposite one";

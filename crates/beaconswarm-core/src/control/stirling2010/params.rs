@@ -19,7 +19,7 @@ impl BeaconParams {
             detach_clearance_m: b.detach_clearance_m,
             ilp_s,
             scan_range_m: m.sensing.ir_range_m,
-            spot_clearance_m: spot_clearance_m(m),
+            spot_clearance_m: m.body.radius_m,
             points_back_steps: 0,
             sector_half_width_deg: b.sector_half_width_deg,
             sector_keep_deg: b.sector_keep_deg,
@@ -95,22 +95,10 @@ impl ExplorerParams {
     pub fn scanner(m: &ModelParams) -> Self {
         ExplorerParams {
             directions: m.scanner.directions,
+            guide_commit: m.scanner.guide_commit,
             ..ExplorerParams::from_model(m)
         }
     }
-}
-
-/// The nearest a wall may be to a new beacon's place (m): there the walls' avoidance
-/// alone, gain (1/s - 1/range) at surface distance s, reaches the attach threshold
-/// epsilon, so no explorer could settle (a body radius plus s = 1 / (1/range + eps/gain)).
-fn spot_clearance_m(m: &ModelParams) -> f64 {
-    let e = &m.explorer;
-    let surface = if e.avoid_gain > 0.0 && e.epsilon_m > 0.0 {
-        1.0 / (1.0 / e.avoid_range_m + e.epsilon_m / e.avoid_gain)
-    } else {
-        e.avoid_range_m
-    };
-    m.body.radius_m + surface
 }
 
 /// How long an explorer keeps a silent guide on a radio that loses `loss` of its

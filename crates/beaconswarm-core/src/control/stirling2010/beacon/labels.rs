@@ -198,8 +198,7 @@ pub fn label_directions<const K: usize>(
             mem.silent_s[d] = 0.0;
         }
         let spot = unit_dir(d, K) * p.interspace_m;
-        let clear = || spot_clear(obs.scan, d, K, spot, p);
-        if *label == Label::Empty && (obs.scan[2 * d] < p.obstacle_m || !clear()) {
+        if *label == Label::Empty && obs.scan[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
         } else if *label == Label::Empty
             && beacons().any(|h| (rel(h) - spot).norm() < p.occupied_radius_m)
@@ -208,40 +207,78 @@ pub fn label_directions<const K: usize>(
         }
     }
     mem.track = track;
+    offer_clearest(&mut labels, obs.scan, p);
     (labels, lost)
 }
 
-/// Whether the place `spot` (I_r along direction `d` of `k`) lies at least
-/// `spot_clearance_m` from every wall the `2k` rays of `scan` met, the ray along `d`
-/// aside (its own test is the obstacle threshold). At k = 4 it always holds: the other
-/// rays lie 45 degrees or more from `d`, so the points they meet lie at least
-/// I_r sin 45 = 2.1 m from the place.
-fn spot_clear(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams) -> bool {
+/// Of the empty directions, keeps as places only those a body fits (clearance at least
+/// `spot_clearance_m`) and, among places that exclude each other (closer than
+/// `occupied_radius_m`: a beacon at one would occupy the other), the clearest, ties to
+/// the first clockwise; the rest are labelled obstacle (not a place). At K = 4 neither
+/// binds: no two cardinal places are within 4.2 m, and what the other rays meet lies at
+/// least I_r sin 45 = 2.1 m from a place (docs/model.md, "Scanner beacons").
+fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &BeaconParams) {
+    let place = |d: usize| unit_dir(d, K) * p.interspace_m;
+    let clearance: [f64; K] = std::array::from_fn(|d| {
+        if labels[d] == Label::Empty {
+            spot_clearance(scan, d, K, place(d), p)
+        } else {
+            f64::NEG_INFINITY
+        }
+    });
+    let fits = |d: usize| clearance[d] >= p.spot_clearance_m;
+    let offered: [bool; K] = std::array::from_fn(|d| {
+        fits(d)
+            && (0..K).all(|e| {
+                e == d
+                    || !fits(e)
+                    || (place(e) - place(d)).norm() >= p.occupied_radius_m
+                    || clearance[e] < clearance[d]
+                    || (clearance[e] == clearance[d] && e > d)
+            })
+    });
+    for (label, offer) in labels.iter_mut().zip(offered) {
+        if *label == Label::Empty && !offer {
+            *label = Label::Obstacle;
+        }
+    }
+}
+
+/// How far the place `spot` (I_r along direction `d` of `k`) lies from the walls the
+/// `2k` rays of `scan` met (infinite if none did), the ray along `d` aside: its own test
+/// is the obstacle threshold.
+fn spot_clearance(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams) -> f64 {
     let rays = 2 * k;
-    scan.iter().enumerate().all(|(j, &r)| {
-        j == 2 * d
-            || r + 1e-9 >= p.scan_range_m
-            || (unit_dir(j, rays) * r - spot).norm() >= p.spot_clearance_m
-    })
+    scan.iter()
+        .enumerate()
+        .filter(|&(j, &r)| j != 2 * d && r + 1e-9 < p.scan_range_m)
+        .map(|(j, &r)| (unit_dir(j, rays) * r - spot).norm())
+        .fold(f64::INFINITY, f64::min)
 }
 
 /// Open space: some quadrant is free. Of the 2k rays of `scan` (directions at even
 /// indices, bisectors at odd ones), the k/2 + 1 that span 90 degrees from some
 /// direction: its directions at least the obstacle threshold, its bisectors at least
-/// `diagonal_free_m`. At k = 4: two adjacent cardinals and the diagonal between.
+/// `diagonal_free_m`; and no two opposite directions meet walls (the paper's corridor).
+/// At k = 4: two adjacent cardinals and the diagonal between.
 pub fn is_open_space(scan: &[f64], k: usize, p: &BeaconParams) -> bool {
     let rays = 2 * k;
-    (0..k).any(|q| {
-        (0..=k / 2).all(|i| {
-            let j = (2 * q + i) % rays;
-            let least = if j.is_multiple_of(2) {
-                p.obstacle_m
-            } else {
-                p.diagonal_free_m
-            };
-            scan[j] >= least
+    // The paper's own corridor test (3.3): walls on two opposite sides. At k = 4 a free
+    // quadrant leaves none (each opposite pair has one of its two directions).
+    let opposite_walls =
+        (0..k / 2).any(|e| scan[2 * e] < p.obstacle_m && scan[2 * (e + k / 2)] < p.obstacle_m);
+    !opposite_walls
+        && (0..k).any(|q| {
+            (0..=k / 2).all(|i| {
+                let j = (2 * q + i) % rays;
+                let least = if j.is_multiple_of(2) {
+                    p.obstacle_m
+                } else {
+                    p.diagonal_free_m
+                };
+                scan[j] >= least
+            })
         })
-    })
 }
 
 fn find(slots: &[(u32, Vec2, u16)], source: u32) -> Option<(Vec2, u16)> {

@@ -44,8 +44,8 @@ pub struct BeaconParams {
     /// The scanner's readings stop at this range: a reading this long saw no wall (m).
     pub scan_range_m: f64,
     /// A direction is empty only if no wall the scan saw lies this close to where a new
-    /// beacon would go (m): nearer, the walls' avoidance alone exceeds the attach
-    /// threshold epsilon there (docs/model.md, "Scanner beacons"; never binding at K = 4).
+    /// beacon would go (m): a body radius, the paper's "a robot fits there" across the
+    /// direction as well as along it (docs/model.md, "Scanner beacons"; never binding at K = 4).
     pub spot_clearance_m: f64,
     /// A neighbour's desired direction points back at us (D ~ -N) when within this many
     /// directions of the opposite one (0: exactly the opposite, the cardinal rule).
