@@ -10,7 +10,7 @@ written as polygons (NAME.json, beaconswarm's polygon format) and as a ROS map_s
 
   office          rooms and doors round a corridor loop (axis-aligned)
   mixed-rNN       the paper's generated mixed building (seed 1) turned by NN = 0, 15, 30, 45 deg
-  corridor-r30    the paper's generated corridor building (seed 1) turned by 30 deg
+  corridor-rNN    the paper's generated corridor building (seed 1) turned by NN = 0, 30 deg
   open-r30        the paper's generated open space (seed 1) turned by 30 deg
   corridor-l15/30 an L of two 2.4 m corridors, turned by 15 / 30 deg
   hall-pillars    a 30 m x 20 m hall with 12 pillars at random angles (seed 22)
@@ -166,7 +166,7 @@ def pillar_hall(seed: int = 22, pillars: int = 12) -> Plan:
 def all_plans() -> list[Plan]:
     """Every plan of experiments/maps/."""
     return [office(), *(generated("mixed", 1, d) for d in (0, 15, 30, 45)),
-            generated("corridor", 1, 30), generated("open", 1, 30),
+            generated("corridor", 1, 0), generated("corridor", 1, 30), generated("open", 1, 30),
             l_corridor(15), l_corridor(30), pillar_hall()]
 
 
@@ -210,28 +210,37 @@ def write(plan: Plan, out: Path, image: str) -> tuple[Point, tuple[float, float]
     return plan.base, float(floor.sum()) * RESOLUTION_M**2
 
 
+SCANNER = "stirling2010_scanner"
+
 STUDY_HEAD = """\
 # The paper's algorithm, as it is (cardinal directions in the robots' own frame), on
 # floor plans (experiments/maps/, made by scripts/make-floorplans.py): the baseline
-# that an algorithm for walls at any angle must beat. Results: docs/results/floorplans/.
+# that an algorithm for walls at any angle must beat; beside each plan's group, the
+# same plan searched by the scanner generalisation (`stirling2010_scanner`, K = 16:
+# docs/model.md, "Scanner beacons"), on the same seeds (the algorithm is not part of
+# a trial's seed: the two are paired). Results: docs/results/floorplans/.
 # Run:    beaconswarm study run experiments/floorplans.toml --db floorplans.sqlite
 # Report: beaconswarm study report floorplans.sqlite --out floorplans-report
 # Made by scripts/make-floorplans.py: edit the plans there.
 name = "floorplans"
-description = "The paper's algorithm on floor plans: walls at any angle, rooms and doors"
+description = "The paper's algorithm and the scanner beacons on floor plans: walls at any angle"
 base_seed = 22
 trials = 50
 """
 
 
 def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
-    """The study file: one group per plan, 20 robots, ILP 6 s, 50 seeds."""
+    """The study file: two groups per plan (the paper's algorithm, then the scanner), 20
+    robots, ILP 6 s, 50 seeds."""
     rel = Path("maps") if maps.resolve().parent == study_path.resolve().parent else maps
     parts = [STUDY_HEAD]
     for plan in plans:
         x, y = plan.base
-        parts.append(f"\n[groups.{plan.name}]\n# {plan.about}\nmap = \"{rel / plan.name}.yaml\"\n"
-                     f"base = [{x:.3f}, {y:.3f}]\nrobots = 20\nilp_s = [6]\n")
+        where = (f"map = \"{rel / plan.name}.yaml\"\nbase = [{x:.3f}, {y:.3f}]\n"
+                 "robots = 20\nilp_s = [6]\n")
+        parts.append(f"\n[groups.{plan.name}]\n# {plan.about}\n{where}")
+        parts.append(f"\n[groups.{plan.name}-scanner]\n# the same, searched by the scanner "
+                     f"beacons\n{where}algorithm = \"{SCANNER}\"\n")
     return "".join(parts)
 
 
