@@ -115,3 +115,52 @@ def test_a_200_m_plan_at_5_cm_is_drawn_shrunk_and_plays(browser, tmp_path):
         assert not page.errors
     finally:
         page.context.close()
+
+
+def test_the_page_draws_the_scanners_k_direction_arrows(browser, tmp_path):
+    """A scanner search (K = 16) of the corridor building turned by 30 degrees: the replay
+    says 16 directions, survives the compact page, and each beacon's arrow is drawn
+    along its own bearing (360 d / 16 degrees clockwise from North), not a cardinal."""
+    from beaconswarm import core
+
+    plan = load_map_file(REPO / "experiments" / "maps" / "corridor-r30.yaml", (32.128, 13.353))
+    cfg = TrialConfig(map=plan, robots=10, time_cap_s=90, replay_hz=2.0,
+                      algorithm="stirling2010_scanner")
+    result = core.run_trial(cfg.to_dict())
+    replay = result["replay"]
+    assert replay["directions"] == 16
+    assert expand_replay(compact_replay(replay))["directions"] == 16
+    # the pictures (matplotlib) draw the same arrows: a marker's tip along its bearing
+    from beaconswarm.pictures.scene import arrow_marker
+
+    assert Track.from_replay(replay).directions == 16
+    tip = max(arrow_marker(6, 16).vertices, key=lambda v: float(np.hypot(*v)))
+    assert np.allclose(tip / np.hypot(*tip), [np.sin(3 * np.pi / 4), np.cos(3 * np.pi / 4)])
+    html = write_replay_html(result, tmp_path / "scanner.html")
+    page = Page(browser, html)
+    try:
+        page.page.evaluate("window.beaconswarmViewer.setView('top')")
+        state = page.seek(replay["frames"][-1]["t"])
+        assert state["directions"] == 16
+        beacons = [r for r in state["robots"] if r["dir"] >= 0 and r["state"] in (2, 3)]
+        oblique = [r for r in beacons if r["dir"] % 4 != 0]
+        assert oblique, [r["dir"] for r in beacons]
+        for r in oblique:
+            vx, vy = page.page.evaluate("d => window.beaconswarmViewer.arrow(d)", r["dir"])
+            a = 2 * np.pi * r["dir"] / 16
+            assert abs(vx - np.sin(a)) < 1e-9 and abs(vy + np.cos(a)) < 1e-9, r
+            # along the arrow's shaft, past the robot's disc: the arrow's dark ink, there
+            # with the arrows shown and gone with them hidden
+            def ink(r: dict = r, vx: float = vx, vy: float = vy) -> int:
+                return min(sum(page.pixel(r["px"] + vx * s, r["py"] + vy * s)[:3])
+                           for s in range(int(r["r"]) + 3, int(r["r"]) + 9))
+            shown = ink()
+            page.page.evaluate("document.getElementById('show-arrows').click()")
+            page.seek(state["t"])
+            hidden = ink()
+            page.page.evaluate("document.getElementById('show-arrows').click()")
+            page.seek(state["t"])
+            assert shown < 300 and hidden > shown + 100, (r["dir"], shown, hidden)
+        assert not page.errors
+    finally:
+        page.context.close()

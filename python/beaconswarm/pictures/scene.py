@@ -79,6 +79,8 @@ class Track:
     # extent (m); None on a map of 3 m cells.
     plan: np.ndarray | None = None
     plan_m: tuple[float, float] = (0.0, 0.0)
+    # How many directions a beacon's `dir` is one of (4: the paper's; the scanner's K).
+    directions: int = 4
 
     @classmethod
     def from_replay(cls, replay: Mapping[str, Any],
@@ -94,7 +96,7 @@ class Track:
         return cls(arrays=replay_arrays(replay), map=list(replay["map"]),
                    cell_m=float(replay["cell_m"]), res_m=float(grid["res_m"]), cols=cols,
                    rows=rows, seen_at=seen_at, summary=dict(summary or {}), plan=plan,
-                   plan_m=plan_m)
+                   plan_m=plan_m, directions=int(replay.get("directions", 4)))
 
     @property
     def start(self) -> float:
@@ -218,15 +220,25 @@ def _cell_rects(track: Track, wall: bool) -> list[np.ndarray]:
 ARROW_START, ARROW_END = 0.2, 0.42  # an arrow from the beacon, in cells
 
 
-def arrow_marker(direction: int) -> Path:
+def direction_vector(direction: int, k: int = 4) -> tuple[float, float]:
+    """The unit vector of direction `direction` of `k`, clockwise from North (y down)."""
+    if k == 4:
+        return tuple(DIRS[direction])
+    a = 2 * np.pi * direction / k
+    return float(np.sin(a)), float(-np.cos(a))
+
+
+def arrow_marker(direction: int, k: int = 4) -> Path:
     """A marker of a desired-direction arrow: from ARROW_START to ARROW_END (in cells) away
-    from the marker's centre, the beacon, towards N, E, S or W (y down, as on the map)."""
+    from the marker's centre, the beacon, towards direction `direction` of `k` (N, E, S, W
+    at k = 4; y down, as on the map)."""
     length, start = ARROW_END, ARROW_START
     head, half, shaft = 0.32 * length, 0.16 * length, 0.045 * length
     along = np.array([start, length - head, length - head, length, length - head,
                       length - head, start, start])
     across = np.array([shaft, shaft, half, 0.0, -half, -shaft, -shaft, shaft])
-    (dx, dy), (px, py) = DIRS[direction], (-DIRS[direction][1], DIRS[direction][0])
+    dx, dy = direction_vector(direction, k)
+    px, py = -dy, dx
     # marker coordinates grow upwards: flip the map's southward y
     verts = np.stack([along * dx + across * px, -(along * dy + across * py)], axis=1)
     return MplPath(verts, closed=True)
@@ -247,8 +259,9 @@ class Scene:
         self._cover_img = ax.imshow(self._cover, extent=(0, w_m, h_m, 0), zorder=1.5,
                                     interpolation="nearest", visible=self.style.coverage)
         self._trails = LineCollection([], linewidths=1.4, zorder=2.5, capstyle="round")
-        self._arrows = [ax.scatter([], [], marker=arrow_marker(d), c=[COLORS["arrow"]],
-                                   linewidths=0, zorder=4) for d in range(4)]
+        self._arrows = [ax.scatter([], [], marker=arrow_marker(d, track.directions),
+                                   c=[COLORS["arrow"]], linewidths=0, zorder=4)
+                        for d in range(track.directions)]
         self._ceiling = ax.scatter([], [], zorder=3, linewidths=1.0)
         self._others = ax.scatter([], [], zorder=6, linewidths=0.8)
         self._crosses = ax.scatter([], [], marker="x", c=COLORS["failed_cross"], zorder=6.5)

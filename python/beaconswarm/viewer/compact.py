@@ -62,6 +62,12 @@ def validate_replay(replay: dict[str, Any]) -> None:
         _check_frame(frame, index, int(replay["robots"]), cells)
     if replay.get("raster") is not None:
         _check_raster(replay["raster"])
+    k = int(replay.get("directions", 4))
+    if k < 1:
+        raise ValueError(f"replay directions {k}: must be at least 1")
+    for index, frame in enumerate(replay["frames"]):
+        if any(d >= k for d in frame["dir"]):
+            raise ValueError(f"replay frame {index}: a direction of {k} outside 0..{k - 1}")
 
 
 def _check_raster(raster: dict[str, Any]) -> None:
@@ -166,7 +172,13 @@ def compact_replay(replay: dict[str, Any], step: int = 1) -> dict[str, Any]:
         "energy": _deltas((f["energy_j"] for f in frames), 10),
         "flying": _deltas((f["flying"] for f in frames), 1),
         "launches": list(replay.get("launches", [])),
-    } | _raster_of(replay)
+    } | _raster_of(replay) | _directions_of(replay)
+
+
+def _directions_of(replay: dict[str, Any]) -> dict[str, Any]:
+    """How many directions a beacon's `dir` is one of, if not the paper's four (the scanner's K)."""
+    k = int(replay.get("directions", 4))
+    return {} if k == 4 else {"directions": k}
 
 
 def _raster_of(replay: dict[str, Any]) -> dict[str, Any]:
@@ -224,5 +236,7 @@ def expand_replay(c: dict[str, Any]) -> dict[str, Any]:
         replay["launches"] = list(c["launches"])
     if "raster" in c:
         replay["raster"] = dict(c["raster"])
+    if "directions" in c:
+        replay["directions"] = int(c["directions"])
     validate_replay(replay)
     return replay

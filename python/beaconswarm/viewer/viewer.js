@@ -6,6 +6,23 @@
   var STATE_NAMES = ["waiting", "explorer", "beacon", "redeploying", "failed"];
   var FAILED = 4; /* a failed robot, lying on the floor where it fell */
   var DIRS = [[0, -1], [1, 0], [0, 1], [-1, 0]]; /* N E S W; y grows southwards */
+
+  function directionVectors(k) {
+    /* the unit vectors of k directions clockwise from North (the scanner's K; 4: N E S W) */
+    if (k === 4) return DIRS;
+    var out = [];
+    for (var d = 0; d < k; d++) {
+      var a = 2 * Math.PI * d / k;
+      out.push([Math.sin(a), -Math.cos(a)]);
+    }
+    return out;
+  }
+
+  function compassName(d, k) {
+    /* a direction's name: N E S W, or its bearing in degrees for k other than 4 */
+    if (k === 4) return "NESW".charAt(d);
+    return (360 * d / k).toFixed(d * 360 % k === 0 ? 0 : 1) + "\u00b0";
+  }
   var COLORS = {
     background: "#e3e7ed",
     floor: "#f8f6f1",
@@ -172,7 +189,7 @@
     for (var r = 0; r < c.map.length; r++) width = Math.max(width, c.map[r].length);
     var plan = c.raster ? decodePlan(c.raster, c.cell_m) : null;
     return {
-      n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, cameraM: c.camera_m || 3.5, map: c.map, grid: c.grid,
+      n: c.n, R: c.robots, hz: c.hz, cell: c.cell_m, cameraM: c.camera_m || 3.5, dirsK: c.directions || 4, map: c.map, grid: c.grid,
       plan: plan,
       widthCells: plan ? Math.ceil(plan.widthM / c.cell_m) : width,
       heightCells: plan ? Math.ceil(plan.heightM / c.cell_m) : c.map.length,
@@ -250,7 +267,7 @@
       dpr: dpr, w: w, h: h, scale: scale, zScale: 1,
       ox: (w - wm * scale) / 2 - box[0] * R.cell * scale,
       oy: (h - hm * scale) / 2 - box[1] * R.cell * scale,
-      dirs: DIRS.map(function (v) { return [v[0], v[1], 1]; })
+      dirs: directionVectors(R.dirsK).map(function (v) { return [v[0], v[1], 1]; })
     };
     g.project = function (x, y) { return [g.ox + x * g.scale, g.oy + y * g.scale]; };
     st.geom = g;
@@ -296,7 +313,7 @@
       var p = rawProject(x, y, (z || 0) * zScale);
       return [g.ox + p[0] * scale, g.oy + p[1] * scale];
     };
-    g.dirs = DIRS.map(function (v) {
+    g.dirs = directionVectors(R.dirsK).map(function (v) {
       var p0 = g.project(0, 0, 0), p1 = g.project(v[0], v[1], 0);
       var dx = p1[0] - p0[0], dy = p1[1] - p0[1], n = Math.hypot(dx, dy);
       return [dx / n, dy / n, n / scale];
@@ -640,7 +657,7 @@
 
   function drawArrows(robots, g) {
     ctx.strokeStyle = COLORS.arrow; ctx.fillStyle = COLORS.arrow; ctx.lineWidth = 1.6;
-    robots.forEach(function (r) { if (r.dir >= 0 && r.dir < 4) drawArrow(r, g); });
+    robots.forEach(function (r) { if (r.dir >= 0 && r.dir < R.dirsK) drawArrow(r, g); });
   }
 
   function drawLabels(robots) {
@@ -855,7 +872,7 @@
     order.forEach(function (r) {
       if (r.state === FAILED) { drawFailed([r]); return; }
       drawRobots([r], [r.state]);
-      if (ui.showArrows.checked && r.dir >= 0 && r.dir < 4) drawArrows([r], g);
+      if (ui.showArrows.checked && r.dir >= 0 && r.dir < R.dirsK) drawArrows([r], g);
     });
     drawLabels(robots);
   }
@@ -926,7 +943,7 @@
     var text = "robot " + r.i + (r.i === 0 ? " (base)" : "") + " \u00b7 " + r.name +
       " \u00b7 (" + r.x.toFixed(1) + ", " + r.y.toFixed(1) + ", " + r.z.toFixed(1) + ") m";
     if (isCeiling(r)) text += " \u00b7 fwd " + r.fwd + " rev " + r.rev;
-    if (r.dir >= 0 && r.dir < 4) text += " \u00b7 " + "NESW".charAt(r.dir);
+    if (r.dir >= 0 && r.dir < R.dirsK) text += " \u00b7 " + compassName(r.dir, R.dirsK);
     return text;
   }
 
@@ -1076,6 +1093,7 @@
       panel: JSON.parse(JSON.stringify(st.panel)),
       launches: { total: LAUNCHES.length, past: launchedBy(st.t),
                   reasons: LAUNCHES.map(launchReason) },
+      directions: R.dirsK,
       robots: st.drawn.map(function (r) { return Object.assign({}, r); }),
       plan: R.plan ? { width: R.plan.width, height: R.plan.height, drawnWidth: R.plan.walls.width,
                        drawnHeight: R.plan.walls.height } : null
@@ -1105,6 +1123,7 @@
       coverageLayerCells: coverageLayerCells,
       setView: setView,
       project: function (x, y, z) { return st.geom.project(x, y, z); },
+      arrow: function (d) { var v = st.geom.dirs[d]; return v ? [v[0], v[1]] : null; },
       colors: Object.freeze({ states: STATE_COLORS.slice(), names: STATE_NAMES.slice(),
                               failedCross: COLORS.failedCross })
     });
