@@ -105,14 +105,15 @@ def _mean_se(x: pd.Series, digits: int = 3) -> str:
 def comparison(db: str, out: Path) -> pd.DataFrame:
     """The paper's algorithm against the scanner beacons on each plan, paired by seed."""
     t = _stored(db)
-    plans = [g for g in load_study(STUDY).groups() if not g.endswith(SCANNER)]
+    plans = [g for g in load_study(STUDY).groups() if SCANNER not in g]
     rows, lines = [], [
         "| plan | algorithm | coverage | paired difference | complete | time (s) | energy (kJ) "
         "| collisions (median) | spent batteries | > 50 collisions | time caps | ends |",
         "| --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name in plans:
         base = t[t.group == name].set_index("seed")
-        for alg, group in (("stirling2010", name), ("scanner", name + SCANNER)):
+        for alg, group in (("stirling2010", name), ("scanner", name + SCANNER),
+                           ("scanner, patience 10", name + SCANNER + "-patience")):
             g = t[t.group == group].set_index("seed")
             if g.empty:
                 continue
@@ -140,7 +141,8 @@ def comparison(db: str, out: Path) -> pd.DataFrame:
         "# The paper's algorithm and the scanner beacons on the floor plans\n\n"
         "Made by scripts/floorplans-results.py from experiments/floorplans.toml (50 seeds a "
         "plan, the same seeds for both algorithms). Coverage: mean ± standard error; the "
-        "paired difference is scanner minus paper, seed by seed. Livelock classes: trials "
+        "paired difference is the scanner's minus the paper's, seed by seed; 'patience 10' "
+        "is the scanner with `model.beacon.frontier_patience_ilps = 10`. Livelock classes: trials "
         "with a spent battery, with more than 50 collisions, ended by the time cap.\n\n"
         + "\n".join(lines) + "\n", encoding="utf-8")
     return frame

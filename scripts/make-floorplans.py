@@ -217,8 +217,10 @@ STUDY_HEAD = """\
 # floor plans (experiments/maps/, made by scripts/make-floorplans.py): the baseline
 # that an algorithm for walls at any angle must beat; beside each plan's group, the
 # same plan searched by the scanner generalisation (`stirling2010_scanner`, K = 16:
-# docs/model.md, "Scanner beacons"), on the same seeds (the algorithm is not part of
-# a trial's seed: the two are paired). Results: docs/results/floorplans/.
+# docs/model.md, "Scanner beacons"), and the scanner again with frontier patience
+# (model.beacon.frontier_patience_ilps = 10, issue 9's departure), all on the same
+# seeds (neither the algorithm nor model values are part of a trial's seed: the groups
+# are paired). Results: docs/results/floorplans/.
 # Run:    beaconswarm study run experiments/floorplans.toml --db floorplans.sqlite
 # Report: beaconswarm study report floorplans.sqlite --out floorplans-report
 # Made by scripts/make-floorplans.py: edit the plans there.
@@ -230,8 +232,8 @@ trials = 50
 
 
 def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
-    """The study file: two groups per plan (the paper's algorithm, then the scanner), 20
-    robots, ILP 6 s, 50 seeds."""
+    """The study file: three groups per plan (the paper's algorithm, the scanner, the
+    scanner with frontier patience), 20 robots, ILP 6 s, 50 seeds."""
     rel = Path("maps") if maps.resolve().parent == study_path.resolve().parent else maps
     parts = [STUDY_HEAD]
     for plan in plans:
@@ -241,6 +243,10 @@ def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
         parts.append(f"\n[groups.{plan.name}]\n# {plan.about}\n{where}")
         parts.append(f"\n[groups.{plan.name}-scanner]\n# the same, searched by the scanner "
                      f"beacons\n{where}algorithm = \"{SCANNER}\"\n")
+        parts.append(f"\n[groups.{plan.name}-scanner-patience]\n# the scanner beacons with "
+                     "frontier patience (docs/model.md, issue 9's departure)\n"
+                     f"{where}algorithm = \"{SCANNER}\"\n"
+                     "model.beacon.frontier_patience_ilps = 10\n")
     return "".join(parts)
 
 
