@@ -127,6 +127,7 @@ TRIAL_FLAGS = (
     TrialFlag("--algorithm", "algorithm", ("run",),
               {"type": algorithm_arg, "metavar": "NAME",
                "help": "the controller pair: stirling2010 (the paper's, default), "
+                       "stirling2010_scanner (K scanned directions, docs/model.md), "
                        "random_walk, potential_field (docs/model.md, Baselines), "
                        "stirling2010_batched, or a Python pair's python:package.module:Class "
                        "(docs/controllers.md); "

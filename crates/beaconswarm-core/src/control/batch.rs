@@ -237,8 +237,10 @@ impl<A: Algorithm> PerRobot<A> {
             Held::Beacon(m) => m,
             _ => self.alg.base(), // only the base hangs with no memory of an explorer's
         };
+        // The batched protocol carries the eight infrared rays only: no scanner.
         let obs = BeaconObs {
             dist: &b.ir[k],
+            scan: &b.ir[k],
             heard: b.heard_by(k),
             dt: b.dt,
             attached: b.attached[k],

@@ -268,8 +268,10 @@ impl<C: BatchController> Batched<C> {
             t.scene
                 .read_walls(at, &t.ray_dirs, 1, &t.sensors, &mut t.rng)
         };
+        // A batched pair reads the eight infrared rays only (no scanner's rays).
         let obs = BeaconObs {
             dist: &dist,
+            scan: &dist,
             heard: t.radio.heard(),
             dt: t.m.sim.control_dt_s,
             attached,
