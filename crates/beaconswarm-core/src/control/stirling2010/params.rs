@@ -21,12 +21,12 @@ impl BeaconParams {
             scan_range_m: m.sensing.ir_range_m,
             spot_clearance_m: m.body.radius_m,
             points_back_steps: 0,
-            sector_half_width_deg: b.sector_half_width_deg,
-            sector_keep_deg: b.sector_keep_deg,
+            sector_half_width_cos: cos_deg(b.sector_half_width_deg),
+            sector_keep_cos: cos_deg(b.sector_keep_deg),
             interspace_m: b.interspace_m,
             occupied_radius_m: b.occupied_radius_m,
             link_min_readings: b.link_min_readings,
-            link_sure_deg: b.link_sure_deg,
+            link_sure_cos: cos_deg(b.link_sure_deg),
             strict_dfs: b.strict_dfs,
             wait_from_phase: b.detach_wait_from == WaitStart::Phase,
             redeploy_home: b.redeploy_direction == RedeployDirection::Home,
@@ -80,9 +80,9 @@ impl BeaconParams {
     pub fn scanner(m: &ModelParams, ilp_s: f64) -> Self {
         let s = &m.scanner;
         BeaconParams {
-            sector_half_width_deg: s.sector_half_width_deg,
-            sector_keep_deg: s.sector_keep_deg,
-            link_sure_deg: s.link_sure_deg,
+            sector_half_width_cos: cos_deg(s.sector_half_width_deg),
+            sector_keep_cos: cos_deg(s.sector_keep_deg),
+            link_sure_cos: cos_deg(s.link_sure_deg),
             occupied_radius_m: s.occupied_radius_m,
             points_back_steps: s.points_back_steps,
             ..BeaconParams::from_model(m, ilp_s)
@@ -110,6 +110,11 @@ fn guide_hold_s(loss: f64, dt: f64) -> f64 {
     }
     let ticks = (1e-3f64.ln() / loss.min(0.99).ln()).ceil();
     ticks * dt
+}
+
+/// The cosine of an angle given in degrees.
+fn cos_deg(deg: f64) -> f64 {
+    deg.to_radians().cos()
 }
 
 impl Default for BeaconParams {

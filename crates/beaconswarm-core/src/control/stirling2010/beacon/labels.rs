@@ -111,11 +111,11 @@ fn within(rel: Vec2, d: usize, k: usize, cos_limit: f64) -> bool {
 }
 
 /// Labels the four directions (Fig. 3) and updates the lattice links: a direction's
-/// link is kept while heard within `sector_keep_deg`, and held with its last message
+/// link is kept while heard within `beacon.sector_keep_deg`, and held with its last message
 /// while it is silent (not heard at all: a packet lost, or the robot failed) for less
 /// than `silence_timeout_s`; then it is lost (at most one per step, returned), and
 /// whether it was established says if its silence can mean a failure.
-/// An empty direction takes the nearest beacon heard within `sector_half_width_deg`.
+/// An empty direction takes the nearest beacon heard within `beacon.sector_half_width_deg`.
 /// Without a link: obstacle or empty.
 pub fn label_directions<const K: usize>(
     mem: &mut BeaconMemory<K>,
@@ -123,11 +123,7 @@ pub fn label_directions<const K: usize>(
     p: &BeaconParams,
 ) -> ([Label; K], Option<LostLink>) {
     let mut labels = [Label::Empty; K];
-    let (strict, keep, sure) = (
-        p.sector_half_width_deg.to_radians().cos(),
-        p.sector_keep_deg.to_radians().cos(),
-        p.link_sure_deg.to_radians().cos(),
-    );
+    let (strict, keep, sure) = (p.sector_half_width_cos, p.sector_keep_cos, p.link_sure_cos);
     mem.track.update(obs.heard);
     let track = std::mem::take(&mut mem.track);
     let rel = |h: &Heard| track.rel(h);

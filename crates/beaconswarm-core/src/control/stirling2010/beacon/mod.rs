@@ -50,11 +50,13 @@ pub struct BeaconParams {
     /// A neighbour's desired direction points back at us (D ~ -N) when within this many
     /// directions of the opposite one (0: exactly the opposite, the cardinal rule).
     pub points_back_steps: usize,
-    /// A beacon becomes the link in a direction when heard within this angle of it (degrees).
-    pub sector_half_width_deg: f64,
-    /// A link stays while heard within this wider angle (degrees): hysteresis
+    /// A beacon becomes the link in a direction when heard within this angle of it: the
+    /// angle's cosine (`beacon.sector_half_width_deg`; cosines kept, not degrees, so a
+    /// step compares dot products and computes no cosine).
+    pub sector_half_width_cos: f64,
+    /// A link stays while heard within this wider angle (its cosine): hysteresis
     /// against bearing noise flipping a neighbour in and out of a sector.
-    pub sector_keep_deg: f64,
+    pub sector_keep_cos: f64,
     /// Beacon interspace distance I_r (m): where a new beacon would go.
     pub interspace_m: f64,
     /// A direction is not empty if a beacon is heard this close to where a new one would go (m).
@@ -63,8 +65,8 @@ pub struct BeaconParams {
     /// averaged: one noisy bearing near a sector's edge must not make a link...
     pub link_min_readings: u16,
     /// ...unless it is heard this close to the direction (degrees): a new beacon
-    /// placed on the lattice links at once, so its parent never sees a gap.
-    pub link_sure_deg: f64,
+    /// placed on the lattice links at once, so its parent never sees a gap (its cosine).
+    pub link_sure_cos: f64,
     /// Strict depth-first order in corridors: a beacon sends explorers down its
     /// first unblocked direction clockwise, a branch being deployed or an empty
     /// place alike, and to the next only once that one is searched. False: fill
