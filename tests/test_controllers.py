@@ -140,6 +140,16 @@ def test_a_launch_policy_on_the_request_bit_is_refused_for_a_python_pair(policy)
     assert "\n" not in str(e.value)
 
 
+@pytest.mark.parametrize(("key", "value"), [("detach_cue", "quiet"),
+                                          ("searched_rule", "points_back")])
+def test_the_numpy_paper_pair_refuses_a_switch_it_does_not_have(key, value):
+    config = small("corridor", 1, algorithm=PAPER, model={"beacon": {key: value}})
+    with pytest.raises(UserError, match=f"beacon.{key} = {value} is not written in this "
+                       "pair") as e:
+        config.run()
+    assert "\n" not in str(e.value) and "before its first tick" in str(e.value)
+
+
 def test_a_python_pair_launches_on_the_density_cue_as_the_rust_pair_does():
     config = small("corridor", 2, model={"launch": {"policy": "density"}}).to_dict()
     rust = core.run_trial({**config, "algorithm": "stirling2010_batched"})

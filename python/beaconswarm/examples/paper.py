@@ -173,14 +173,24 @@ def guide_hold_s(loss: float, dt: float) -> float:
     return math.ceil(math.log(1e-3) / math.log(min(loss, 0.99))) * dt
 
 
+# Switches of the Rust rules this pair has only the default of (the quiet detach cue of
+# issue 25, issue 21's literal searched memory): refused, never silently ignored.
+NOT_WRITTEN = {"detach_cue": "ilp", "searched_rule": "phase"}
+
+
 class PaperPair(Controller):
     """The paper's beacons and explorers (Figs. 2-4), as the Rust `stirling2010` runs them."""
 
     memory_size = max(EXPLORER_SLOT.width, BEACON_SLOT.width)
 
     def __init__(self, context: Context) -> None:
-        """The rules' settings from the trial's model."""
+        """The rules' settings from the trial's model (ValueError for a switch it lacks)."""
         super().__init__(context)
+        beacon = context.model["beacon"]
+        for key, written in NOT_WRITTEN.items():
+            if beacon[key] != written:
+                raise ValueError(f"beacon.{key} = {beacon[key]} is not written in this pair "
+                                 f"(only {written}); the Rust stirling2010 has it")
         self.p = Params.of(context)
 
     def base_memory(self) -> np.ndarray:
