@@ -216,3 +216,22 @@ def test_gaps_to_the_front_and_the_verdicts():
     assert adaptive.classify((-0.2, -0.4, -0.1)) == "better"
     assert adaptive.classify((0.1, -0.1, 0.3)) == "matches"
     assert adaptive.classify((0.5, 0.2, 0.9)) == "worse"
+
+
+JAM_SEED = 2662982735856821220  # corridor-high: a jam beside a junction (docs/model.md)
+
+
+def test_the_crowd_hold_keeps_the_base_from_launching_into_a_jam_it_cannot_hear():
+    text = core.generate_map("corridor", JAM_SEED, complexity="high")
+
+    def run(**launch: object) -> dict:
+        return core.run_trial({"map": text, "robots": 20, "seed": JAM_SEED, "ilp_s": 6.0,
+                               "model": {"launch": {"policy": "density", "density_k": 4,
+                                                    **launch}}})
+
+    jammed, held = run(), run(crowd_k=4)
+    assert jammed["collisions"] > 50  # the jam the hold is for, 12 m from the base
+    assert held["collisions"] < 10 and held["coverage"] > jammed["coverage"] - 0.02, held
+    gaps = [np.diff([x["t_s"] for x in r["launches"]]).mean() for r in (jammed, held)]
+    assert gaps[1] > gaps[0], gaps  # the hold spaces the take-offs
+

@@ -160,6 +160,7 @@ fn message(f: &[u8]) -> Message {
         // The demand launch's request bit is not in the bridge's fields (yet): Python
         // pairs cannot run under `demand` or `gated` (beaconswarm.controllers refuses).
         demand: false,
+        crowd: false,
     }
 }
 

@@ -2,7 +2,8 @@
 //!
 //! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24,
 //! and one documented extra bit, the demand launch's request (bit 24), which is 0 under
-//! every other launch policy: their messages stay within the paper's 3 bytes.
+//! every other launch policy: their messages stay within the paper's 3 bytes. The crowd
+//! hold of the cue launches (`launch.crowd_k`, off by default) is bit 28.
 //! The scanner's desired direction, one of K (docs/model.md, "Scanner beacons"), sends
 //! its bits above 2 in bits 25-27 (log2 K bits in all: 4 at K = 16); a cardinal
 //! direction leaves them 0.
@@ -32,6 +33,9 @@ pub struct Message {
     /// The demand launch's request (the 25th bit): this beacon, or a deeper one whose
     /// request it relays, asks for a robot and no explorer is heard on the way.
     pub demand: bool,
+    /// The crowd hold (bit 28, `launch.crowd_k`): this beacon, or a deeper one whose hold
+    /// it passes on, hears a crowd of explorers; the base launches no robot meanwhile.
+    pub crowd: bool,
 }
 
 /// The largest forwards or reverse hop-count (7 bits).
@@ -50,6 +54,7 @@ impl Message {
         room_rev: 0,
         goal_cm: 127,
         demand: false,
+        crowd: false,
     };
 
     /// An explorer's message with its distance to its goal (m).
@@ -70,6 +75,7 @@ impl Message {
             | ((self.room_rev & 0x3f) as u32) << 18
             | (self.demand as u32) << 24
             | ((self.dir >> 2 & 7) as u32) << 25
+            | (self.crowd as u32) << 28
     }
 
     /// The message the 24 bits carry.
@@ -85,6 +91,7 @@ impl Message {
             room_rev: (bits >> 18 & 0x3f) as u8,
             goal_cm: if beacon { 0 } else { hop },
             demand: bits >> 24 & 1 != 0,
+            crowd: bits >> 28 & 1 != 0,
         }
     }
 
@@ -115,6 +122,7 @@ mod tests {
             room_rev: 63,
             goal_cm: 0,
             demand: false,
+            crowd: false,
         };
         assert!(m.pack() < 1 << 24, "without a request: the paper's 3 bytes");
         assert_eq!(Message::unpack(m.pack()), m);
@@ -131,6 +139,7 @@ mod tests {
             room_rev: 7,
             goal_cm: 0,
             demand: false,
+            crowd: false,
         };
         assert_eq!(Message::unpack(m.pack()), m);
         let scan = Message { dir: 13, ..m };

@@ -28,6 +28,8 @@ pub struct BaseCue {
     pub spot_taken: bool,
     /// Its own message carried the demand launch's request.
     pub demand: bool,
+    /// Its own message carried the crowd hold (`launch.crowd_k`).
+    pub crowd: bool,
     /// Where the request came from: the direction (0 N .. 3 E) of the link that
     /// carried it, or 4 when the base itself asks for a beacon beside it.
     pub request_from: u8,
@@ -44,6 +46,7 @@ impl BaseCue {
             explorers: explorers.clone().count().min(usize::from(u16::MAX)) as u16,
             spot_taken: explorers.into_iter().any(|h| h.rel.norm() < spot_m),
             demand: own.demand,
+            crowd: own.crowd,
             request_from: carrier.map_or(4, |h| nearest_cardinal(h.rel)),
         }
     }
@@ -89,9 +92,10 @@ impl CueRule {
         }
     }
 
-    /// Whether the next robot takes off now: the cue calls and the take-off spot is clear.
+    /// Whether the next robot takes off now: the cue calls, the take-off spot is clear
+    /// and no crowd holds the launches.
     pub fn go(&self, cue: &BaseCue) -> bool {
-        self.calling(cue) && !cue.spot_taken
+        self.calling(cue) && !cue.spot_taken && !cue.crowd
     }
 }
 

@@ -40,6 +40,7 @@ impl BeaconParams {
             relay_k: m.launch.policy.request_thresholds(&m.launch).1,
             quiet_detach: b.detach_cue == DetachCue::Quiet,
             quiet_announce_s: b.quiet_announce_s,
+            crowd_k: m.launch.crowd_k,
         }
     }
 }

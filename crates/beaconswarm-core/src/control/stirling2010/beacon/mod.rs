@@ -112,6 +112,9 @@ pub struct BeaconParams {
     pub quiet_detach: bool,
     /// The quiet cue's least wait (s): its links must hear it redeploying before it leaves.
     pub quiet_announce_s: f64,
+    /// The crowd hold (`launch.crowd_k`): a beacon hearing at least this many explorers
+    /// holds the cue launches; 0: no hold is ever sent.
+    pub crowd_k: u16,
 }
 
 /// A beacon's own memory, over its `K` labelled directions.
@@ -127,6 +130,8 @@ pub struct BeaconMemory<const K: usize = 4> {
     pub dir: Dir,
     /// The demand launch's request: sent towards the base (always false unless on).
     pub demand: bool,
+    /// The crowd hold: sent towards the base (always false unless `crowd_k` is set).
+    pub crowd: bool,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
     pub links: [u32; K],
     /// The directions labelled empty and unblocked: where this frontier wants a beacon.
@@ -185,6 +190,7 @@ impl<const K: usize> BeaconMemory<K> {
             open_space: false,
             dir: 0,
             demand: false,
+            crowd: false,
             links: [u32::MAX; K],
             empty: [false; K],
             link_msgs: [Message::default(); K],
@@ -211,6 +217,7 @@ impl<const K: usize> BeaconMemory<K> {
             room_rev: self.room_rev,
             goal_cm: 0,
             demand: self.demand,
+            crowd: self.crowd,
         }
     }
 }
@@ -266,6 +273,7 @@ pub fn step<const K: usize>(
     mem.dir = choose_direction(mem, &labels, empty, &blocked, p).unwrap_or(mem.dir);
     let explorers = obs.heard.iter().filter(|h| !h.msg.beacon).count();
     mem.demand = p.ask_k > 0 && requests(mem, &labels, explorers, p);
+    mem.crowd = p.crowd_k > 0 && holds(mem, &labels, explorers, p);
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
@@ -316,6 +324,18 @@ fn requests<const K: usize>(
         && explorers < usize::from(p.relay_k)
         && lattice(labels).any(|m| m.demand && m.fwd > mem.fwd);
     asks || relayed
+}
+
+/// Whether this beacon sends the crowd hold towards the base: it hears at least
+/// `crowd_k` explorers, or a deeper link sends the hold (it flows as a request does).
+fn holds<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
+    explorers: usize,
+    p: &BeaconParams,
+) -> bool {
+    explorers >= usize::from(p.crowd_k)
+        || mem.fwd > 0 && lattice(labels).any(|m| m.crowd && m.fwd > mem.fwd)
 }
 
 /// A link silent past the timeout. A young one is simply gone: one of the two may

@@ -38,6 +38,7 @@ fn msg(fwd: u8, dir: Dir, redeploying: bool) -> Message {
         room_rev: 0,
         goal_cm: 0,
         demand: false,
+        crowd: false,
     }
 }
 
