@@ -140,6 +140,13 @@ def test_a_launch_policy_on_the_request_bit_is_refused_for_a_python_pair(policy)
     assert "\n" not in str(e.value)
 
 
+def test_the_crowd_hold_is_refused_for_a_python_pair():
+    config = small("corridor", 1, algorithm=PAPER,
+                   model={"launch": {"policy": "density", "crowd_k": 4}})
+    with pytest.raises(UserError, match="crowd_k holds the launches on the beacons' crowd bit"):
+        config.run()
+
+
 @pytest.mark.parametrize(("key", "value"), [("detach_cue", "quiet"),
                                           ("searched_rule", "points_back")])
 def test_the_numpy_paper_pair_refuses_a_switch_it_does_not_have(key, value):

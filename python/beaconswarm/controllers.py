@@ -294,6 +294,10 @@ def context(config: dict[str, Any]) -> Context:
         raise UserError(f"algorithm {config['algorithm']!r}: model.launch.policy = {policy} "
                         "launches on the beacons' request bit, which a Python pair's messages "
                         "do not carry; use staggered, all_at_once, one_at_a_time or density")
+    if model["launch"]["crowd_k"]:
+        raise UserError(f"algorithm {config['algorithm']!r}: model.launch.crowd_k holds the "
+                        "launches on the beacons' crowd bit, which a Python pair's messages do "
+                        "not carry; leave it 0")
     return Context(algorithm=str(config["algorithm"]), model=_numbers(model),
                    ilp_s=float(config.get("ilp_s", 6.0)), seed=int(config.get("seed", 0)),
                    dt=float(model["sim"]["control_dt_s"]))
