@@ -320,10 +320,19 @@ fn requests<const K: usize>(
     p: &BeaconParams,
 ) -> bool {
     let asks = mem.empty[usize::from(mem.dir) % K] && explorers < usize::from(p.ask_k);
-    let relayed = mem.fwd > 0
-        && explorers < usize::from(p.relay_k)
-        && lattice(labels).any(|m| m.demand && m.fwd > mem.fwd);
+    let relayed =
+        explorers < usize::from(p.relay_k) && deeper_link_sends(mem, labels, |m| m.demand);
     asks || relayed
+}
+
+/// Whether a deeper lattice link (a higher known forwards hop-count than ours) sends
+/// the bit `sends` reads: how a request and a hold travel towards the base.
+fn deeper_link_sends<const K: usize>(
+    mem: &BeaconMemory<K>,
+    labels: &[Label; K],
+    sends: impl Fn(&Message) -> bool,
+) -> bool {
+    mem.fwd > 0 && lattice(labels).any(|m| sends(&m) && m.fwd > mem.fwd)
 }
 
 /// Whether this beacon sends the crowd hold towards the base: it hears at least
@@ -334,8 +343,7 @@ fn holds<const K: usize>(
     explorers: usize,
     p: &BeaconParams,
 ) -> bool {
-    explorers >= usize::from(p.crowd_k)
-        || mem.fwd > 0 && lattice(labels).any(|m| m.crowd && m.fwd > mem.fwd)
+    explorers >= usize::from(p.crowd_k) || deeper_link_sends(mem, labels, |m| m.crowd)
 }
 
 /// A link silent past the timeout. A young one is simply gone: one of the two may
