@@ -157,10 +157,11 @@ fn message(f: &[u8]) -> Message {
         rev: f[3],
         room_rev: f[4],
         goal_cm: f[5],
-        // The demand launch's request bit is not in the bridge's fields (yet): Python
-        // pairs cannot run under `demand` or `gated` (beaconswarm.controllers refuses).
+        // The demand launch's request and the crowd hold's bits are not in the bridge's
+        // fields (yet): Python pairs cannot run with them (beaconswarm.controllers refuses).
         demand: false,
         crowd: false,
+        held: false,
     }
 }
 

@@ -3,7 +3,8 @@
 //! Bits: role 1 | phase 1 | direction 2 | forwards 7 | reverse 7 | room reverse 6 = 24,
 //! and one documented extra bit, the demand launch's request (bit 24), which is 0 under
 //! every other launch policy: their messages stay within the paper's 3 bytes. The crowd
-//! hold of the cue launches (`launch.crowd_k`, off by default) is bit 28.
+//! hold of the cue launches (`launch.crowd_k`, off by default) is bit 28, and its echo
+//! outwards from the base, which holds every detach, bit 29.
 //! The scanner's desired direction, one of K (docs/model.md, "Scanner beacons"), sends
 //! its bits above 2 in bits 25-27 (log2 K bits in all: 4 at K = 16); a cardinal
 //! direction leaves them 0.
@@ -36,6 +37,9 @@ pub struct Message {
     /// The crowd hold (bit 28, `launch.crowd_k`): this beacon, or a deeper one whose hold
     /// it passes on, hears a crowd of explorers; the base launches no robot meanwhile.
     pub crowd: bool,
+    /// The crowd hold passed outwards (bit 29): the base, or a shallower beacon whose hold
+    /// this one passes on, holds a crowd; no beacon detaches meanwhile.
+    pub held: bool,
 }
 
 /// The largest forwards or reverse hop-count (7 bits).
@@ -55,6 +59,7 @@ impl Message {
         goal_cm: 127,
         demand: false,
         crowd: false,
+        held: false,
     };
 
     /// An explorer's message with its distance to its goal (m).
@@ -76,6 +81,7 @@ impl Message {
             | (self.demand as u32) << 24
             | ((self.dir >> 2 & 7) as u32) << 25
             | (self.crowd as u32) << 28
+            | (self.held as u32) << 29
     }
 
     /// The message the 24 bits carry.
@@ -92,6 +98,7 @@ impl Message {
             goal_cm: if beacon { 0 } else { hop },
             demand: bits >> 24 & 1 != 0,
             crowd: bits >> 28 & 1 != 0,
+            held: bits >> 29 & 1 != 0,
         }
     }
 
@@ -123,6 +130,7 @@ mod tests {
             goal_cm: 0,
             demand: false,
             crowd: false,
+            held: false,
         };
         assert!(m.pack() < 1 << 24, "without a request: the paper's 3 bytes");
         assert_eq!(Message::unpack(m.pack()), m);
@@ -140,6 +148,7 @@ mod tests {
             goal_cm: 0,
             demand: false,
             crowd: false,
+            held: false,
         };
         assert_eq!(Message::unpack(m.pack()), m);
         let scan = Message { dir: 13, ..m };
@@ -149,6 +158,17 @@ mod tests {
             "a direction of 16 round-trips"
         );
         assert!(scan.pack() < 1 << 28);
+        let holding = Message {
+            crowd: true,
+            held: true,
+            ..m
+        };
+        assert_eq!(Message::unpack(holding.pack()), holding);
+        assert_eq!(
+            holding.pack() >> 28,
+            0b11,
+            "the hold and its echo: bits 28, 29"
+        );
         let e = Message::explorer(0.42);
         assert_eq!(Message::unpack(e.pack()), e);
         assert_eq!(e.goal_cm, 42);

@@ -351,9 +351,10 @@ section! {
              explorers and a frontier's request reaches it (a frontier asks while it hears no \
              explorer; beacons on the way relay the request whatever they hear)";
         crowd_k: u16 = 0, "explorers", "assumed (issue 25's jams; 0: off)", NonNegative,
-            "density, demand and gated: a beacon that hears at least this many explorers \
-             sends a hold, which beacons pass on towards the base as they pass a request; the \
-             base releases no robot while it holds (0: no hold, the policies as they were)";
+            "a beacon that hears at least this many explorers sends a hold, which beacons pass \
+             on towards the base as they pass a request; under density, demand and gated the \
+             base releases no robot while it holds, and under any policy the base's hold, \
+             echoed outwards, keeps every beacon from detaching (0: no hold, as before)";
         spot_m: f64 = 1.0, "m", "assumed (twice the body's diameter)", NonNegative,
             "density and demand: the base releases a robot only when it hears no explorer within \
              this horizontal distance of the take-off spot below it (the last one has climbed \

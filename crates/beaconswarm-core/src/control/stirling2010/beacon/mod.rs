@@ -113,7 +113,7 @@ pub struct BeaconParams {
     /// The quiet cue's least wait (s): its links must hear it redeploying before it leaves.
     pub quiet_announce_s: f64,
     /// The crowd hold (`launch.crowd_k`): a beacon hearing at least this many explorers
-    /// holds the cue launches; 0: no hold is ever sent.
+    /// holds the cue launches and, through the base's echo, every detach; 0: no hold.
     pub crowd_k: u16,
 }
 
@@ -132,6 +132,8 @@ pub struct BeaconMemory<const K: usize = 4> {
     pub demand: bool,
     /// The crowd hold: sent towards the base (always false unless `crowd_k` is set).
     pub crowd: bool,
+    /// The crowd hold passed outwards: this beacon does not detach meanwhile.
+    pub held: bool,
     /// The source address of the lattice neighbour in each direction (`u32::MAX`: none).
     pub links: [u32; K],
     /// The directions labelled empty and unblocked: where this frontier wants a beacon.
@@ -191,6 +193,7 @@ impl<const K: usize> BeaconMemory<K> {
             dir: 0,
             demand: false,
             crowd: false,
+            held: false,
             links: [u32::MAX; K],
             empty: [false; K],
             link_msgs: [Message::default(); K],
@@ -218,6 +221,7 @@ impl<const K: usize> BeaconMemory<K> {
             goal_cm: 0,
             demand: self.demand,
             crowd: self.crowd,
+            held: self.held,
         }
     }
 }
@@ -274,6 +278,7 @@ pub fn step<const K: usize>(
     let explorers = obs.heard.iter().filter(|h| !h.msg.beacon).count();
     mem.demand = p.ask_k > 0 && requests(mem, &labels, explorers, p);
     mem.crowd = p.crowd_k > 0 && holds(mem, &labels, explorers, p);
+    mem.held = p.crowd_k > 0 && (mem.crowd || link_sends(mem, &labels, Towards::Out, |m| m.held));
 
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
@@ -299,7 +304,7 @@ pub fn step<const K: usize>(
     };
     BeaconDecision {
         msg: mem.message(),
-        detach: eligible && ready && !explorer_near,
+        detach: eligible && ready && !explorer_near && !mem.held,
         wants_detach: eligible,
         pending: eligible || patient,
         gave_up,
@@ -321,18 +326,33 @@ fn requests<const K: usize>(
 ) -> bool {
     let asks = mem.empty[usize::from(mem.dir) % K] && explorers < usize::from(p.ask_k);
     let relayed =
-        explorers < usize::from(p.relay_k) && deeper_link_sends(mem, labels, |m| m.demand);
+        explorers < usize::from(p.relay_k) && link_sends(mem, labels, Towards::Base, |m| m.demand);
     asks || relayed
 }
 
-/// Whether a deeper lattice link (a higher known forwards hop-count than ours) sends
-/// the bit `sends` reads: how a request and a hold travel towards the base.
-fn deeper_link_sends<const K: usize>(
+/// Which way a bit travels through the lattice: in from deeper links (a request, the
+/// crowd hold), or out from shallower ones (the hold's echo). One way only, so that no
+/// bit can keep itself alive around a loop.
+#[derive(Clone, Copy)]
+enum Towards {
+    /// From links of a higher known forwards hop-count than ours.
+    Base,
+    /// From links of a lower one.
+    Out,
+}
+
+/// Whether a lattice link on the side `from` names sends the bit `sends` reads.
+fn link_sends<const K: usize>(
     mem: &BeaconMemory<K>,
     labels: &[Label; K],
+    from: Towards,
     sends: impl Fn(&Message) -> bool,
 ) -> bool {
-    mem.fwd > 0 && lattice(labels).any(|m| sends(&m) && m.fwd > mem.fwd)
+    let side = |m: &Message| match from {
+        Towards::Base => m.fwd > mem.fwd,
+        Towards::Out => m.fwd > 0 && m.fwd < mem.fwd,
+    };
+    mem.fwd > 0 && lattice(labels).any(|m| side(&m) && sends(&m))
 }
 
 /// Whether this beacon sends the crowd hold towards the base: it hears at least
@@ -343,7 +363,7 @@ fn holds<const K: usize>(
     explorers: usize,
     p: &BeaconParams,
 ) -> bool {
-    explorers >= usize::from(p.crowd_k) || deeper_link_sends(mem, labels, |m| m.crowd)
+    explorers >= usize::from(p.crowd_k) || link_sends(mem, labels, Towards::Base, |m| m.crowd)
 }
 
 /// A link silent past the timeout. A young one is simply gone: one of the two may

@@ -39,6 +39,7 @@ fn msg(fwd: u8, dir: Dir, redeploying: bool) -> Message {
         goal_cm: 0,
         demand: false,
         crowd: false,
+        held: false,
     }
 }
 
