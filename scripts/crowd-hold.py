@@ -6,7 +6,8 @@ Runs the 100 buildings of experiments/adaptive.toml's corridor-high groups (a 6 
 detach wait) with density and gated at k = 3 and 4, the settings whose launches
 come 3 s apart, and with density k = 1, each without the hold and with crowd_k =
 4, 6, 8. Prints, per setting, the trials with more than 50 collisions and the means
-(docs/model.md, "Launching by need").
+(docs/model.md, "Launching by need"; its table was made before the hold's echo, which
+crowd_k now also turns on).
 """
 
 from __future__ import annotations

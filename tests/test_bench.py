@@ -55,6 +55,22 @@ def test_all_flying_keeps_every_robot_airborne_until_the_cap():
     assert r["robot_steps"] == r["ticks"] * 31
 
 
+def test_the_fair_workload_sees_robots_with_a_ring_of_24_rays(quick_json):
+    for row in quick_json["all_flying"]:
+        assert row["fair_robot_seconds_per_s"] > 0
+        assert row["fair_over_plain"] == pytest.approx(
+            row["fair_robot_seconds_per_s"] / row["robot_seconds_per_s"])
+    big = quick_json["fair_big_swarm"]
+    assert big["robots"] == 200 and big["fair_ns_per_robot_step"] > 0
+    # The fair rays are what the model simulates: a robot-seeing ring changes a search.
+    config = bench.flying_config(bench.open_room_map(20), 30, 30.0, 2, bench.FAIR_SENSING)
+    assert config["model"]["sensing"] == {"sees_robots": True, "rays_per_sensor": 3}
+    text = core.generate_map("mixed", 3)
+    searches = [core.run_trial({"map": text, "robots": 20, "ilp_s": 6.0, "seed": 3, "model": {
+        "sensing": {"sees_robots": True, "rays_per_sensor": per}}}) for per in (1, 3)]
+    assert searches[0]["coverage"] != searches[1]["coverage"]
+
+
 def test_the_all_flying_room_is_60_m_square():
     lines = bench.open_room_map(20).splitlines()
     assert len(lines) == 22 and all(len(line) == 22 for line in lines)

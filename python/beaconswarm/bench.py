@@ -23,6 +23,9 @@ ILP_S = float(trial_defaults()["ilp_s"])  # the core's default
 ARGOS_ROBOT_SECONDS_PER_S = {20: 3400.0, 200: 770.0}
 ALL_FLYING_ROOM_CELLS = 20  # 20 x 20 cells of 3 m: the 60 m x 60 m building
 ALL_FLYING_ROUNDS = 3  # the same trial timed thrice, the best kept: short runs are noisy
+# The fair race with ARGoS's eye-bot (issue 27): its 24-ray proximity ring sees robots.
+FAIR_SENSING = {"sees_robots": True, "rays_per_sensor": 3}
+FAIR_BIG_SWARM = 2000  # the fair workload's big swarm, in the scaling workload's building
 
 
 @dataclass(frozen=True)
@@ -102,10 +105,15 @@ def open_room_map(side: int) -> str:
     return "\n".join([wall, *rows, wall]) + "\n"
 
 
-def flying_config(map_text: str, robots: int, sim_s: float, seed: int) -> dict[str, Any]:
-    """The benchmark workload: every robot airborne the whole time, none attaching."""
+def flying_config(map_text: str, robots: int, sim_s: float, seed: int,
+                  sensing: dict[str, Any] | None = None) -> dict[str, Any]:
+    """The benchmark workload: every robot airborne the whole time, none attaching
+    (with the infrared sensors of `sensing`, the model's by default)."""
+    model: dict[str, Any] = {"launch": {"policy": "bench_scatter"}}
+    if sensing:
+        model["sensing"] = sensing
     return {"map": map_text, "robots": robots, "ilp_s": ILP_S, "seed": seed,
-            "time_cap_s": sim_s, "model": {"launch": {"policy": "bench_scatter"}}}
+            "time_cap_s": sim_s, "model": model}
 
 
 def bench_paper(plan: Plan, profile: str | None = None) -> dict[str, Run]:
@@ -130,20 +138,43 @@ def bench_scaling(plan: Plan) -> list[dict[str, Any]]:
     return rows
 
 
+def flying_rate(map_text: str, robots: int, sim_s: float,
+                sensing: dict[str, Any] | None = None) -> float:
+    """Robot-seconds per second of N robots flying (best of 3), the N robots only (the
+    base beacon's steps are left out, as in ARGoS)."""
+    config = flying_config(map_text, robots, sim_s, 1, sensing)
+    wall_s = min(timed_trials([config]).wall_s for _ in range(ALL_FLYING_ROUNDS))
+    return robots * sim_s / wall_s
+
+
 def bench_all_flying(plan: Plan) -> list[dict[str, Any]]:
-    """The ARGoS comparison: N robots flying in a walled 60 m x 60 m room (best of 3)."""
+    """The ARGoS comparison: N robots flying in a walled 60 m x 60 m room, with the
+    model's eight wall rays and with the fair workload's 24 robot-seeing rays."""
     rows = []
     room = open_room_map(ALL_FLYING_ROOM_CELLS)
     for robots in (20, 200):
-        config = flying_config(room, robots, plan.all_flying_s, 1)
-        wall_s = min(timed_trials([config]).wall_s for _ in range(ALL_FLYING_ROUNDS))
-        # The N flying robots only (the base beacon's steps are left out, as in ARGoS).
-        robot_s = robots * plan.all_flying_s / wall_s
+        robot_s = flying_rate(room, robots, plan.all_flying_s)
+        fair_s = flying_rate(room, robots, plan.all_flying_s, FAIR_SENSING)
+        argos = ARGOS_ROBOT_SECONDS_PER_S[robots]
         rows.append({"robots": robots, "robot_seconds_per_s": robot_s,
                      "robot_steps_per_s": robot_s * 10,
-                     "argos_robot_seconds_per_s": ARGOS_ROBOT_SECONDS_PER_S[robots],
-                     "vs_argos": robot_s / ARGOS_ROBOT_SECONDS_PER_S[robots]})
+                     "argos_robot_seconds_per_s": argos, "vs_argos": robot_s / argos,
+                     "fair_robot_seconds_per_s": fair_s, "fair_vs_argos": fair_s / argos,
+                     "fair_over_plain": fair_s / robot_s})
     return rows
+
+
+def bench_fair_big_swarm(plan: Plan) -> dict[str, Any]:
+    """The fair workload at 2,000 robots in the scaling workload's building, beside the
+    same swarm with the model's sensors: ns per robot-step of each (one trial each)."""
+    robots = FAIR_BIG_SWARM if plan is FULL else plan.scaling_robots[-1]
+    map_text = swarm_map(robots)
+    cost = {}
+    for name, sensing in (("plain", None), ("fair", FAIR_SENSING)):
+        run = timed_trials([flying_config(map_text, robots, plan.big_swarm_s, 1, sensing)])
+        cost[name] = 1e9 * run.wall_s / run.robot_steps
+    return {"robots": robots, "plain_ns_per_robot_step": cost["plain"],
+            "fair_ns_per_robot_step": cost["fair"], "fair_over_plain": cost["fair"] / cost["plain"]}
 
 
 PLAN_RESOLUTION_M = 0.05  # the floor-plan workloads' pixel
@@ -421,6 +452,7 @@ def run_bench(plan: Plan, profile: str | None = None) -> dict[str, Any]:
         "trials_per_s": {kind: run.trials / run.wall_s for kind, run in paper.items()},
         "scaling": bench_scaling(plan),
         "all_flying": bench_all_flying(plan),
+        "fair_big_swarm": bench_fair_big_swarm(plan),
         "parallel": bench_parallel(plan),
         "python_control": bench_python_control(plan),
         "floor_plans": {"rays": bench_rays(plan), "big_plan": bench_big_plan(plan)},
@@ -441,8 +473,10 @@ def format_report(r: dict[str, Any]) -> str:
         "cost per robot-step as the swarm grows:",
         *(f"  {s['robots']:>6} robots: {s['ns_per_robot_step']:,.0f} ns" for s in r["scaling"]),
         "all flying in a 60 m x 60 m room (robot-seconds/s, and against ARGoS):",
-        *(f"  {a['robots']:>6} robots: {a['robot_seconds_per_s']:,.0f} ({a['vs_argos']:.0f}x)"
-          for a in r["all_flying"]),
+        *(f"  {a['robots']:>6} robots: {a['robot_seconds_per_s']:,.0f} ({a['vs_argos']:.0f}x); "
+          f"fair (24 robot-seeing rays): {a['fair_robot_seconds_per_s']:,.0f} "
+          f"({a['fair_vs_argos']:.0f}x)" for a in r["all_flying"]),
+        _fair_line(r["fair_big_swarm"]),
         f"parallel: {r['parallel']['speedup']:.2f}x on {r['parallel']['threads']} threads",
         _control_line(r["python_control"]),
         *_plan_lines(r["floor_plans"]),
@@ -452,6 +486,13 @@ def format_report(r: dict[str, Any]) -> str:
                         else f"{r['peak_rss_mb']:.0f} MB"),
     ]
     return "\n".join(lines)
+
+
+def _fair_line(f: dict[str, Any]) -> str:
+    """The fair workload's big swarm beside the same swarm with the model's sensors."""
+    return (f"fair workload, {f['robots']:,} robots flying: {f['fair_ns_per_robot_step']:,.0f} ns "
+            f"per robot-step ({f['plain_ns_per_robot_step']:,.0f} ns with eight wall rays, "
+            f"{f['fair_over_plain']:.2f}x)")
 
 
 def _plan_lines(p: dict[str, Any]) -> list[str]:

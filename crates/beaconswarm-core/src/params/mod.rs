@@ -85,6 +85,9 @@ section! {
         sees_robots: bool = false, "", "assumed (real infrared sensors would)", Choice("true, false"),
             "an explorer's infrared rays also stop at other robots' bodies at its height \
              (false: walls only; robots are sensed by range and bearing)";
+        rays_per_sensor: usize = 1, "", "paper 3.1 (one distance per sensor)", AtLeastOne,
+            "rays each of the eight infrared sensors casts, spread evenly over its 45-degree \
+             sector; it reports the nearest (3: a ring of 24, ARGoS's eye-bot proximity ring)";
         beacon_wall_samples: usize = 10, "", "assumed", AtLeastOne,
             "readings of each ray a new beacon averages where it hangs (its first second)";
     }

@@ -30,6 +30,8 @@ pub struct SensorParams {
     pub altitude_std_m: f64,
     /// Readings of each ray a new beacon averages (its first second at 10 Hz).
     pub beacon_wall_samples: usize,
+    /// Rays each infrared sensor casts over its sector (1: the sensor's own axis).
+    pub rays_per_sensor: usize,
 }
 
 impl SensorParams {
@@ -44,6 +46,7 @@ impl SensorParams {
             rb_ref_m: m.radio.range_ref_m,
             altitude_std_m: m.sensing.altitude_std_m,
             beacon_wall_samples: m.sensing.beacon_wall_samples,
+            rays_per_sensor: m.sensing.rays_per_sensor,
         }
     }
 }
@@ -67,6 +70,22 @@ pub fn ray_dirs() -> [Vec2; 8] {
         Vec2::new(-1.0, 0.0),
         Vec2::new(-d, -d),
     ]
+}
+
+/// The rays of the eight sensors, `per` to a sensor spread evenly over its 45-degree
+/// sector (sensor s's rays at `s * per ..`); empty for one ray a sensor (its own axis).
+pub fn sector_rays(per: usize) -> Vec<Vec2> {
+    if per <= 1 {
+        return Vec::new();
+    }
+    let step = std::f64::consts::FRAC_PI_4 / per as f64;
+    let offsets: Vec<f64> = (0..per)
+        .map(|k| (k as f64 - (per - 1) as f64 / 2.0) * step)
+        .collect();
+    ray_dirs()
+        .iter()
+        .flat_map(|d| offsets.iter().map(|a| d.turned(a.sin(), a.cos())))
+        .collect()
 }
 
 /// A standard normal sample.
@@ -125,20 +144,47 @@ pub fn noisy_distance<R: Rng>(truth: f64, p: &SensorParams, rng: &mut R) -> f64 
     (truth + p.ir_std_m * gauss(rng)).clamp(0.0, p.ir_range_m)
 }
 
+/// What the range and bearing sensor's noise needs of a true horizontal offset: its
+/// range, the range noise there, and its direction (worked out once for two attached
+/// beacons, which never move).
+#[derive(Clone, Copy, Debug)]
+pub struct Offset {
+    range: f64,
+    range_std: f64,
+    unit: Vec2,
+}
+
+impl Offset {
+    /// The offset `truth` as the sensor's noise sees it.
+    #[inline(always)]
+    pub fn of(truth: Vec2, p: &SensorParams) -> Self {
+        let range = truth.norm();
+        let unit = if range > 0.0 {
+            truth * (1.0 / range)
+        } else {
+            Vec2::new(0.0, 1.0) // the bearing atan2 gives a zero vector (pi)
+        };
+        Offset {
+            range,
+            range_std: p.range_std_m * (range / p.rb_ref_m).max(0.1),
+            unit,
+        }
+    }
+
+    /// A noisy reading of it (range and bearing noise).
+    #[inline(always)]
+    pub fn noisy<R: Rng>(&self, p: &SensorParams, rng: &mut R) -> Vec2 {
+        let r = (self.range + self.range_std * gauss(rng)).max(0.0);
+        let (sin, cos) = (p.bearing_std_rad * gauss(rng)).sin_cos();
+        // The true direction turned by the bearing noise: no atan2, one sin_cos.
+        self.unit.turned(sin, cos) * r
+    }
+}
+
 /// A noisy relative position (range and bearing noise) of a true horizontal offset.
 #[inline]
 pub fn noisy_relative<R: Rng>(truth: Vec2, p: &SensorParams, rng: &mut R) -> Vec2 {
-    let range = truth.norm();
-    let range_std = p.range_std_m * (range / p.rb_ref_m).max(0.1);
-    let r = (range + range_std * gauss(rng)).max(0.0);
-    let (sin, cos) = (p.bearing_std_rad * gauss(rng)).sin_cos();
-    // The true direction turned by the bearing noise: no atan2, one sin_cos.
-    let unit = if range > 0.0 {
-        truth * (1.0 / range)
-    } else {
-        Vec2::new(0.0, 1.0) // the bearing atan2 gives a zero vector (pi)
-    };
-    unit.turned(sin, cos) * r
+    Offset::of(truth, p).noisy(p, rng)
 }
 
 #[cfg(test)]
@@ -185,6 +231,46 @@ mod tests {
         let at = Vec2::new(4.0 * CELL_M + 0.01, 4.5 * CELL_M);
         let west = Vec2::new(-1.0, 0.0);
         assert_eq!(ray_to_wall(&map, at, west, OPEN_REACH_M), OPEN_REACH_M);
+    }
+
+    #[test]
+    fn a_sensor_of_three_rays_sees_a_body_off_its_axis_that_one_ray_misses() {
+        use super::radio::Scene;
+        use rand::SeedableRng;
+        let room = format!("{}\n", "#".repeat(9)) + &"#.......#\n".repeat(7) + &"#".repeat(9);
+        let map = crate::world::World::Grid(parse_map(&room.replacen('.', "B", 1)).unwrap());
+        let at = Vec2::new(4.5 * CELL_M, 4.5 * CELL_M);
+        // A body 2 m away, 15 degrees east of North: outside the axis ray's reach
+        // (its 0.25 m radius spans 7.2 degrees at 2 m), on the sector's east ray.
+        let a = 15f64.to_radians();
+        let body = at + Vec2::new(a.sin(), -a.cos()) * 2.0;
+        let read = |per: usize| {
+            let p = SensorParams {
+                rays_per_sensor: per,
+                ir_std_m: 0.0,
+                ..SensorParams::default()
+            };
+            let scene = Scene::new(map.clone(), &p);
+            let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(1);
+            scene.read_rays(at, &ray_dirs(), 1, &[body], 0.25, &p, &mut rng)
+        };
+        let (one, three) = (read(1), read(3));
+        assert_eq!(
+            one[0],
+            SensorParams::default().ir_range_m,
+            "the axis ray misses it"
+        );
+        assert!(
+            (three[0] - 1.75).abs() < 0.01,
+            "the sector's ray meets it: {}",
+            three[0]
+        );
+        assert_eq!(sector_rays(3).len(), 24);
+        assert_eq!(
+            sector_rays(3)[1],
+            ray_dirs()[0],
+            "a sensor's middle ray is its axis"
+        );
     }
 
     #[test]

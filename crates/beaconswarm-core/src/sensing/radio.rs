@@ -3,7 +3,7 @@
 //! the cache of links between attached beacons, which never move.
 
 use super::OPEN_REACH_M;
-use super::{noisy_distance, noisy_relative, OpenCells, SensorParams};
+use super::{noisy_distance, noisy_relative, Offset, OpenCells, SensorParams};
 use crate::control::{Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::physics::Body;
@@ -18,6 +18,8 @@ pub struct Scene {
     pub map: World,
     /// None on a raster, or when a sensor reaches farther than an open cell guarantees.
     open: Option<OpenCells>,
+    /// The infrared sensors' rays when each casts more than one (`sensing::sector_rays`).
+    sector: Vec<Vec2>,
 }
 
 impl Scene {
@@ -26,8 +28,32 @@ impl Scene {
         let near = p.ir_range_m <= OPEN_REACH_M && p.radio_range_m <= OPEN_REACH_M;
         Scene {
             open: map.as_grid().filter(|_| near).map(OpenCells::new),
+            sector: super::sector_rays(p.rays_per_sensor),
             map,
         }
+    }
+
+    /// The true distance along `d` from `at` to the nearest wall or body (discs of
+    /// `radius` at `robots`), at most the infrared range (`open`: no wall in reach).
+    #[inline]
+    fn along(
+        &self,
+        at: Vec2,
+        d: Vec2,
+        open: bool,
+        robots: &[Vec2],
+        radius: f64,
+        p: &SensorParams,
+    ) -> f64 {
+        let wall = if open {
+            p.ir_range_m
+        } else {
+            self.map.ray(at, d, p.ir_range_m)
+        };
+        robots
+            .iter()
+            .filter_map(|&c| ray_to_disc(at, d, c, radius))
+            .fold(wall, f64::min)
     }
 
     #[inline]
@@ -66,16 +92,17 @@ impl Scene {
         }
         let k = samples.max(1);
         let mut out = [0.0; 8];
-        for (o, &d) in out.iter_mut().zip(dirs) {
-            let wall = if open {
-                p.ir_range_m
+        let per = self.sector.len() / dirs.len();
+        for (s, (o, &axis)) in out.iter_mut().zip(dirs).enumerate() {
+            // A sensor reports the nearest of its rays (one ray: along its axis).
+            let truth = if per == 0 {
+                self.along(at, axis, open, robots, radius, p)
             } else {
-                self.map.ray(at, d, p.ir_range_m)
+                let rays = &self.sector[s * per..(s + 1) * per];
+                rays.iter()
+                    .map(|&d| self.along(at, d, open, robots, radius, p))
+                    .fold(f64::INFINITY, f64::min)
             };
-            let truth = robots
-                .iter()
-                .filter_map(|&c| ray_to_disc(at, d, c, radius))
-                .fold(wall, f64::min);
             let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
             *o = sum / k as f64;
         }
@@ -132,6 +159,8 @@ pub struct Radio {
     beacons: StaticIndex,
     /// Per attached beacon: the attached beacons it hears (worked out once, when either attaches).
     links: Vec<Vec<u32>>,
+    /// Beside each link: the offset to the beacon heard and their height difference.
+    link_offsets: Vec<Vec<(Offset, f64)>>,
     near: Vec<usize>,
     added: Vec<usize>,
     heard: Vec<Heard>,
@@ -158,6 +187,7 @@ impl Radio {
             flying: SpatialGrid::new(width, height),
             beacons: StaticIndex::new(width, height),
             links: vec![Vec::new(); n],
+            link_offsets: vec![Vec::new(); n],
             near: Vec::new(),
             added: Vec::new(),
             heard: Vec::new(),
@@ -179,6 +209,7 @@ impl Radio {
         &mut self,
         scene: &Scene,
         bodies: &[Body],
+        p: &SensorParams,
         attached: impl Fn(usize) -> bool,
     ) {
         let mut added = std::mem::take(&mut self.added);
@@ -195,13 +226,20 @@ impl Radio {
         }
         self.beacons.refresh(|i| bodies[i].pos.xy());
         for &i in &added {
-            self.link(scene, bodies, i, &added);
+            self.link(scene, bodies, i, &added, p);
         }
         self.added = added;
     }
 
     /// Links new beacon `i` with the beacons it hears; `added` (sorted) link themselves.
-    fn link(&mut self, scene: &Scene, bodies: &[Body], i: usize, added: &[usize]) {
+    fn link(
+        &mut self,
+        scene: &Scene,
+        bodies: &[Body],
+        i: usize,
+        added: &[usize],
+        p: &SensorParams,
+    ) {
         let at = bodies[i].pos;
         let mut near = std::mem::take(&mut self.near);
         near.clear();
@@ -209,22 +247,34 @@ impl Radio {
             .for_each_within(at.xy(), self.range, |j| near.push(j));
         for &j in &near {
             if j != i && scene.in_radio_reach(at, bodies[j].pos, self.range) {
-                self.links[i].push(j as u32);
+                self.add_link(i, j, bodies, p);
                 if added.binary_search(&j).is_err() {
-                    self.links[j].push(i as u32);
+                    self.add_link(j, i, bodies, p);
                 }
             }
         }
         self.near = near;
     }
 
+    /// Beacon `i` hears beacon `j` from now on.
+    fn add_link(&mut self, i: usize, j: usize, bodies: &[Body], p: &SensorParams) {
+        let (at, other) = (bodies[i].pos, bodies[j].pos);
+        self.links[i].push(j as u32);
+        self.link_offsets[i].push((Offset::of(other.xy() - at.xy(), p), other.z - at.z));
+    }
+
     fn unlink(&mut self, i: usize) {
         let mut links = std::mem::take(&mut self.links[i]);
         for &j in &links {
-            self.links[j as usize].retain(|&k| k as usize != i);
+            let j = j as usize;
+            if let Some(k) = self.links[j].iter().position(|&k| k as usize == i) {
+                self.links[j].remove(k);
+                self.link_offsets[j].remove(k);
+            }
         }
         links.clear();
         self.links[i] = links;
+        self.link_offsets[i].clear();
     }
 
     /// Listens for robot `i`: robots in radio range with line of sight, each with noisy
@@ -246,16 +296,22 @@ impl Radio {
         let at = bodies[i].pos;
         let near = &mut self.near;
         let block = self.flying.block(at.xy(), self.range);
-        let cached = if attached {
-            near.extend(self.links[i].iter().map(|&j| j as usize));
-            near.len()
+        if attached {
+            // Two attached beacons never move: their offset was worked out when they linked.
+            for (&j, (offset, dz)) in self.links[i].iter().zip(&self.link_offsets[i]) {
+                self.heard.push(Heard {
+                    source: j,
+                    rel: offset.noisy(p, rng),
+                    dz: *dz,
+                    msg: msgs[j as usize],
+                });
+            }
         } else {
             self.beacons.for_each_in(block, |j| near.push(j));
-            0
-        };
+        }
         self.flying.for_each_in(block, |j| near.push(j));
-        for (k, &j) in self.near.iter().enumerate() {
-            if k >= cached && (j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range)) {
+        for &j in &self.near {
+            if j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range) {
                 continue;
             }
             let other = bodies[j].pos;

@@ -87,17 +87,26 @@ impl<A: Algorithm> Trial<A> {
         }
         let at = self.swarm.bodies[i].pos;
         let (reach, band) = (self.sensors.ir_range_m, self.m.body.height_m);
-        let mut near = Vec::new();
+        let radius = self.m.body.radius_m;
+        // A body whose centre is farther than the range plus its radius cannot cut a
+        // ray short: leaving it out changes no reading.
+        let cut = (reach + radius) * (reach + radius);
+        let mut near = std::mem::take(&mut self.ray_bodies);
+        near.clear();
         let bodies = &self.swarm.bodies;
         self.radio.near_fliers(at.xy(), reach, |j| {
-            if j != i && (bodies[j].pos.z - at.z).abs() < band {
-                near.push(bodies[j].pos.xy());
+            let c = bodies[j].pos;
+            let off = c.xy() - at.xy();
+            if j != i && (c.z - at.z).abs() < band && off.dot(off) < cut {
+                near.push(c.xy());
             }
         });
-        let radius = self.m.body.radius_m;
         let (dirs, p) = (&self.ray_dirs, &self.sensors);
-        self.scene
-            .read_rays(at.xy(), dirs, 1, &near, radius, p, &mut self.rng)
+        let out = self
+            .scene
+            .read_rays(at.xy(), dirs, 1, &near, radius, p, &mut self.rng);
+        self.ray_bodies = near;
+        out
     }
 
     /// An explorer flies, attaches or lands.

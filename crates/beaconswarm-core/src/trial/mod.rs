@@ -101,6 +101,9 @@ pub struct Trial<A: Algorithm> {
     scan_dirs: Vec<Vec2>,
     /// What each robot's controller received last (kept only for a stepped trial).
     observed: Option<Vec<Observation>>,
+    /// The bodies near the explorer whose rays are being cast (a buffer kept between
+    /// calls: `sensing.sees_robots`).
+    ray_bodies: Vec<Vec2>,
 }
 
 impl<A: Algorithm> Trial<A> {
@@ -180,6 +183,7 @@ impl<A: Algorithm> Trial<A> {
                 (0..k).map(|j| crate::control::unit_dir(j, k)).collect()
             },
             observed: None,
+            ray_bodies: Vec::new(),
             alg,
             sensors,
             m,
@@ -316,8 +320,9 @@ impl<A: Algorithm> Trial<A> {
         self.launch_due();
         self.inject_faults();
         let life = &self.swarm.life;
+        let (scene, bodies, sensors) = (&self.scene, &self.swarm.bodies, &self.sensors);
         self.radio
-            .sync_beacons(&self.scene, &self.swarm.bodies, |i| life[i] == Life::Beacon);
+            .sync_beacons(scene, bodies, sensors, |i| life[i] == Life::Beacon);
         let moving = self.swarm.bodies.iter().zip(life);
         self.radio
             .place_flying(moving.map(|(b, l)| (b.pos.xy(), l.heard() && *l != Life::Beacon)));
