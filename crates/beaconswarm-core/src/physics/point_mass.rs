@@ -28,6 +28,9 @@ pub struct PointMass {
     fixed: StaticIndex,
     near: Vec<u32>,
     wall_contact: Vec<bool>,
+    /// This step, a body touched a wall or another body: only such a body can end the
+    /// step with its centre in a wall (one that touched nothing is in a free cell).
+    moved_by_contact: Vec<bool>,
     pairs_now: Vec<(u32, u32)>,
     pairs_before: Vec<(u32, u32)>,
 }
@@ -46,6 +49,7 @@ impl PointMass {
             fixed: StaticIndex::new(width, height),
             near: Vec::new(),
             wall_contact: Vec::new(),
+            moved_by_contact: Vec::new(),
             pairs_now: Vec::new(),
             pairs_before: Vec::new(),
         }
@@ -221,6 +225,7 @@ impl Engine for PointMass {
     fn step(&mut self, map: &World, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
         let mut report = StepReport::default();
         self.wall_contact.resize(bodies.len(), false);
+        self.moved_by_contact.resize(bodies.len(), false);
         // Integration first, in a loop of its own: each body's chain (sqrt, drag,
         // velocity, position) is independent, so the CPU overlaps them.
         for (b, &force) in bodies.iter_mut().zip(forces) {
@@ -231,6 +236,7 @@ impl Engine for PointMass {
         for (i, b) in bodies.iter_mut().enumerate() {
             if b.motion != Motion::Free {
                 self.wall_contact[i] = false;
+                self.moved_by_contact[i] = false;
                 continue;
             }
             let touching = self.resolve_walls(map, b);
@@ -238,6 +244,7 @@ impl Engine for PointMass {
                 report.collisions += 1;
             }
             self.wall_contact[i] = touching;
+            self.moved_by_contact[i] = touching;
         }
         self.pairs_now.clear();
         for (i, b) in bodies.iter().enumerate() {
@@ -272,6 +279,8 @@ impl Engine for PointMass {
                 };
                 if self.resolve_pair(a, b) {
                     self.pairs_now.push((i.min(j) as u32, i.max(j) as u32));
+                    self.moved_by_contact[i] = true;
+                    self.moved_by_contact[j] = true;
                 }
             }
         }
@@ -284,8 +293,10 @@ impl Engine for PointMass {
             }
         }
         std::mem::swap(&mut self.pairs_now, &mut self.pairs_before);
-        for b in bodies.iter() {
-            if b.motion == Motion::Free && map.is_wall_at(b.pos.x, b.pos.y) {
+        // A body that touched no wall ended its wall search clear of every wall, and
+        // nothing moved it since: only the others are looked up (the same count).
+        for (b, &moved) in bodies.iter().zip(&self.moved_by_contact) {
+            if moved && b.motion == Motion::Free && map.is_wall_at(b.pos.x, b.pos.y) {
                 report.wall_violations += 1;
             }
         }
