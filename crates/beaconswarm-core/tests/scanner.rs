@@ -4,7 +4,7 @@
 //! redeploys from a dead end, and its forwards hop-counts are a shortest-path gradient.
 
 use beaconswarm_core::geom::Vec2;
-use beaconswarm_core::trial::{run_trial, BeaconState, TrialConfig, TrialResult};
+use beaconswarm_core::trial::{run_trial, BeaconState, EndReason, TrialConfig, TrialResult};
 use beaconswarm_core::world::{self, Kind, Level, Raster, SizeParams, World};
 
 const SCANNER: &str = "stirling2010_scanner";
@@ -104,6 +104,7 @@ fn at_four_directions_the_scanner_is_the_paper_bit_for_bit() {
         s.occupied_radius_m = b.occupied_radius_m;
         s.points_back_steps = 0;
         s.guide_commit = paper.model.explorer.guide_commit;
+        s.bridge_gaps = false;
         let (a, z) = (run_trial(paper), run_trial(cfg));
         let json = |r: &TrialResult| {
             let mut v = serde_json::to_value(r).unwrap();
@@ -203,4 +204,38 @@ fn hop_counts_stay_a_gradient_in_a_hall_with_a_corridor() {
         "the hall's beacons find open space"
     );
     assert_hop_counts(&r.beacons, 4.0);
+}
+
+#[test]
+fn an_explorer_bridges_a_radio_gap_that_closes_a_loop() {
+    // The paper's corridor building (medium branching, seed 1): round its loop the two
+    // chains end 4-4.5 m apart, beyond the 4 m radio range, each offering a place within
+    // 1.5 m of the other end. Counting that other end as taking the place, explorers fly
+    // round the loop for good (batteries spent, the search exhausted at 0.56); an explorer
+    // that counts only beacons its guide can hear attaches there and links the two.
+    let map = world::generate(Kind::Corridor, Level::Medium, &SizeParams::default(), 1).unwrap();
+    for seed in [1, 3, 12] {
+        let run = |bridge: bool| {
+            let mut cfg = TrialConfig::paper(map.clone(), 20, seed);
+            cfg.algorithm = SCANNER.to_string();
+            cfg.model.scanner.bridge_gaps = bridge;
+            run_trial(cfg)
+        };
+        let (on, off) = (run(true), run(false));
+        eprintln!(
+            "seed {seed}: bridged {:.3} {:?} ({} spent), not {:.3} {:?} ({} spent)",
+            on.coverage,
+            on.end_reason,
+            on.spent_landings,
+            off.coverage,
+            off.end_reason,
+            off.spent_landings
+        );
+        assert!(
+            off.coverage < 0.7 && off.spent_landings > 0,
+            "seed {seed}: without the bridge the explorers circle the loop"
+        );
+        assert_eq!(on.end_reason, EndReason::Complete, "seed {seed}");
+        assert_eq!(on.spent_landings, 0, "seed {seed}: no battery spent");
+    }
 }

@@ -267,6 +267,13 @@ section! {
         points_back_steps: usize = 1, "", "assumed (D ~ -N to 360/K at K = 16)", Any,
             "a neighbour's desired direction points back at a beacon (D ~ -N) when it is \
              within this many directions of the opposite one";
+        bridge_gaps: bool = true, "", "assumed (paper 3.1: a radio range of 4 m; \
+             explorer.place_taken_m counts every beacon)", Choice("true, false"),
+            "an explorer's place counts as taken only by a beacon that could be its guide's \
+             link (heard closer to the guide than the radio range, forwards hop-counts within \
+             one): the guide offers the place as empty, so a beacon near it is one the guide \
+             cannot hear, the other end of a radio gap, and a beacon at the place links the \
+             two (false: any beacon within explorer.place_taken_m takes it)";
     }
 }
 

@@ -58,6 +58,11 @@ pub struct ExplorerParams {
     /// A guide not heard for up to this long is kept, flown by on the last reading
     /// (s; 0 with a perfect radio: an unheard guide is out of range).
     pub guide_hold_s: f64,
+    /// A place is taken only by a beacon heard closer to the guide than this (m) and, when
+    /// finite, with a forwards hop-count within one of the guide's: another the guide cannot
+    /// hear, and a beacon at the place links the two across a radio gap
+    /// (`scanner.bridge_gaps`: the radio range; infinite: every beacon counts, the cardinal rule).
+    pub taken_within_m: f64,
 }
 
 /// An explorer's own memory.
@@ -180,7 +185,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         return ExplorerAction::Land;
     }
     let l = place(n, beacon.msg.dir, p);
-    mem.committed = !place_taken(obs.heard, beacon.source, l, p);
+    mem.committed = !place_taken(obs.heard, &beacon, n, l, p);
     mem.dir = beacon.msg.dir;
     let walls = wall_avoidance(obs, p);
     // Without giving way, an explorer held near its place for `give_way_after_s` takes
@@ -269,11 +274,24 @@ fn held_guide(
     })
 }
 
-/// Whether a beacon other than the guide is heard near the place `l` (relative, m).
-fn place_taken(heard: &[Heard], guide: u32, l: Vec2, p: &ExplorerParams) -> bool {
-    heard
-        .iter()
-        .any(|h| h.msg.beacon && h.source != guide && (h.rel - l).norm() < p.place_taken_m)
+/// Whether a beacon other than the guide (heard at `n`) is heard near the place `l`
+/// (relative, m) that could be a link of the guide: heard closer to it than
+/// `taken_within_m` and, with a finite one, sending a forwards hop-count within one of the
+/// guide's (the gradient of linked beacons; unknown, 0, counts as within). The guide offers
+/// the place as empty, so it hears no beacon that near it: one it cannot hear (beyond its
+/// radio range, or hop-counts apart) is the far end of a radio gap, which a beacon at the
+/// place links (`scanner.bridge_gaps`).
+fn place_taken(heard: &[Heard], guide: &Heard, n: Vec2, l: Vec2, p: &ExplorerParams) -> bool {
+    let g = guide.msg.fwd;
+    heard.iter().any(|h| {
+        let hops_apart =
+            p.taken_within_m.is_finite() && g > 0 && h.msg.fwd > 0 && h.msg.fwd.abs_diff(g) > 1;
+        h.msg.beacon
+            && h.source != guide.source
+            && (h.rel - l).norm() < p.place_taken_m
+            && (h.rel - n).norm() < p.taken_within_m
+            && !hops_apart
+    })
 }
 
 /// Where a new beacon holds itself while it climbs to the ceiling: its place

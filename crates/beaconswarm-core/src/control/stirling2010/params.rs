@@ -71,6 +71,7 @@ impl ExplorerParams {
             climb_station: e.climb_station,
             return_home: e.search_over == SearchOver::ReturnToBase,
             guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
+            taken_within_m: f64::INFINITY,
         }
     }
 }
@@ -97,6 +98,11 @@ impl ExplorerParams {
         ExplorerParams {
             directions: m.scanner.directions,
             guide_commit: m.scanner.guide_commit,
+            taken_within_m: if m.scanner.bridge_gaps {
+                m.radio.range_m
+            } else {
+                f64::INFINITY
+            },
             ..ExplorerParams::from_model(m)
         }
     }
