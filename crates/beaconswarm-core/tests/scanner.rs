@@ -105,6 +105,7 @@ fn at_four_directions_the_scanner_is_the_paper_bit_for_bit() {
         s.points_back_steps = 0;
         s.guide_commit = paper.model.explorer.guide_commit;
         s.bridge_gaps = false;
+        s.give_way = paper.model.explorer.give_way;
         let (a, z) = (run_trial(paper), run_trial(cfg));
         let json = |r: &TrialResult| {
             let mut v = serde_json::to_value(r).unwrap();
@@ -214,7 +215,7 @@ fn an_explorer_bridges_a_radio_gap_that_closes_a_loop() {
     // round the loop for good (batteries spent, the search exhausted at 0.56); an explorer
     // that counts only beacons its guide can hear attaches there and links the two.
     let map = world::generate(Kind::Corridor, Level::Medium, &SizeParams::default(), 1).unwrap();
-    for seed in [1, 3, 12] {
+    for seed in [3, 7, 12] {
         let run = |bridge: bool| {
             let mut cfg = TrialConfig::paper(map.clone(), 20, seed);
             cfg.algorithm = SCANNER.to_string();
@@ -237,5 +238,51 @@ fn an_explorer_bridges_a_radio_gap_that_closes_a_loop() {
         );
         assert_eq!(on.end_reason, EndReason::Complete, "seed {seed}");
         assert_eq!(on.spent_landings, 0, "seed {seed}: no battery spent");
+    }
+}
+
+#[test]
+fn explorers_giving_way_are_not_pushed_out_of_range() {
+    // The paper's corridor building (medium branching, seed 1). With every explorer
+    // avoiding every other alike, the queue behind the first explorer at a frontier pushes
+    // it past its place and out of radio range: it hears no beacon and lands, and a crowd
+    // can form (seed 5: 2,836 collisions, exhausted at 0.74). The nearer one having the way,
+    // none is lost and every trial completes.
+    let map = World::Grid(
+        world::generate(Kind::Corridor, Level::Medium, &SizeParams::default(), 1).unwrap(),
+    );
+    for seed in [1, 2, 4, 5, 8] {
+        let run = |give_way: bool| {
+            let mut cfg = TrialConfig::paper(map.clone(), 20, seed);
+            cfg.algorithm = SCANNER.to_string();
+            cfg.model.scanner.give_way = give_way;
+            run_trial(cfg)
+        };
+        let (on, off) = (run(true), run(false));
+        eprintln!(
+            "seed {seed}: giving way {:.3} {:?}, {} landed, {:.0} s lost, {} collisions; \
+             not {:.3} {:?}, {} landed, {:.0} s lost, {} collisions",
+            on.coverage,
+            on.end_reason,
+            on.landed,
+            on.flight_parts_s.lost,
+            on.collisions,
+            off.coverage,
+            off.end_reason,
+            off.landed,
+            off.flight_parts_s.lost,
+            off.collisions
+        );
+        assert!(
+            off.landed > 0 && off.flight_parts_s.lost >= 5.0,
+            "seed {seed}: without giving way explorers are lost"
+        );
+        assert_eq!(on.end_reason, EndReason::Complete, "seed {seed}");
+        assert_eq!(on.landed, 0, "seed {seed}: no explorer landed lost");
+        assert!(
+            on.collisions <= 50,
+            "seed {seed}: {} collisions",
+            on.collisions
+        );
     }
 }

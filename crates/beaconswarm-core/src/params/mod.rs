@@ -274,6 +274,12 @@ section! {
              one): the guide offers the place as empty, so a beacon near it is one the guide \
              cannot hear, the other end of a radio gap, and a beacon at the place links the \
              two (false: any beacon within explorer.place_taken_m takes it)";
+        give_way: bool = true, "", "assumed (explorer.give_way: false, the paper's; issue 9's \
+             rule)", Choice("true, false"),
+            "the scanner's explorers give way to one nearer its goal (explorer.give_way for \
+             the scanner): with every explorer avoiding every other alike, the queue behind \
+             the first explorer at a corridor's frontier pushes it past its place and out of \
+             radio range, and it lands lost, a robot the chain then lacks";
     }
 }
 

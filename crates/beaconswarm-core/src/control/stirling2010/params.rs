@@ -103,6 +103,7 @@ impl ExplorerParams {
             } else {
                 f64::INFINITY
             },
+            give_way: m.scanner.give_way,
             ..ExplorerParams::from_model(m)
         }
     }
