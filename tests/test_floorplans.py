@@ -227,3 +227,23 @@ def test_audit_refuses_a_plan_in_one_line(cli):
     done = cli("audit", "--map", str(MAPS / "office.yaml"), "--base", "18,7.2")
     assert done.returncode == 2 and "3 m cells only" in done.stderr
     assert len(done.stderr.strip().splitlines()) == 1
+
+
+def test_the_scanner_bridges_the_pillared_halls_radio_gaps():
+    """In the pillared hall two beacons end up just beyond radio range of each other (4.2-4.4
+    m), each offering a place about 1.4 m from the other. Without the bridge
+    (`scanner.bridge_gaps = false`) an explorer flies between the two until its battery is
+    spent; with it, its averaged reading of the far one says the guide cannot hear it, and
+    it attaches there (docs/model.md, "Scanner beacons")."""
+    from beaconswarm.study.runner import plan, trial_config
+
+    study = load_study(REPO / "experiments" / "floorplans.toml", trials_override=23)
+    specs = [s for s in plan(study)
+             if s.condition.group == "hall-pillars-scanner" and s.index in (13, 16, 22)]
+    assert len(specs) == 3
+    on = [trial_config(s) for s in specs]
+    off = [{**c, "model": {**c.get("model", {}), "scanner": {"bridge_gaps": False}}} for c in on]
+    results = core.run_trials(on + off)
+    bridged, unbridged = results[:3], results[3:]
+    assert all(r["spent_landings"] > 0 for r in unbridged), [r["spent_landings"] for r in unbridged]
+    assert all(r["spent_landings"] == 0 and r["sim_time_s"] < 600 for r in bridged)

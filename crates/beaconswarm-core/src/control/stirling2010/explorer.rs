@@ -83,6 +83,12 @@ pub struct ExplorerMemory {
     unheard_s: f64,
     /// Seconds the explorer has held near its place without attaching.
     held_s: f64,
+    /// The beacon nearest the place other than the guide, and the guide, whose offset
+    /// (the other minus the guide, in the compass frame: two beacons that do not move)
+    /// the explorer averages, and the sum and count of its readings (`scanner.bridge_gaps`).
+    other: (u32, u32),
+    other_sum: Vec2,
+    other_n: u32,
 }
 
 impl Default for ExplorerMemory {
@@ -97,6 +103,9 @@ impl Default for ExplorerMemory {
             guide_msg: Message::default(),
             unheard_s: 0.0,
             held_s: 0.0,
+            other: (u32::MAX, u32::MAX),
+            other_sum: Vec2::default(),
+            other_n: 0,
         }
     }
 }
@@ -185,7 +194,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         return ExplorerAction::Land;
     }
     let l = place(n, beacon.msg.dir, p);
-    mem.committed = !place_taken(obs.heard, &beacon, n, l, p);
+    mem.committed = !place_taken(mem, obs.heard, &beacon, l, p);
     mem.dir = beacon.msg.dir;
     let walls = wall_avoidance(obs, p);
     // Without giving way, an explorer held near its place for `give_way_after_s` takes
@@ -274,24 +283,48 @@ fn held_guide(
     })
 }
 
-/// Whether a beacon other than the guide (heard at `n`) is heard near the place `l`
-/// (relative, m) that could be a link of the guide: heard closer to it than
-/// `taken_within_m` and, with a finite one, sending a forwards hop-count within one of the
-/// guide's (the gradient of linked beacons; unknown, 0, counts as within). The guide offers
-/// the place as empty, so it hears no beacon that near it: one it cannot hear (beyond its
-/// radio range, or hop-counts apart) is the far end of a radio gap, which a beacon at the
-/// place links (`scanner.bridge_gaps`).
-fn place_taken(heard: &[Heard], guide: &Heard, n: Vec2, l: Vec2, p: &ExplorerParams) -> bool {
-    let g = guide.msg.fwd;
-    heard.iter().any(|h| {
-        let hops_apart =
-            p.taken_within_m.is_finite() && g > 0 && h.msg.fwd > 0 && h.msg.fwd.abs_diff(g) > 1;
-        h.msg.beacon
-            && h.source != guide.source
-            && (h.rel - l).norm() < p.place_taken_m
-            && (h.rel - n).norm() < p.taken_within_m
-            && !hops_apart
-    })
+/// Whether a beacon other than the guide is heard near the place `l` (relative, m).
+/// With `scanner.bridge_gaps` (a finite `taken_within_m`) only the one nearest the place
+/// counts, and only if it could be a link of the guide: its averaged offset from the guide
+/// shorter than `taken_within_m` and its forwards hop-count within one of the guide's (the
+/// gradient of linked beacons; unknown, 0, counts as within). The guide offers the place as
+/// empty, so it hears no beacon that near it: one it cannot hear (beyond its radio range,
+/// or hop-counts apart) is the far end of a radio gap, which a beacon at the place links.
+/// The offset is averaged over the readings since that pair was first heard: the two
+/// beacons do not move, and one reading's range noise near the radio range must not flip
+/// the verdict.
+fn place_taken(
+    mem: &mut ExplorerMemory,
+    heard: &[Heard],
+    guide: &Heard,
+    l: Vec2,
+    p: &ExplorerParams,
+) -> bool {
+    let near = |h: &&Heard| {
+        h.msg.beacon && h.source != guide.source && (h.rel - l).norm() < p.place_taken_m
+    };
+    if !p.taken_within_m.is_finite() {
+        return heard.iter().any(|h| near(&h));
+    }
+    let Some(other) = heard
+        .iter()
+        .filter(near)
+        .min_by(|a, b| (a.rel - l).norm().total_cmp(&(b.rel - l).norm()))
+    else {
+        mem.other = (u32::MAX, u32::MAX);
+        return false;
+    };
+    if mem.other != (other.source, guide.source) {
+        mem.other = (other.source, guide.source);
+        mem.other_sum = Vec2::default();
+        mem.other_n = 0;
+    }
+    mem.other_sum += other.rel - guide.rel;
+    mem.other_n += 1;
+    let apart = (mem.other_sum * (1.0 / f64::from(mem.other_n))).norm();
+    let (g, o) = (guide.msg.fwd, other.msg.fwd);
+    let hops_apart = g > 0 && o > 0 && o.abs_diff(g) > 1;
+    apart < p.taken_within_m && !hops_apart
 }
 
 /// Where a new beacon holds itself while it climbs to the ceiling: its place
