@@ -270,8 +270,8 @@ section! {
         bridge_gaps: bool = true, "", "assumed (paper 3.1: a radio range of 4 m; \
              explorer.place_taken_m counts every beacon)", Choice("true, false"),
             "an explorer's place counts as taken only by a beacon that could be its guide's \
-             link (heard closer to the guide than the radio range, forwards hop-counts within \
-             one): the guide offers the place as empty, so a beacon near it is one the guide \
+             link (its offset from the guide, averaged over the explorer's readings, shorter \
+             than the radio range; forwards hop-counts within one): the guide offers the place as empty, so a beacon near it is one the guide \
              cannot hear, the other end of a radio gap, and a beacon at the place links the \
              two (false: any beacon within explorer.place_taken_m takes it)";
         give_way: bool = true, "", "assumed (explorer.give_way: false, the paper's; issue 9's \
