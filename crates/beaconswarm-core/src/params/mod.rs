@@ -270,6 +270,19 @@ section! {
         points_back_steps: usize = 1, "", "assumed (D ~ -N to 360/K at K = 16)", Any,
             "a neighbour's desired direction points back at a beacon (D ~ -N) when it is \
              within this many directions of the opposite one";
+        bridge_gaps: bool = true, "", "assumed (paper 3.1: a radio range of 4 m; \
+             explorer.place_taken_m counts every beacon)", Choice("true, false"),
+            "an explorer's place counts as taken only by a beacon that could be its guide's \
+             link (its offset from the guide, averaged over the explorer's readings, shorter \
+             than the radio range; forwards hop-counts within one): the guide offers the place as empty, so a beacon near it is one the guide \
+             cannot hear, the other end of a radio gap, and a beacon at the place links the \
+             two (false: any beacon within explorer.place_taken_m takes it)";
+        give_way: bool = true, "", "assumed (explorer.give_way: false, the paper's; issue 9's \
+             rule)", Choice("true, false"),
+            "the scanner's explorers give way to one nearer its goal (explorer.give_way for \
+             the scanner): with every explorer avoiding every other alike, the queue behind \
+             the first explorer at a corridor's frontier pushes it past its place and out of \
+             radio range, and it lands lost, a robot the chain then lacks";
     }
 }
 
