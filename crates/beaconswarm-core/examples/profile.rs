@@ -1,6 +1,6 @@
 //! Workloads for profilers (perf, callgrind) and quick timings.
 //! Usage: profile trials [corridor|open|mixed] [count]
-//!        profile flying [robots] [simulated s] [room]   (the benchmark workload: a sized building, or the 60 m room)
+//!        profile flying [robots] [simulated s] [room] [fair]   (the benchmark workload: a sized building, or the 60 m room; fair: 24 robot-seeing rays)
 //!        profile stats [corridor|open|mixed] [count]   (means and standard errors, seeds 1000...)
 
 use beaconswarm_core::trial::{run_trial, TrialConfig, TrialResult};
@@ -34,7 +34,7 @@ fn room() -> world::GridMap {
     world::parse_map(&text).unwrap()
 }
 
-fn all_flying(robots: usize, sim_s: f64, in_room: bool) {
+fn all_flying(robots: usize, sim_s: f64, in_room: bool, fair: bool) {
     let size = SizeParams {
         rooms: (robots / 50).max(2),
         mixed_corridor_cells: 2 * robots,
@@ -47,6 +47,11 @@ fn all_flying(robots: usize, sim_s: f64, in_room: bool) {
     };
     let mut cfg = TrialConfig::paper(map, robots, 1);
     cfg.model.launch.policy = beaconswarm_core::params::LaunchPolicy::BenchScatter;
+    if fair {
+        // The bench's fair workload: ARGoS's eye-bot ring of 24 rays that see robots.
+        cfg.model.sensing.sees_robots = true;
+        cfg.model.sensing.rays_per_sensor = 3;
+    }
     cfg.time_cap_s = sim_s;
     let start = Instant::now();
     let r = run_trial(cfg);
@@ -109,6 +114,7 @@ fn main() {
             arg(2, "200").parse().unwrap(),
             arg(3, "120").parse().unwrap(),
             arg(4, "") == "room",
+            arg(5, "") == "fair",
         ),
         _ => paper_trials(
             Kind::parse(&arg(2, "mixed")).expect("a building kind"),
