@@ -43,10 +43,11 @@ def test_run_says_when_and_why_each_robot_took_off(cli):
     assert "launches: 10 take-offs by density (k = 1)" in text
 
 
+@pytest.mark.parametrize("crowd_k", [0, 4])  # 4: the adaptive study's crowd hold
 @pytest.mark.parametrize("policy", POLICIES)
-def test_cue_policies_give_the_same_bits_on_any_number_of_threads(policy):
+def test_cue_policies_give_the_same_bits_on_any_number_of_threads(policy, crowd_k):
     configs = [{"map": core.generate_map(kind, seed), "robots": 10, "seed": seed,
-                "model": {"launch": {"policy": policy, f"{policy}_k": 2},
+                "model": {"launch": {"policy": policy, f"{policy}_k": 2, "crowd_k": crowd_k},
                           "beacon": {"detach_cue": "quiet"}}}
                for kind in ("corridor", "open", "mixed") for seed in (1, 2)]
     one = core.run_trials(configs, threads=1)
