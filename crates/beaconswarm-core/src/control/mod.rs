@@ -49,6 +49,29 @@ pub fn unit_dir(d: usize, k: usize) -> Vec2 {
     if (4 * d).is_multiple_of(k) {
         return dir_vec((4 * d / k) as Dir);
     }
+    match UNIT_DIRS.get_or_init(unit_dir_tables).get(k) {
+        Some(table) => table[d],
+        None => unit_dir_computed(d, k),
+    }
+}
+
+/// How many directions [`unit_dir`] keeps tables for (the scanner's K and twice it).
+const UNIT_DIR_TABLES: usize = 65;
+
+/// Each k's unit vectors, worked out once: a beacon's step asks for its 2K ray
+/// directions many times over, and each would be a sine and a cosine.
+static UNIT_DIRS: std::sync::OnceLock<Vec<Vec<Vec2>>> = std::sync::OnceLock::new();
+
+fn unit_dir_tables() -> Vec<Vec<Vec2>> {
+    (0..UNIT_DIR_TABLES)
+        .map(|k| (0..k).map(|d| unit_dir_computed(d, k)).collect())
+        .collect()
+}
+
+fn unit_dir_computed(d: usize, k: usize) -> Vec2 {
+    if (4 * d).is_multiple_of(k) {
+        return dir_vec((4 * d / k) as Dir);
+    }
     let a = std::f64::consts::TAU * d as f64 / k as f64;
     Vec2::new(a.sin(), -a.cos())
 }

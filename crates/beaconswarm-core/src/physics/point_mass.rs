@@ -23,7 +23,6 @@ pub struct PointMass {
     /// Free bodies, by where they were at the last build.
     grid: SpatialGrid,
     built_at: Vec<Vec2>,
-    built_free: Vec<bool>,
     /// Fixed bodies, updated only when one is fixed or freed.
     fixed: StaticIndex,
     near: Vec<u32>,
@@ -33,6 +32,11 @@ pub struct PointMass {
     moved_by_contact: Vec<bool>,
     pairs_now: Vec<(u32, u32)>,
     pairs_before: Vec<(u32, u32)>,
+    /// This step's free bodies, in index order (motion changes only between steps):
+    /// the loops below visit them, not the beacons and robots on the ground.
+    free: Vec<u32>,
+    /// The free bodies at the grid's last build.
+    built_free: Vec<u32>,
 }
 
 impl PointMass {
@@ -45,13 +49,14 @@ impl PointMass {
             params,
             grid: SpatialGrid::new(width, height),
             built_at: Vec::new(),
-            built_free: Vec::new(),
             fixed: StaticIndex::new(width, height),
             near: Vec::new(),
             wall_contact: Vec::new(),
             moved_by_contact: Vec::new(),
             pairs_now: Vec::new(),
             pairs_before: Vec::new(),
+            free: Vec::new(),
+            built_free: Vec::new(),
         }
     }
 
@@ -155,91 +160,95 @@ impl PointMass {
     fn refresh_grid(&mut self, bodies: &[Body]) {
         let half = CONTACT_MARGIN_M / 2.0;
         let stale = self.built_at.len() != bodies.len()
-            || bodies.iter().zip(&self.built_at).zip(&self.built_free).any(
-                |((b, &at), &was_free)| {
-                    let free = b.motion == Motion::Free;
-                    free != was_free || (free && (b.pos.xy() - at).norm() > half)
-                },
-            );
+            || self.built_free != self.free
+            || self.free.iter().any(|&i| {
+                let i = i as usize;
+                (bodies[i].pos.xy() - self.built_at[i]).norm() > half
+            });
         if !stale {
             return;
         }
         self.built_at.clear();
         self.built_at.extend(bodies.iter().map(|b| b.pos.xy()));
-        self.built_free.clear();
-        self.built_free
-            .extend(bodies.iter().map(|b| b.motion == Motion::Free));
-        let free = &self.built_free;
-        self.grid
-            .rebuild(self.built_at.iter().zip(free).map(|(&p, &f)| (p, f)));
+        self.built_free.clone_from(&self.free);
+        self.grid.rebuild(
+            self.built_at
+                .iter()
+                .zip(bodies)
+                .map(|(&p, b)| (p, b.motion == Motion::Free)),
+        );
     }
+}
 
-    /// Separates two overlapping bodies and exchanges momentum along the normal.
-    fn resolve_pair(&self, a: &mut Body, b: &mut Body) -> bool {
-        let p = &self.params;
-        if (a.pos.z - b.pos.z).abs() >= p.height_m {
-            return false;
-        }
-        let d = a.pos.xy() - b.pos.xy();
-        let dist = d.norm();
-        let min = 2.0 * p.radius_m;
-        if dist >= min {
-            return false;
-        }
-        let n = if dist > 1e-9 {
-            d * (1.0 / dist)
-        } else {
-            Vec2::new(1.0, 0.0)
-        };
-        let inv = |m: Motion| {
-            if m == Motion::Free {
-                1.0 / p.mass_kg
-            } else {
-                0.0
-            }
-        };
-        let (inv_a, inv_b) = (inv(a.motion), inv(b.motion));
-        let total = inv_a + inv_b;
-        if total == 0.0 {
-            return true;
-        }
-        let overlap = min - dist;
-        let (wa, wb) = (inv_a / total, inv_b / total);
-        a.pos.x += n.x * overlap * wa;
-        a.pos.y += n.y * overlap * wa;
-        b.pos.x -= n.x * overlap * wb;
-        b.pos.y -= n.y * overlap * wb;
-        let rel = (a.vel.x - b.vel.x) * n.x + (a.vel.y - b.vel.y) * n.y;
-        if rel < 0.0 {
-            let impulse = -(1.0 + p.restitution) * rel / total;
-            a.vel.x += impulse * inv_a * n.x;
-            a.vel.y += impulse * inv_a * n.y;
-            b.vel.x -= impulse * inv_b * n.x;
-            b.vel.y -= impulse * inv_b * n.y;
-        }
-        true
+/// Separates two overlapping bodies and exchanges momentum along the normal.
+fn resolve_pair(p: &BodyParams, a: &mut Body, b: &mut Body) -> bool {
+    if (a.pos.z - b.pos.z).abs() >= p.height_m {
+        return false;
     }
+    let d = a.pos.xy() - b.pos.xy();
+    let dist = d.norm();
+    let min = 2.0 * p.radius_m;
+    if dist >= min {
+        return false;
+    }
+    let n = if dist > 1e-9 {
+        d * (1.0 / dist)
+    } else {
+        Vec2::new(1.0, 0.0)
+    };
+    let inv = |m: Motion| {
+        if m == Motion::Free {
+            1.0 / p.mass_kg
+        } else {
+            0.0
+        }
+    };
+    let (inv_a, inv_b) = (inv(a.motion), inv(b.motion));
+    let total = inv_a + inv_b;
+    if total == 0.0 {
+        return true;
+    }
+    let overlap = min - dist;
+    let (wa, wb) = (inv_a / total, inv_b / total);
+    a.pos.x += n.x * overlap * wa;
+    a.pos.y += n.y * overlap * wa;
+    b.pos.x -= n.x * overlap * wb;
+    b.pos.y -= n.y * overlap * wb;
+    let rel = (a.vel.x - b.vel.x) * n.x + (a.vel.y - b.vel.y) * n.y;
+    if rel < 0.0 {
+        let impulse = -(1.0 + p.restitution) * rel / total;
+        a.vel.x += impulse * inv_a * n.x;
+        a.vel.y += impulse * inv_a * n.y;
+        b.vel.x -= impulse * inv_b * n.x;
+        b.vel.y -= impulse * inv_b * n.y;
+    }
+    true
 }
 
 impl Engine for PointMass {
     fn step(&mut self, map: &World, bodies: &mut [Body], forces: &[Vec3], dt: f64) -> StepReport {
         let mut report = StepReport::default();
         self.wall_contact.resize(bodies.len(), false);
+        self.moved_by_contact.clear();
         self.moved_by_contact.resize(bodies.len(), false);
+        self.free.clear();
+        for (i, b) in bodies.iter().enumerate() {
+            match b.motion {
+                Motion::Free => self.free.push(i as u32),
+                _ => self.wall_contact[i] = false,
+            }
+            self.fixed.set(i, b.motion == Motion::Fixed);
+        }
+        let free = std::mem::take(&mut self.free);
         // Integration first, in a loop of its own: each body's chain (sqrt, drag,
         // velocity, position) is independent, so the CPU overlaps them.
-        for (b, &force) in bodies.iter_mut().zip(forces) {
-            if b.motion == Motion::Free {
-                self.integrate(b, force, dt);
-            }
+        for &i in &free {
+            let i = i as usize;
+            self.integrate(&mut bodies[i], forces[i], dt);
         }
-        for (i, b) in bodies.iter_mut().enumerate() {
-            if b.motion != Motion::Free {
-                self.wall_contact[i] = false;
-                self.moved_by_contact[i] = false;
-                continue;
-            }
-            let touching = self.resolve_walls(map, b);
+        for &i in &free {
+            let i = i as usize;
+            let touching = self.resolve_walls(map, &mut bodies[i]);
             if touching && !self.wall_contact[i] {
                 report.collisions += 1;
             }
@@ -247,18 +256,14 @@ impl Engine for PointMass {
             self.moved_by_contact[i] = touching;
         }
         self.pairs_now.clear();
-        for (i, b) in bodies.iter().enumerate() {
-            self.fixed.set(i, b.motion == Motion::Fixed);
-        }
         self.fixed.refresh(|i| bodies[i].pos.xy());
+        self.free = free;
         self.refresh_grid(bodies);
         // Contacts are at 2r; the margin covers moves since the grid's build.
         let reach = 2.0 * self.params.radius_m + CONTACT_MARGIN_M;
         let mut near = std::mem::take(&mut self.near);
-        for i in 0..bodies.len() {
-            if bodies[i].motion != Motion::Free {
-                continue;
-            }
+        for &i in &self.free {
+            let i = i as usize;
             let at = bodies[i].pos.xy();
             near.clear();
             self.fixed
@@ -277,7 +282,7 @@ impl Engine for PointMass {
                     let (lo, hi) = bodies.split_at_mut(i);
                     (&mut hi[0], &mut lo[j])
                 };
-                if self.resolve_pair(a, b) {
+                if resolve_pair(&self.params, a, b) {
                     self.pairs_now.push((i.min(j) as u32, i.max(j) as u32));
                     self.moved_by_contact[i] = true;
                     self.moved_by_contact[j] = true;
@@ -295,8 +300,9 @@ impl Engine for PointMass {
         std::mem::swap(&mut self.pairs_now, &mut self.pairs_before);
         // A body that touched no wall ended its wall search clear of every wall, and
         // nothing moved it since: only the others are looked up (the same count).
-        for (b, &moved) in bodies.iter().zip(&self.moved_by_contact) {
-            if moved && b.motion == Motion::Free && map.is_wall_at(b.pos.x, b.pos.y) {
+        for &i in &self.free {
+            let b = &bodies[i as usize];
+            if self.moved_by_contact[i as usize] && map.is_wall_at(b.pos.x, b.pos.y) {
                 report.wall_violations += 1;
             }
         }

@@ -15,9 +15,21 @@ pub const CELL_M: f64 = 3.0;
 pub fn cell_of(m: f64) -> i64 {
     // A product, not a quotient (a division's latency is ~4 products'): exact on
     // multiples of CELL_M, at most one ulp off elsewhere.
-    let q = m * (1.0 / CELL_M);
-    let t = q as i64;
-    t - i64::from((t as f64) > q)
+    floor_to_int(m * (1.0 / CELL_M))
+}
+
+/// 1.5 x 2^52: adding it to a number of magnitude below 2^51 rounds that number to
+/// the nearest integer, which then stands in the sum's low mantissa bits.
+const ROUNDER: f64 = 6_755_399_441_055_744.0;
+
+/// floor(q) for |q| < 2^51 (coordinates in cells: always), without a float-to-integer
+/// conversion: `q as i64` saturates and checks NaN, and this runs at every cell look-up.
+/// Beyond that range (or NaN) the result is some cell far outside any building: a wall.
+#[inline]
+pub fn floor_to_int(q: f64) -> i64 {
+    let sum = q + ROUNDER;
+    let nearest = sum.to_bits() as i64 - ROUNDER.to_bits() as i64;
+    nearest - i64::from(sum - ROUNDER > q)
 }
 
 /// One cell of the building.
@@ -266,4 +278,45 @@ pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
         return map.is_free(ca.0, ca.1);
     }
     ray_to_wall(map, a, d * (1.0 / len), len) >= len
+}
+
+#[cfg(test)]
+mod floor_tests {
+    use super::*;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn floor_to_int_is_floor_on_every_coordinate_a_building_has() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let edges = [
+            0.0,
+            -0.0,
+            0.5,
+            -0.5,
+            1.5,
+            -1.5,
+            2.5,
+            1.0 - 1e-16,
+            -1e-300,
+            3.0,
+            -3.0,
+        ];
+        let near_integers = (-1000..1000).flat_map(|i| {
+            let x = f64::from(i);
+            [
+                x,
+                x.next_up(),
+                x.next_down(),
+                x + 0.5,
+                (x + 0.5).next_down(),
+            ]
+        });
+        let random = (0..100_000).map(|_| rng.gen_range(-1e6..1e6));
+        for q in edges.into_iter().chain(near_integers).chain(random) {
+            assert_eq!(floor_to_int(q), q.floor() as i64, "floor of {q:e}");
+        }
+        assert_eq!(cell_of(-0.01), -1);
+        assert_eq!(cell_of(5.99), 1);
+        assert_eq!(cell_of(6.0), 2);
+    }
 }

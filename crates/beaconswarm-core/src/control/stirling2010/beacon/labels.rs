@@ -54,6 +54,20 @@ pub(super) struct NeighbourTrack {
     slots: Vec<(u32, Vec2, u16)>,
     spare: Vec<(u32, Vec2, u16)>,
     cap: usize,
+    /// This step's beacons heard, in the order heard, as the labels read them
+    /// (worked out once a step: each is looked at for every direction).
+    seen: Vec<Seen>,
+}
+
+/// A beacon heard this step: its averaged relative position (its reading if it is
+/// not tracked), that position's length, and how many readings the average holds.
+#[derive(Clone, Copy, Debug)]
+struct Seen {
+    source: u32,
+    rel: Vec2,
+    len: f64,
+    readings: u16,
+    msg: Message,
 }
 
 impl NeighbourTrack {
@@ -63,47 +77,48 @@ impl NeighbourTrack {
             slots: Vec::with_capacity(cap),
             spare: Vec::with_capacity(cap),
             cap,
+            seen: Vec::new(),
         }
     }
 
-    /// Adds this step's readings of the beacons heard; forgets those no longer heard.
+    /// Adds this step's readings of the beacons heard (the first `cap`); forgets those
+    /// no longer heard; and lists every beacon heard as [`Seen`].
     fn update(&mut self, heard: &[Heard]) {
         std::mem::swap(&mut self.slots, &mut self.spare);
         self.slots.clear();
+        self.seen.clear();
         for h in heard.iter().filter(|h| h.msg.beacon) {
-            if self.slots.len() == self.cap {
-                break;
-            }
-            let (mean, n) = match find(&self.spare, h.source) {
-                Some((mean, n)) => (
-                    mean + (h.rel - mean) * (1.0 / f64::from(n + 1)),
-                    (n + 1).min(TRACK_MAX_N),
-                ),
-                None => (h.rel, 1),
+            let (rel, readings) = if self.slots.len() == self.cap {
+                (h.rel, 0) // beyond the cap: not tracked
+            } else {
+                let (mean, n) = match find(&self.spare, h.source) {
+                    Some((mean, n)) => (
+                        mean + (h.rel - mean) * (1.0 / f64::from(n + 1)),
+                        (n + 1).min(TRACK_MAX_N),
+                    ),
+                    None => (h.rel, 1),
+                };
+                self.slots.push((h.source, mean, n));
+                (mean, n)
             };
-            self.slots.push((h.source, mean, n));
+            self.seen.push(Seen {
+                source: h.source,
+                rel,
+                len: rel.norm(),
+                readings,
+                msg: h.msg,
+            });
         }
     }
 
     fn find(&self, source: u32) -> Option<(Vec2, u16)> {
         find(&self.slots, source)
     }
-
-    /// How many readings of `h` the average holds (0 if it is not tracked).
-    fn readings(&self, h: &Heard) -> u16 {
-        self.find(h.source).map_or(0, |(_, n)| n)
-    }
-
-    /// The averaged relative position of `h` (its reading if it is not tracked).
-    fn rel(&self, h: &Heard) -> Vec2 {
-        self.find(h.source).map_or(h.rel, |(mean, _)| mean)
-    }
 }
 
-/// Whether `h` is heard within the angle whose cosine is `cos_limit` of direction `d`
-/// of `k` (a dot product: no atan2 per neighbour and direction).
-fn within(rel: Vec2, d: usize, k: usize, cos_limit: f64) -> bool {
-    let len = rel.norm();
+/// Whether `rel` (of length `len`) lies within the angle whose cosine is `cos_limit` of
+/// direction `d` of `k` (a dot product: no atan2 per neighbour and direction).
+fn within(rel: Vec2, len: f64, d: usize, k: usize, cos_limit: f64) -> bool {
     if len == 0.0 {
         return d == k / 2; // a zero vector's bearing is pi: South
     }
@@ -126,9 +141,8 @@ pub fn label_directions<const K: usize>(
     let (strict, keep, sure) = (p.sector_half_width_cos, p.sector_keep_cos, p.link_sure_cos);
     mem.track.update(obs.heard);
     let track = std::mem::take(&mut mem.track);
-    let rel = |h: &Heard| track.rel(h);
-    let beacons = || obs.heard.iter().filter(|h| h.msg.beacon);
-    let link = |h: &Heard| {
+    let beacons = &track.seen;
+    let link = |h: &Seen| {
         Label::Beacon(Link {
             source: h.source,
             msg: h.msg,
@@ -137,7 +151,10 @@ pub fn label_directions<const K: usize>(
     let mut lost = None;
     for (d, label) in labels.iter_mut().enumerate() {
         let source = mem.links[d];
-        if let Some(h) = beacons().find(|h| h.source == source && within(rel(h), d, K, keep)) {
+        if let Some(h) = beacons
+            .iter()
+            .find(|h| h.source == source && within(h.rel, h.len, d, K, keep))
+        {
             *label = link(h);
             mem.silent_s[d] = 0.0;
             mem.linked_s[d] += if obs.attached { obs.dt } else { 0.0 };
@@ -163,17 +180,19 @@ pub fn label_directions<const K: usize>(
         if labels[d] != Label::Empty {
             continue;
         }
-        let taken = |h: &Heard| {
+        let taken = |h: &Seen| {
             labels
                 .iter()
                 .any(|l| matches!(l, Label::Beacon(k) if k.source == h.source))
         };
-        let settled = |h: &Heard| track.readings(h) >= p.link_min_readings;
-        let accepted =
-            |h: &Heard| within(rel(h), d, K, strict) && (settled(h) || within(rel(h), d, K, sure));
-        let nearest = beacons()
+        let settled = |h: &Seen| h.readings >= p.link_min_readings;
+        let accepted = |h: &Seen| {
+            within(h.rel, h.len, d, K, strict) && (settled(h) || within(h.rel, h.len, d, K, sure))
+        };
+        let nearest = beacons
+            .iter()
             .filter(|h| !taken(h) && accepted(h))
-            .min_by(|a, b| rel(a).norm().total_cmp(&rel(b).norm()));
+            .min_by(|a, b| a.len.total_cmp(&b.len));
         if let Some(h) = nearest {
             labels[d] = link(h);
         }
@@ -197,7 +216,9 @@ pub fn label_directions<const K: usize>(
         if *label == Label::Empty && obs.scan[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
         } else if *label == Label::Empty
-            && beacons().any(|h| (rel(h) - spot).norm() < p.occupied_radius_m)
+            && beacons
+                .iter()
+                .any(|h| (h.rel - spot).norm() < p.occupied_radius_m)
         {
             *label = Label::Occupied;
         }
