@@ -10,6 +10,20 @@ use crate::world::{cell_of, GridMap, Raster, World, CELL_M};
 /// bodies is rebuilt only once one has moved half of this since the last build.
 const CONTACT_MARGIN_M: f64 = 0.5;
 
+/// A free body with no other body within 2r + the margin + this across (at the grid's
+/// last build) or within `ALONE_DZ_M` in height is alone: until the grid's next build
+/// each free body stays within half the margin of where it was built, so the two stay
+/// more than 2r plus this (a contact's push is a few centimetres) apart, and its
+/// contact search is skipped. The search would find nothing: the same result, for less.
+const ALONE_PUSH_M: f64 = 0.5;
+
+/// Height differences at least the body height plus this are no contact while neither
+/// body climbs more than `ALONE_CLIMB_M` (contacts move bodies across, not up).
+const ALONE_DZ_M: f64 = 2.0 * ALONE_CLIMB_M;
+
+/// The climb of a free body after which who is alone is worked out again (m).
+const ALONE_CLIMB_M: f64 = 0.25;
+
 /// Pushes out of a raster's walls per body and step at most (a concave corner takes two).
 const MAX_PIXEL_PUSHES: usize = 3;
 
@@ -37,6 +51,11 @@ pub struct PointMass {
     free: Vec<u32>,
     /// The free bodies at the grid's last build.
     built_free: Vec<u32>,
+    /// Per body: a free body with no other near (`ALONE_PUSH_M`; worked out at each
+    /// build of the grid, each change of the fixed set and each climb).
+    alone: Vec<bool>,
+    /// Each body's height when `alone` was worked out.
+    alone_z: Vec<f64>,
 }
 
 impl PointMass {
@@ -57,6 +76,8 @@ impl PointMass {
             pairs_before: Vec::new(),
             free: Vec::new(),
             built_free: Vec::new(),
+            alone: Vec::new(),
+            alone_z: Vec::new(),
         }
     }
 
@@ -157,7 +178,7 @@ impl PointMass {
 
     /// Rebuilds the free bodies' grid if the free set changed or one of them moved
     /// more than half the margin since the last build: then no contact is missed.
-    fn refresh_grid(&mut self, bodies: &[Body]) {
+    fn refresh_grid(&mut self, bodies: &[Body]) -> bool {
         let half = CONTACT_MARGIN_M / 2.0;
         let stale = self.built_at.len() != bodies.len()
             || self.built_free != self.free
@@ -166,7 +187,7 @@ impl PointMass {
                 (bodies[i].pos.xy() - self.built_at[i]).norm() > half
             });
         if !stale {
-            return;
+            return false;
         }
         self.built_at.clear();
         self.built_at.extend(bodies.iter().map(|b| b.pos.xy()));
@@ -177,6 +198,51 @@ impl PointMass {
                 .zip(bodies)
                 .map(|(&p, b)| (p, b.motion == Motion::Free)),
         );
+        true
+    }
+
+    /// How far across another body must be for a free body to be alone (m).
+    fn alone_m(&self) -> f64 {
+        2.0 * self.params.radius_m + CONTACT_MARGIN_M + ALONE_PUSH_M
+    }
+
+    /// Marks each free body alone or not (`alone_m`, `ALONE_DZ_M`), from the grid's
+    /// built positions, the fixed bodies' places and everyone's height now.
+    fn find_alone(&mut self, bodies: &[Body]) {
+        self.alone.clear();
+        self.alone.resize(bodies.len(), false);
+        self.alone_z.clear();
+        self.alone_z.extend(bodies.iter().map(|b| b.pos.z));
+        let reach = self.alone_m();
+        let limit2 = reach * reach;
+        let tall = self.params.height_m + ALONE_DZ_M;
+        for &i in &self.free {
+            let i = i as usize;
+            let (at, z) = (self.built_at[i], bodies[i].pos.z);
+            let mut alone = true;
+            let mut check = |q: Vec2, qz: f64| {
+                let d = q - at;
+                alone &= d.x * d.x + d.y * d.y >= limit2 || (qz - z).abs() >= tall;
+            };
+            self.fixed
+                .for_each_within(at, reach, |j| check(bodies[j].pos.xy(), bodies[j].pos.z));
+            let built = &self.built_at;
+            self.grid.for_each_within(at, reach, |j| {
+                if j != i {
+                    check(built[j], bodies[j].pos.z);
+                }
+            });
+            self.alone[i] = alone;
+        }
+    }
+
+    /// Whether a free body climbed or sank more than `ALONE_CLIMB_M` since `alone` was
+    /// worked out.
+    fn climbed(&self, bodies: &[Body]) -> bool {
+        self.free.iter().any(|&i| {
+            let i = i as usize;
+            (bodies[i].pos.z - self.alone_z[i]).abs() > ALONE_CLIMB_M
+        })
     }
 }
 
@@ -232,12 +298,13 @@ impl Engine for PointMass {
         self.moved_by_contact.clear();
         self.moved_by_contact.resize(bodies.len(), false);
         self.free.clear();
+        let mut fixed_changed = false;
         for (i, b) in bodies.iter().enumerate() {
             match b.motion {
                 Motion::Free => self.free.push(i as u32),
                 _ => self.wall_contact[i] = false,
             }
-            self.fixed.set(i, b.motion == Motion::Fixed);
+            fixed_changed |= self.fixed.set(i, b.motion == Motion::Fixed);
         }
         let free = std::mem::take(&mut self.free);
         // Integration first, in a loop of its own: each body's chain (sqrt, drag,
@@ -258,12 +325,17 @@ impl Engine for PointMass {
         self.pairs_now.clear();
         self.fixed.refresh(|i| bodies[i].pos.xy());
         self.free = free;
-        self.refresh_grid(bodies);
+        if self.refresh_grid(bodies) || fixed_changed || self.climbed(bodies) {
+            self.find_alone(bodies);
+        }
         // Contacts are at 2r; the margin covers moves since the grid's build.
         let reach = 2.0 * self.params.radius_m + CONTACT_MARGIN_M;
         let mut near = std::mem::take(&mut self.near);
         for &i in &self.free {
             let i = i as usize;
+            if self.alone[i] {
+                continue;
+            }
             let at = bodies[i].pos.xy();
             near.clear();
             self.fixed
