@@ -75,7 +75,13 @@ impl Vec3 {
 
     /// Euclidean length.
     pub fn norm(self) -> f64 {
-        (self.x * self.x + self.y * self.y + self.z * self.z).sqrt()
+        self.norm2().sqrt()
+    }
+
+    /// Squared length (the sum `norm` takes the root of).
+    #[inline]
+    pub fn norm2(self) -> f64 {
+        self.x * self.x + self.y * self.y + self.z * self.z
     }
 }
 

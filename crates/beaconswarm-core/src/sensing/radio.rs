@@ -136,7 +136,45 @@ impl Scene {
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
     #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
-        (b - a).norm() <= range && (self.is_open(a.xy()) || self.map.line_of_sight(a.xy(), b.xy()))
+        self.reaches(a, self.is_open(a.xy()), b, Reach::new(range))
+    }
+
+    /// [`Scene::in_radio_reach`] for a listener at `a` whose openness is known.
+    #[inline]
+    fn reaches(&self, a: Vec3, a_open: bool, b: Vec3, reach: Reach) -> bool {
+        reach.within((b - a).norm2()) && (a_open || self.map.line_of_sight(a.xy(), b.xy()))
+    }
+}
+
+/// `|d| <= range` on the squared length, with the answer of the square root: the
+/// correctly rounded root of the rounded square of `range` is `range`, so a square at
+/// most that is in range; one far above is out; only the rest takes the root.
+#[derive(Clone, Copy, Debug)]
+struct Reach {
+    range: f64,
+    square: f64,
+    surely_out: f64,
+}
+
+impl Reach {
+    fn new(range: f64) -> Self {
+        let square = range * range;
+        Reach {
+            range,
+            square,
+            surely_out: square * (1.0 + 1e-9),
+        }
+    }
+
+    #[inline]
+    fn within(self, norm2: f64) -> bool {
+        if norm2 <= self.square {
+            true
+        } else if norm2 > self.surely_out {
+            false
+        } else {
+            norm2.sqrt() <= self.range
+        }
     }
 }
 
@@ -310,8 +348,9 @@ impl Radio {
             self.beacons.for_each_in(block, |j| near.push(j));
         }
         self.flying.for_each_in(block, |j| near.push(j));
+        let (open, reach) = (scene.is_open(at.xy()), Reach::new(self.range));
         for &j in &self.near {
-            if j == i || !scene.in_radio_reach(at, bodies[j].pos, self.range) {
+            if j == i || !scene.reaches(at, open, bodies[j].pos, reach) {
                 continue;
             }
             let other = bodies[j].pos;
@@ -342,5 +381,41 @@ impl Radio {
     /// What the robot that listened last heard.
     pub fn heard(&self) -> &[Heard] {
         &self.heard
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Reach;
+    use rand::{Rng, SeedableRng};
+
+    #[test]
+    fn reach_on_squares_answers_as_the_root_does() {
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(3);
+        for _ in 0..2000 {
+            let range: f64 = rng.gen_range(0.1..100.0);
+            let reach = Reach::new(range);
+            let square = range * range;
+            assert_eq!(
+                square.sqrt(),
+                range,
+                "the root of the rounded square of {range}"
+            );
+            // Squares about the boundary, ulp by ulp, and far from it.
+            let mut near = square;
+            for _ in 0..64 {
+                near = near.next_down();
+            }
+            for _ in 0..128 {
+                assert_eq!(
+                    reach.within(near),
+                    near.sqrt() <= range,
+                    "{near:e} at {range}"
+                );
+                near = near.next_up();
+            }
+            let far = rng.gen_range(0.0..4.0 * square);
+            assert_eq!(reach.within(far), far.sqrt() <= range);
+        }
     }
 }
