@@ -238,6 +238,14 @@ section! {
         hold_radius_m: f64 = 1.0, "m", "assumed (the avoidance range)", NonNegative,
             "within this of its place and not attaching, an explorer counts as holding \
              (the flight-time breakdown, and the clock of give_way_after_s)";
+        via_guide: bool = false, "", "paper 3.4.1 (T = L + C: straight to the place)",
+            Choice("true, false"),
+            "an explorer flies to its place by way of its guide: towards the guide (N) until \
+             it is within via_radius_m of the guide's segment to the place (N to N + D), then \
+             to the place (false: straight to L = N + D, the paper)";
+        via_radius_m: f64 = 0.3, "m", "assumed (explorer.epsilon_m: at a point)", NonNegative,
+            "with via_guide, how near the segment from the guide to the place an explorer must \
+             come before it flies to the place";
     }
 }
 
@@ -283,6 +291,15 @@ section! {
              the scanner): with every explorer avoiding every other alike, the queue behind \
              the first explorer at a corridor's frontier pushes it past its place and out of \
              radio range, and it lands lost, a robot the chain then lacks";
+        via_guide: bool = false, "", "assumed (explorer.via_guide: false, the paper's)",
+            Choice("true, false"),
+            "the scanner's explorers fly to their place by way of their guide \
+             (explorer.via_guide for the scanner)";
+        path_fits: bool = false, "", "assumed (paper 3.3.1, rule 1: a robot fits at I_r)",
+            Choice("true, false"),
+            "a direction is a place only if no wall the scan met lies within a body radius of \
+             the way there, the segment from the beacon to the place (false: of the place \
+             alone): a body must pass, and the new beacon's radio link back runs along it";
     }
 }
 

@@ -63,6 +63,9 @@ pub struct ExplorerParams {
     /// hear, and a beacon at the place links the two across a radio gap
     /// (`scanner.bridge_gaps`: the radio range; infinite: every beacon counts, the cardinal rule).
     pub taken_within_m: f64,
+    /// Fly to the place by way of the guide (`explorer.via_guide`): towards the guide until
+    /// within this of the segment from the guide to the place (m; NaN: straight to L, the paper).
+    pub via_radius_m: f64,
 }
 
 /// An explorer's own memory.
@@ -89,6 +92,9 @@ pub struct ExplorerMemory {
     other: (u32, u32),
     other_sum: Vec2,
     other_n: u32,
+    /// The guide and direction whose segment to the place the explorer has reached
+    /// (`explorer.via_guide`): from then on it flies to the place.
+    via: (u32, Dir),
 }
 
 impl Default for ExplorerMemory {
@@ -106,6 +112,7 @@ impl Default for ExplorerMemory {
             other: (u32::MAX, u32::MAX),
             other_sum: Vec2::default(),
             other_n: 0,
+            via: (u32::MAX, 0),
         }
     }
 }
@@ -201,7 +208,7 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     // the way all the same (its own clock breaks a symmetric standoff).
     let way = p.give_way || mem.held_s + 1e-9 >= p.give_way_after_s;
     let robots = robot_avoidance(obs, goal_cm(l.norm()), way, p);
-    let t = l + walls + robots;
+    let t = steer(mem, n, l, beacon.source, beacon.msg.dir, p) + walls + robots;
     let settled = !over && settles(l, walls, robots, n, p);
     mem.activity = if !settled && l.norm() < p.hold_radius_m {
         Activity::Hold
@@ -227,6 +234,32 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         t,
         goal_m: l.norm(),
     }
+}
+
+/// Where the explorer heads: its place L, or with `explorer.via_guide` its guide N until it
+/// has come within `via_radius_m` of the segment from the guide to the place. The radio
+/// hears a guide only in line of sight and the guide's scan found its direction clear, so
+/// the way through the guide is clear of walls; the straight line to L is not (from a room
+/// to a place along the corridor beyond its door it cuts the door's frame).
+fn steer(
+    mem: &mut ExplorerMemory,
+    n: Vec2,
+    l: Vec2,
+    guide: u32,
+    dir: Dir,
+    p: &ExplorerParams,
+) -> Vec2 {
+    if p.via_radius_m.is_nan() || mem.via == (guide, dir) {
+        return l;
+    }
+    // The explorer's distance from the segment N..L (it is at the origin).
+    let d = l - n;
+    let along = (-n.dot(d) / d.dot(d).max(1e-12)).clamp(0.0, 1.0);
+    if (n + d * along).norm() <= p.via_radius_m {
+        mem.via = (guide, dir);
+        return l;
+    }
+    n
 }
 
 /// Whether the explorer attaches here. The paper's rule (Sect. 3.4.1) is |T| <= epsilon

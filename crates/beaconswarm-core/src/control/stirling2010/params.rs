@@ -20,6 +20,7 @@ impl BeaconParams {
             ilp_s,
             scan_range_m: m.sensing.ir_range_m,
             spot_clearance_m: m.body.radius_m,
+            path_clearance: false,
             points_back_steps: 0,
             sector_half_width_cos: cos_deg(b.sector_half_width_deg),
             sector_keep_cos: cos_deg(b.sector_keep_deg),
@@ -72,6 +73,11 @@ impl ExplorerParams {
             return_home: e.search_over == SearchOver::ReturnToBase,
             guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
             taken_within_m: f64::INFINITY,
+            via_radius_m: if e.via_guide {
+                e.via_radius_m
+            } else {
+                f64::NAN
+            },
         }
     }
 }
@@ -87,6 +93,7 @@ impl BeaconParams {
             link_sure_cos: cos_deg(s.link_sure_deg),
             occupied_radius_m: s.occupied_radius_m,
             points_back_steps: s.points_back_steps,
+            path_clearance: s.path_fits,
             ..BeaconParams::from_model(m, ilp_s)
         }
     }
@@ -104,6 +111,11 @@ impl ExplorerParams {
                 f64::INFINITY
             },
             give_way: m.scanner.give_way,
+            via_radius_m: if m.scanner.via_guide {
+                m.explorer.via_radius_m
+            } else {
+                f64::NAN
+            },
             ..ExplorerParams::from_model(m)
         }
     }

@@ -243,12 +243,22 @@ fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &Bea
 /// How far the place `spot` (I_r along direction `d` of `k`) lies from the walls the
 /// `2k` rays of `scan` met (infinite if none did), the ray along `d` aside: its own test
 /// is the obstacle threshold.
+/// With `path_clearance`, how far the segment from the beacon to the place lies from them:
+/// a body flies that way to the place, and a new beacon's radio link back runs along it.
 fn spot_clearance(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams) -> f64 {
     let rays = 2 * k;
+    let along = spot * (1.0 / spot.dot(spot).max(1e-12));
     scan.iter()
         .enumerate()
         .filter(|&(j, &r)| j != 2 * d && r + 1e-9 < p.scan_range_m)
-        .map(|(j, &r)| (unit_dir(j, rays) * r - spot).norm())
+        .map(|(j, &r)| {
+            let wall = unit_dir(j, rays) * r;
+            if p.path_clearance {
+                (wall - spot * wall.dot(along).clamp(0.0, 1.0)).norm()
+            } else {
+                (wall - spot).norm()
+            }
+        })
         .fold(f64::INFINITY, f64::min)
 }
 
@@ -279,4 +289,32 @@ pub fn is_open_space(scan: &[f64], k: usize, p: &BeaconParams) -> bool {
 
 fn find(slots: &[(u32, Vec2, u16)], source: u32) -> Option<(Vec2, u16)> {
     slots.iter().find(|s| s.0 == source).map(|s| (s.1, s.2))
+}
+
+#[cfg(test)]
+mod path_tests {
+    use super::*;
+
+    #[test]
+    fn a_jamb_beside_the_way_blocks_the_place_only_with_path_clearance() {
+        // K = 16, 32 rays: the ray 11.25 degrees east of North meets a wall 1.1 m out (a
+        // door's jamb), 0.21 m from the way North to the place 3 m out, 1.9 m from the place.
+        const K: usize = 16;
+        let mut scan = [3.5; 2 * K];
+        scan[1] = 1.1;
+        let spot = unit_dir(0, K) * 3.0;
+        let place_only = BeaconParams::default();
+        let way = BeaconParams {
+            path_clearance: true,
+            ..BeaconParams::default()
+        };
+        let at_place = spot_clearance(&scan, 0, K, spot, &place_only);
+        let on_way = spot_clearance(&scan, 0, K, spot, &way);
+        assert!(at_place > 1.8, "{at_place}");
+        assert!(
+            (on_way - 1.1 * (11.25f64).to_radians().sin()).abs() < 1e-9,
+            "{on_way}"
+        );
+        assert!(on_way < way.spot_clearance_m && at_place >= place_only.spot_clearance_m);
+    }
 }

@@ -47,6 +47,9 @@ pub struct BeaconParams {
     /// beacon would go (m): a body radius, the paper's "a robot fits there" across the
     /// direction as well as along it (docs/model.md, "Scanner beacons"; never binding at K = 4).
     pub spot_clearance_m: f64,
+    /// The clearance is the way's, not the place's alone: no wall the scan saw may lie within
+    /// `spot_clearance_m` of the segment from the beacon to the place (`scanner.path_fits`).
+    pub path_clearance: bool,
     /// A neighbour's desired direction points back at us (D ~ -N) when within this many
     /// directions of the opposite one (0: exactly the opposite, the cardinal rule).
     pub points_back_steps: usize,
