@@ -1,6 +1,7 @@
 """The office plan's doors (issue 23, docs/model.md "What does not work yet"): real scanner
-trials with and without the two measured departures, an explorer flying by way of its guide
-(`scanner.via_guide`) and places whose way there a body fits (`scanner.path_fits`)."""
+trials with and without the measured departures: an explorer flying by way of its guide
+(`scanner.via_guide`), places whose way there a body fits (`scanner.path_fits`) and a
+search-over signal an explorer keeps (`scanner.keep_search_over`)."""
 
 from __future__ import annotations
 
@@ -42,7 +43,27 @@ def test_the_rules_are_off_by_default_and_change_nothing_when_off():
     cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
                                     algorithm="stirling2010_scanner", seed=SEEDS[0])
     off = cfg.set(scanner__via_guide=False, scanner__path_fits=False,
-                  explorer__via_guide=False)
+                  scanner__keep_search_over=False, explorer__via_guide=False,
+                  explorer__keep_search_over=False)
     a, b = cfg.run(), off.run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)
+
+
+def test_an_explorer_told_the_search_is_over_does_not_fly_back_out():
+    # Office seed index 8 with both rules: the last frontier is gone (reverse hop-counts 0),
+    # a redeploying beacon 3 m east of the base says the search is over and sends explorers
+    # home, but the base, not redeploying while that beacon hangs, points them back at it;
+    # they fly between the two, the beacon never detaches (explorers within 2 m) and 14
+    # batteries are spent. Keeping the signal (`scanner.keep_search_over`) lands them at the
+    # base: the beacon leaves and the search ends.
+    cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                    algorithm="stirling2010_scanner", seed=1643763449967814713,
+                                    model=BOTH)
+    without = cfg.run()
+    kept = cfg.set(scanner__keep_search_over=True).run()
+    assert without.spent_landings >= 10 and without.collisions > 1000, (
+        without.spent_landings, without.collisions)
+    assert kept.spent_landings == 0 and kept.collisions < 200, (kept.spent_landings,
+                                                                 kept.collisions)
+    assert kept.sim_time_s < without.sim_time_s

@@ -246,6 +246,12 @@ section! {
         via_radius_m: f64 = 0.3, "m", "assumed (explorer.epsilon_m: at a point)", NonNegative,
             "with via_guide, how near the segment from the guide to the place an explorer must \
              come before it flies to the place";
+        keep_search_over: bool = false, "", "paper 3.3.1 (the guide's signal)",
+            Choice("true, false"),
+            "an explorer told by a beacon that the search is over keeps that until a guide \
+             shows a frontier (reverse hop-count > 0): it flies home by the beacon with the \
+             lowest forwards hop-count it hears and lands once the base is its guide (false: \
+             only while its guide says so, and a beacon not yet redeploying sends it out again)";
     }
 }
 
@@ -295,6 +301,10 @@ section! {
             Choice("true, false"),
             "the scanner's explorers fly to their place by way of their guide \
              (explorer.via_guide for the scanner)";
+        keep_search_over: bool = false, "", "assumed (explorer.keep_search_over: false, the paper's)",
+            Choice("true, false"),
+            "the scanner's explorers keep a search-over signal until a guide shows a frontier \
+             (explorer.keep_search_over for the scanner)";
         path_fits: bool = false, "", "assumed (paper 3.3.1, rule 1: a robot fits at I_r)",
             Choice("true, false"),
             "a direction is a place only if no wall the scan met lies within a body radius of \

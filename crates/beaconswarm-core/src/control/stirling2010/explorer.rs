@@ -66,6 +66,9 @@ pub struct ExplorerParams {
     /// Fly to the place by way of the guide (`explorer.via_guide`): towards the guide until
     /// within this of the segment from the guide to the place (m; NaN: straight to L, the paper).
     pub via_radius_m: f64,
+    /// An explorer told the search is over keeps it until a guide shows a frontier
+    /// (`explorer.keep_search_over`; false: only while its guide says so, the paper).
+    pub keep_told_over: bool,
 }
 
 /// An explorer's own memory.
@@ -95,6 +98,8 @@ pub struct ExplorerMemory {
     /// The guide and direction whose segment to the place the explorer has reached
     /// (`explorer.via_guide`): from then on it flies to the place.
     via: (u32, Dir),
+    /// A beacon said the search is over, and no guide has shown a frontier since.
+    told_over: bool,
 }
 
 impl Default for ExplorerMemory {
@@ -113,6 +118,7 @@ impl Default for ExplorerMemory {
             other_sum: Vec2::default(),
             other_n: 0,
             via: (u32::MAX, 0),
+            told_over: false,
         }
     }
 }
@@ -192,7 +198,26 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     }
     mem.guide_msg = beacon.msg;
     let n = mem.n_smooth;
-    let over = beacon.msg.says_search_over();
+    let told = beacon.msg.says_search_over();
+    if p.keep_told_over {
+        // A frontier anywhere in the guide's network (reverse hop-count > 0) clears it.
+        mem.told_over = told || (mem.told_over && beacon.msg.rev == 0);
+    }
+    let over = told || mem.told_over;
+    if over && !told && p.return_home && beacon.msg.fwd != 1 {
+        // Told the search is over by a beacon since passed, and guided now by one that has
+        // not entered its redeployment (it points outwards, to its deepest neighbour): the
+        // way home is the heard beacon nearest the base by the forwards hop-count.
+        let home = obs
+            .heard
+            .iter()
+            .filter(|h| h.msg.beacon && h.msg.fwd > 0)
+            .min_by_key(|h| h.msg.fwd)
+            .map_or(n, |h| h.rel);
+        let t = home + wall_avoidance(obs, p) + robot_avoidance(obs, 127, p.give_way, p);
+        mem.activity = Activity::Travel;
+        return ExplorerAction::Fly { t, goal_m: 9.9 };
+    }
     if over && (!p.return_home || beacon.msg.fwd == 1) {
         // Nothing is left to fill. Flying home (3.3.1), the explorer follows the beacons,
         // which now point home, and lands once the base is its guide: in the base's

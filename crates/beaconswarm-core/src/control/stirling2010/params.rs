@@ -78,6 +78,7 @@ impl ExplorerParams {
             } else {
                 f64::NAN
             },
+            keep_told_over: e.keep_search_over,
         }
     }
 }
@@ -116,6 +117,7 @@ impl ExplorerParams {
             } else {
                 f64::NAN
             },
+            keep_told_over: m.scanner.keep_search_over,
             ..ExplorerParams::from_model(m)
         }
     }
