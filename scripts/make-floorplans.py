@@ -49,14 +49,16 @@ class Plan:
 
 
 def wall_with_doors(a: Point, b: Point, doors: tuple[float, ...] = ()) -> list[list[Point]]:
-    """The straight wall from a to b as polylines, with a DOOR_M gap centred at each of
-    `doors` (distances from a along the wall, m)."""
+    """The straight wall from a to b as polylines, with a door DOOR_M wide in the clear
+    centred at each of `doors` (distances from a along the wall, m)."""
     length = math.dist(a, b)
     ux, uy = (b[0] - a[0]) / length, (b[1] - a[1]) / length
     at = lambda s: (a[0] + ux * s, a[1] + uy * s)  # noqa: E731
+    # A drawn wall's square end reaches WALL_M / 2 past its polyline's end into the gap.
+    gap = DOOR_M + WALL_M
     cuts = [0.0]
     for d in sorted(doors):
-        cuts += [d - DOOR_M / 2, d + DOOR_M / 2]
+        cuts += [d - gap / 2, d + gap / 2]
     cuts.append(length)
     return [[at(cuts[i]), at(cuts[i + 1])] for i in range(0, len(cuts), 2)
             if cuts[i + 1] > cuts[i]]
