@@ -220,9 +220,11 @@ STUDY_HEAD = """\
 # that an algorithm for walls at any angle must beat; beside each plan's group, the
 # same plan searched by the scanner generalisation (`stirling2010_scanner`, K = 16:
 # docs/model.md, "Scanner beacons"), and the scanner again with frontier patience
-# (model.beacon.frontier_patience_ilps = 10, issue 9's departure), all on the same
-# seeds (neither the algorithm nor model values are part of a trial's seed: the groups
-# are paired). Results: docs/results/floorplans/.
+# (model.beacon.frontier_patience_ilps = 10, issue 9's departure) and with the rules
+# for the way to a place (scanner.via_guide, path_fits, keep_search_over: issue 23's
+# office round, off by default), all on the same seeds (neither the algorithm nor model
+# values are part of a trial's seed: the groups are paired). Results:
+# docs/results/floorplans/.
 # Run:    beaconswarm study run experiments/floorplans.toml --db floorplans.sqlite
 # Report: beaconswarm study report floorplans.sqlite --out floorplans-report
 # Made by scripts/make-floorplans.py: edit the plans there.
@@ -234,8 +236,9 @@ trials = 50
 
 
 def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
-    """The study file: three groups per plan (the paper's algorithm, the scanner, the
-    scanner with frontier patience), 20 robots, ILP 6 s, 50 seeds."""
+    """The study file: four groups per plan (the paper's algorithm, the scanner, the
+    scanner with frontier patience, the scanner with the rules for the way to a place),
+    20 robots, ILP 6 s, 50 seeds."""
     rel = Path("maps") if maps.resolve().parent == study_path.resolve().parent else maps
     parts = [STUDY_HEAD]
     for plan in plans:
@@ -249,6 +252,11 @@ def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
                      "frontier patience (docs/model.md, issue 9's departure)\n"
                      f"{where}algorithm = \"{SCANNER}\"\n"
                      "model.beacon.frontier_patience_ilps = 10\n")
+        parts.append(f"\n[groups.{plan.name}-scanner-ways]\n# the scanner beacons with the "
+                     "office round's rules for the way to a place (docs/model.md; off by "
+                     f"default)\n{where}algorithm = \"{SCANNER}\"\n"
+                     "model.scanner.via_guide = true\nmodel.scanner.path_fits = true\n"
+                     "model.scanner.keep_search_over = true\n")
     return "".join(parts)
 
 
