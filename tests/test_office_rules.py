@@ -27,9 +27,8 @@ def office(model: dict) -> list:
 def test_through_the_guide_and_a_way_a_body_fits_the_search_goes_on_into_the_rooms():
     # Without the rules, explorers leaving a room head straight for a place along the corridor
     # and meet the door's frame, or sit against a wall with their place behind it; the search
-    # ends exhausted at about 0.38, one trial with two batteries spent (seed index 4: explorers
-    # held in the middle room's corner, a beacon heard through the door's edge resetting their
-    # lost clock). With both, the first eight seeds cover 0.62 on average and none is spent.
+    # ends exhausted at about 0.39, with batteries spent in six of the first eight seeds (13
+    # robots). With both, they cover 0.58 on average and none is spent.
     plain, both = office({}), office(BOTH)
     cov = lambda rs: sum(r.coverage for r in rs) / len(rs)  # noqa: E731
     assert cov(plain) < 0.45, [round(r.coverage, 3) for r in plain]
@@ -51,19 +50,20 @@ def test_the_rules_are_off_by_default_and_change_nothing_when_off():
 
 
 def test_an_explorer_told_the_search_is_over_does_not_fly_back_out():
-    # Office seed index 8 with both rules: the last frontier is gone (reverse hop-counts 0),
-    # a redeploying beacon 3 m east of the base says the search is over and sends explorers
-    # home, but the base, not redeploying while that beacon hangs, points them back at it;
-    # they fly between the two, the beacon never detaches (explorers within 2 m) and 14
-    # batteries are spent. Keeping the signal (`scanner.keep_search_over`) lands them at the
-    # base: the beacon leaves and the search ends.
+    # Office seed index 13 with both rules: with the last frontiers gone, explorers told the
+    # search is over fly back out to a redeploying guide, which waits for them to leave
+    # (`beacon.detach_clearance_m`) while they wait for it: a standoff in which 3 batteries
+    # are spent and the search ends at 1,945 s (`scripts/office-contacts.py --trials 13`).
+    # Keeping the signal (`scanner.keep_search_over`) lands them at the base: none is
+    # spent and the search ends at about 1,000 s. (On the plan as first drawn, with 0.85 m
+    # doors, seed index 8 showed it: 14 spent, 1,673 collisions.)
     cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
-                                    algorithm="stirling2010_scanner", seed=1643763449967814713,
+                                    algorithm="stirling2010_scanner", seed=7151502895785870296,
                                     model=BOTH)
     without = cfg.run()
     kept = cfg.set(scanner__keep_search_over=True).run()
-    assert without.spent_landings >= 10 and without.collisions > 1000, (
-        without.spent_landings, without.collisions)
-    assert kept.spent_landings == 0 and kept.collisions < 200, (kept.spent_landings,
-                                                                 kept.collisions)
-    assert kept.sim_time_s < without.sim_time_s
+    assert without.spent_landings >= 3 and without.sim_time_s > 1800, (
+        without.spent_landings, without.sim_time_s)
+    assert kept.spent_landings == 0 and kept.collisions < 150, (kept.spent_landings,
+                                                                kept.collisions)
+    assert kept.sim_time_s < 0.6 * without.sim_time_s
