@@ -67,3 +67,39 @@ def test_an_explorer_told_the_search_is_over_does_not_fly_back_out():
     assert kept.spent_landings == 0 and kept.collisions < 150, (kept.spent_landings,
                                                                 kept.collisions)
     assert kept.sim_time_s < 0.6 * without.sim_time_s
+
+
+WAYS = {"scanner": {"via_guide": True, "path_fits": True, "keep_search_over": True}}
+# Trials of experiments/floorplans.toml's mixed `-scanner-ways` groups over 50 collisions
+# (plan, base, seed): trial indices 34 of mixed-r00, 46 of mixed-r30, 15 of mixed-r45.
+STACKED = (("mixed-r00", (16.5, -31.5), 7675297496646158507),
+           ("mixed-r30", (30.039, -19.03), 7235301871883869776),
+           ("mixed-r45", (33.941, -10.607), 8088717977806886813))
+
+
+def test_a_guide_that_is_no_frontier_offers_no_place_to_bridge():
+    # With the three way rules, explorers attach 0.1-0.5 m from a beacon that hangs at their
+    # guide's place: the guide, no frontier, points on to that beacon (its deeper link, or
+    # redeployment's neighbour), whose own link is another, so its hop-count is two more
+    # or less than the guide's, and the radio-gap bridge (`scanner.bridge_gaps`) calls the
+    # place free. Up to five beacons stack there and touch (84-104 collisions, nearly all
+    # robot pairs). With the bridge for frontier guides alone (`scanner.bridge_frontiers_only`)
+    # the beacon there takes the place: under 10 collisions in each.
+    for name, base, seed in STACKED:
+        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=WAYS)
+        stacked = cfg.run()
+        bridged = cfg.set(scanner__bridge_frontiers_only=True).run()
+        assert stacked.collisions > 50, (name, stacked.collisions)
+        assert bridged.collisions < 10 and bridged.spent_landings == 0, (
+            name, bridged.collisions, bridged.spent_landings)
+
+
+def test_bridge_frontiers_only_is_off_by_default_and_changes_nothing_when_off():
+    name, base, seed = STACKED[0]
+    cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
+                                    algorithm="stirling2010_scanner", seed=seed, model=WAYS)
+    a, b = cfg.run(), cfg.set(scanner__bridge_frontiers_only=False).run()
+    assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
+                                                           b.flight_time_s)

@@ -310,6 +310,14 @@ section! {
             "a direction is a place only if no wall the scan met lies within a body radius of \
              the way there, the segment from the beacon to the place (false: of the place \
              alone): a body must pass, and the new beacon's radio link back runs along it";
+        bridge_frontiers_only: bool = false, "", "assumed (scanner.bridge_gaps: the bridge for \
+             every guide)", Choice("true, false"),
+            "with bridge_gaps, the bridge only for a guide that is a frontier (its reverse \
+             hop-count the maximum): one that is not has no empty direction, its direction points \
+             on to a neighbour, and any beacon within explorer.place_taken_m of the place takes \
+             it, whatever its hop-count (the scanner's links are one per sector, not mutual, so \
+             a link's hop-count can be two more than the guide's: attaching there stacks a \
+             beacon on it; false: the bridge for every guide)";
     }
 }
 

@@ -63,6 +63,11 @@ pub struct ExplorerParams {
     /// hear, and a beacon at the place links the two across a radio gap
     /// (`scanner.bridge_gaps`: the radio range; infinite: every beacon counts, the cardinal rule).
     pub taken_within_m: f64,
+    /// With a finite `taken_within_m`, the bridge only for a guide that is a frontier
+    /// (reverse hop-count `HOP_MAX`; `scanner.bridge_frontiers_only`): one that is not has
+    /// no empty direction, so its direction points on to a neighbour, and any beacon near
+    /// the place takes it (false: the bridge for every guide).
+    pub bridge_frontiers_only: bool,
     /// Fly to the place by way of the guide (`explorer.via_guide`): towards the guide until
     /// within this of the segment from the guide to the place (m; NaN: straight to L, the paper).
     pub via_radius_m: f64,
@@ -350,7 +355,11 @@ fn held_guide(
 /// or hop-counts apart) is the far end of a radio gap, which a beacon at the place links.
 /// The offset is averaged over the readings since that pair was first heard: the two
 /// beacons do not move, and one reading's range noise near the radio range must not flip
-/// the verdict.
+/// the verdict. With `scanner.bridge_frontiers_only` the bridge is for a guide that is a
+/// frontier alone (reverse hop-count `HOP_MAX`): only a frontier offers an empty place; the
+/// direction of any other points on to a neighbour, and a beacon near its place is that
+/// neighbour, whatever its hop-count (the scanner's links are one per sector, not mutual,
+/// so a link's hop-count can be two more than the guide's).
 fn place_taken(
     mem: &mut ExplorerMemory,
     heard: &[Heard],
@@ -380,6 +389,11 @@ fn place_taken(
     mem.other_sum += other.rel - guide.rel;
     mem.other_n += 1;
     let apart = (mem.other_sum * (1.0 / f64::from(mem.other_n))).norm();
+    if p.bridge_frontiers_only && guide.msg.rev < HOP_MAX {
+        // No empty direction: the guide points on to a neighbour (the depth-first order's
+        // deeper link, or redeployment's), the beacon at its place.
+        return true;
+    }
     let (g, o) = (guide.msg.fwd, other.msg.fwd);
     let hops_apart = g > 0 && o > 0 && o.abs_diff(g) > 1;
     apart < p.taken_within_m && !hops_apart

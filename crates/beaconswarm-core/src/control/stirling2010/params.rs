@@ -73,6 +73,7 @@ impl ExplorerParams {
             return_home: e.search_over == SearchOver::ReturnToBase,
             guide_hold_s: guide_hold_s(m.radio.packet_loss, m.sim.control_dt_s),
             taken_within_m: f64::INFINITY,
+            bridge_frontiers_only: false,
             via_radius_m: if e.via_guide {
                 e.via_radius_m
             } else {
@@ -111,6 +112,7 @@ impl ExplorerParams {
             } else {
                 f64::INFINITY
             },
+            bridge_frontiers_only: m.scanner.bridge_frontiers_only,
             give_way: m.scanner.give_way,
             via_radius_m: if m.scanner.via_guide {
                 m.explorer.via_radius_m
