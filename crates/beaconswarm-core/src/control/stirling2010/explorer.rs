@@ -187,11 +187,14 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         mem.activity = Activity::Lost;
         mem.source = u32::MAX;
         mem.committed = false;
-        let c = wall_avoidance(obs, p) + robot_avoidance(obs, 127, p.give_way, p);
+        let c = wall_avoidance(obs, p) + robot_avoidance(obs, NO_GOAL_CM, p.give_way, p);
         return if mem.lost_s > p.lost_land_s {
             ExplorerAction::Land
         } else {
-            ExplorerAction::Fly { t: c, goal_m: 9.9 }
+            ExplorerAction::Fly {
+                t: c,
+                goal_m: NO_GOAL_M,
+            }
         };
     };
     mem.lost_s = 0.0;
@@ -219,9 +222,12 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
             .filter(|h| h.msg.beacon && h.msg.fwd > 0)
             .min_by_key(|h| h.msg.fwd)
             .map_or(n, |h| h.rel);
-        let t = home + wall_avoidance(obs, p) + robot_avoidance(obs, 127, p.give_way, p);
+        let t = home + wall_avoidance(obs, p) + robot_avoidance(obs, NO_GOAL_CM, p.give_way, p);
         mem.activity = Activity::Travel;
-        return ExplorerAction::Fly { t, goal_m: 9.9 };
+        return ExplorerAction::Fly {
+            t,
+            goal_m: NO_GOAL_M,
+        };
     }
     if over && (!p.return_home || beacon.msg.fwd == 1) {
         // Nothing is left to fill. Flying home (3.3.1), the explorer follows the beacons,
@@ -427,6 +433,12 @@ impl Station {
 fn place(n: Vec2, dir: Dir, p: &ExplorerParams) -> Vec2 {
     n + unit_dir(usize::from(dir), p.directions) * p.interspace_m
 }
+
+/// An explorer with no place to go tells its neighbours a goal this far (m; sent as the
+/// cap, `NO_GOAL_CM`): it gives way to every explorer that has one.
+const NO_GOAL_M: f64 = 9.9;
+/// The same in a message's centimetres (the 7-bit field's cap).
+const NO_GOAL_CM: u8 = 127;
 
 /// A goal distance as sent in a message (cm, capped at 127).
 fn goal_cm(m: f64) -> u8 {
