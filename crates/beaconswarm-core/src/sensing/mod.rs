@@ -93,45 +93,71 @@ pub fn gauss<R: Rng>(rng: &mut R) -> f64 {
     StandardNormal.sample(rng)
 }
 
-/// The cells from which nothing within `OPEN_REACH_M` can be a wall: their 5 x 5
-/// block of cells is all free. From a point in one, every ray shorter than that
-/// runs its full length and every segment that short has line of sight.
+/// Per cell, the quadrants in which nothing within `OPEN_REACH_M` can be a wall: the
+/// quadrant's 3 x 3 block of cells (this one in its corner) is all free. A ray or segment
+/// that short, from a point in the cell into such a quadrant, stays in that block: it runs
+/// its full length and has line of sight. A cell is open when all four are free (its
+/// 5 x 5 block is), and then every such ray and segment does.
 #[derive(Clone, Debug)]
 pub struct OpenCells {
     width: i64,
     height: i64,
-    open: Vec<bool>,
+    quadrants: Vec<u8>,
 }
 
-/// The reach that a free 5 x 5 block guarantees from anywhere in its middle cell (m).
+/// The reach that a free quadrant guarantees from anywhere in its corner cell (m).
 pub const OPEN_REACH_M: f64 = 2.0 * CELL_M;
 
+/// All four quadrants free: an open cell.
+pub const ALL_QUADRANTS: u8 = 0b1111;
+
+/// The quadrant bit of a direction, as the grid walk steps it (`ray_to_wall`: a component
+/// that is not positive steps down; one of zero never steps, so either block holds it).
+#[inline]
+pub fn quadrant_bit(d: Vec2) -> u8 {
+    1 << (u8::from(d.x > 0.0) | (u8::from(d.y > 0.0) << 1))
+}
+
 impl OpenCells {
-    /// Finds the open cells of `map`.
+    /// Finds the free quadrants of every cell of `map`.
     pub fn new(map: &GridMap) -> Self {
         let (w, h) = (map.width() as i64, map.height() as i64);
-        let block_free =
-            |c: i64, r: i64| (-2..=2).all(|dr| (-2..=2).all(|dc| map.is_free(c + dc, r + dr)));
-        let open = (0..h)
+        let block_free = |c: i64, r: i64, sc: i64, sr: i64| {
+            (0..=2).all(|k| (0..=2).all(|l| map.is_free(c + k * sc, r + l * sr)))
+        };
+        let quadrants_of = |c: i64, r: i64| {
+            [(-1, -1), (1, -1), (-1, 1), (1, 1)]
+                .iter()
+                .enumerate()
+                .filter(|(_, &(sc, sr))| block_free(c, r, sc, sr))
+                .fold(0u8, |m, (q, _)| m | 1 << q)
+        };
+        let quadrants = (0..h)
             .flat_map(|r| (0..w).map(move |c| (c, r)))
-            .map(|(c, r)| block_free(c, r))
+            .map(|(c, r)| quadrants_of(c, r))
             .collect();
         OpenCells {
             width: w,
             height: h,
-            open,
+            quadrants,
+        }
+    }
+
+    /// The free quadrants of the cell of `p` (bits as [`quadrant_bit`]; none outside).
+    #[inline]
+    pub fn quadrants(&self, p: Vec2) -> u8 {
+        let (c, r) = (cell_of(p.x), cell_of(p.y));
+        if c >= 0 && r >= 0 && c < self.width && r < self.height {
+            self.quadrants[(r * self.width + c) as usize]
+        } else {
+            0
         }
     }
 
     /// Whether `p` lies in an open cell.
     #[inline]
     pub fn at(&self, p: Vec2) -> bool {
-        let (c, r) = (cell_of(p.x), cell_of(p.y));
-        c >= 0
-            && r >= 0
-            && c < self.width
-            && r < self.height
-            && self.open[(r * self.width + c) as usize]
+        self.quadrants(p) == ALL_QUADRANTS
     }
 }
 
@@ -216,6 +242,50 @@ mod tests {
             Vec2::new(4.5, 4.5),
             Vec2::new(4.5, 10.5)
         ));
+    }
+
+    #[test]
+    fn a_free_quadrant_is_what_the_grid_walk_finds() {
+        use crate::world::generate::{mixed, SizeParams};
+        use crate::world::Level;
+        use rand::{Rng, SeedableRng};
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(11);
+        let (mut clear, mut walls) = (0, 0);
+        for seed in 0..6 {
+            let map = mixed(Level::Medium, &SizeParams::default(), seed).unwrap();
+            let open = OpenCells::new(&map);
+            let (w, h) = (map.width() as f64 * CELL_M, map.height() as f64 * CELL_M);
+            let mut dirs: Vec<Vec2> = ray_dirs().to_vec();
+            for _ in 0..4000 {
+                let p = Vec2::new(rng.gen_range(0.0..w), rng.gen_range(0.0..h));
+                if !map.is_free(cell_of(p.x), cell_of(p.y)) {
+                    continue;
+                }
+                dirs.truncate(8);
+                dirs.push(Vec2::from_bearing(
+                    rng.gen_range(0.0..std::f64::consts::TAU),
+                ));
+                for &d in &dirs {
+                    let len = rng.gen_range(0.0..=OPEN_REACH_M);
+                    let free = open.quadrants(p) & quadrant_bit(d) != 0;
+                    let full = ray_to_wall(&map, p, d, OPEN_REACH_M) == OPEN_REACH_M;
+                    assert!(
+                        !free || full,
+                        "{p:?} along {d:?}: a wall in a free quadrant"
+                    );
+                    assert!(!free || line_of_sight(&map, p, p + d * len));
+                    if free {
+                        clear += 1;
+                    } else if !full {
+                        walls += 1;
+                    }
+                }
+            }
+        }
+        assert!(
+            clear > 2_000 && walls > 10_000,
+            "both cases met: {clear}, {walls}"
+        );
     }
 
     #[test]

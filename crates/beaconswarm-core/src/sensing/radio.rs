@@ -4,6 +4,7 @@
 
 use super::OPEN_REACH_M;
 use super::{noisy_distance, noisy_relative, Offset, OpenCells, SensorParams};
+use super::{quadrant_bit, ALL_QUADRANTS};
 use crate::control::{Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::physics::Body;
@@ -34,18 +35,19 @@ impl Scene {
     }
 
     /// The true distance along `d` from `at` to the nearest wall or body (discs of
-    /// `radius` at `robots`), at most the infrared range (`open`: no wall in reach).
+    /// `radius` at `robots`), at most the infrared range (`free`: the free quadrants
+    /// at `at`; in one, no wall is in reach).
     #[inline]
     fn along(
         &self,
         at: Vec2,
         d: Vec2,
-        open: bool,
+        free: u8,
         robots: &[Vec2],
         radius: f64,
         p: &SensorParams,
     ) -> f64 {
-        let wall = if open {
+        let wall = if free != 0 && free & quadrant_bit(d) != 0 {
             p.ir_range_m
         } else {
             self.map.ray(at, d, p.ir_range_m)
@@ -56,9 +58,10 @@ impl Scene {
             .fold(wall, f64::min)
     }
 
+    /// The free quadrants at `p` (none on a raster: `OpenCells`).
     #[inline]
-    fn is_open(&self, p: Vec2) -> bool {
-        self.open.as_ref().is_some_and(|o| o.at(p))
+    fn free_quadrants(&self, p: Vec2) -> u8 {
+        self.open.as_ref().map_or(0, |o| o.quadrants(p))
     }
 
     /// Eight infrared readings at `at` along `dirs`, each the mean of `samples` noisy ones.
@@ -86,8 +89,8 @@ impl Scene {
         p: &SensorParams,
         rng: &mut ChaCha8Rng,
     ) -> [f64; 8] {
-        let open = self.is_open(at);
-        if open && robots.is_empty() {
+        let free = self.free_quadrants(at);
+        if free == ALL_QUADRANTS && robots.is_empty() {
             return [p.ir_range_m; 8]; // what noisy_distance gives a clear ray
         }
         let k = samples.max(1);
@@ -96,11 +99,11 @@ impl Scene {
         for (s, (o, &axis)) in out.iter_mut().zip(dirs).enumerate() {
             // A sensor reports the nearest of its rays (one ray: along its axis).
             let truth = if per == 0 {
-                self.along(at, axis, open, robots, radius, p)
+                self.along(at, axis, free, robots, radius, p)
             } else {
                 let rays = &self.sector[s * per..(s + 1) * per];
                 rays.iter()
-                    .map(|&d| self.along(at, d, open, robots, radius, p))
+                    .map(|&d| self.along(at, d, free, robots, radius, p))
                     .fold(f64::INFINITY, f64::min)
             };
             let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
@@ -121,13 +124,18 @@ impl Scene {
         out: &mut Vec<f64>,
     ) {
         out.clear();
-        if self.is_open(at) {
+        let free = self.free_quadrants(at);
+        if free == ALL_QUADRANTS {
             out.resize(dirs.len(), p.ir_range_m);
             return;
         }
         let k = samples.max(1);
         for &d in dirs {
-            let truth = self.map.ray(at, d, p.ir_range_m);
+            let truth = if free != 0 && free & quadrant_bit(d) != 0 {
+                p.ir_range_m
+            } else {
+                self.map.ray(at, d, p.ir_range_m)
+            };
             let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
             out.push(sum / k as f64);
         }
@@ -136,10 +144,13 @@ impl Scene {
     /// Whether robots at `a` and `b` hear each other: in range, with line of sight.
     #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
-        self.reaches(a, self.is_open(a.xy()), b, Reach::new(range))
+        let open = self.free_quadrants(a.xy()) == ALL_QUADRANTS;
+        self.reaches(a, open, b, Reach::new(range))
     }
 
-    /// [`Scene::in_radio_reach`] for a listener at `a` whose openness is known.
+    /// [`Scene::in_radio_reach`] for a listener at `a` whose openness is known (a free
+    /// quadrant alone is not asked: most links in a corridor building the walk decides
+    /// in a cell or two, and the test cost more than it saved, docs/performance.md).
     #[inline]
     fn reaches(&self, a: Vec3, a_open: bool, b: Vec3, reach: Reach) -> bool {
         reach.within((b - a).norm2()) && (a_open || self.map.line_of_sight(a.xy(), b.xy()))
@@ -348,7 +359,8 @@ impl Radio {
             self.beacons.for_each_in(block, |j| near.push(j));
         }
         self.flying.for_each_in(block, |j| near.push(j));
-        let (open, reach) = (scene.is_open(at.xy()), Reach::new(self.range));
+        let open = scene.free_quadrants(at.xy()) == ALL_QUADRANTS;
+        let reach = Reach::new(self.range);
         for &j in &self.near {
             if j == i || !scene.reaches(at, open, bodies[j].pos, reach) {
                 continue;

@@ -177,7 +177,7 @@ pub fn label_directions<const K: usize>(
         }
     }
     for d in 0..K {
-        if labels[d] != Label::Empty {
+        if !matches!(labels[d], Label::Empty) {
             continue;
         }
         let taken = |h: &Seen| {
@@ -213,9 +213,9 @@ pub fn label_directions<const K: usize>(
             mem.silent_s[d] = 0.0;
         }
         let spot = unit_dir(d, K) * p.interspace_m;
-        if *label == Label::Empty && obs.scan[2 * d] < p.obstacle_m {
+        if matches!(label, Label::Empty) && obs.scan[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
-        } else if *label == Label::Empty
+        } else if matches!(label, Label::Empty)
             && beacons
                 .iter()
                 .any(|h| (h.rel - spot).norm() < p.occupied_radius_m)
@@ -237,7 +237,7 @@ pub fn label_directions<const K: usize>(
 fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &BeaconParams) {
     let place = |d: usize| unit_dir(d, K) * p.interspace_m;
     let clearance: [f64; K] = std::array::from_fn(|d| {
-        if labels[d] == Label::Empty {
+        if matches!(labels[d], Label::Empty) {
             spot_clearance(scan, d, K, place(d), p)
         } else {
             f64::NEG_INFINITY
@@ -255,7 +255,7 @@ fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &Bea
             })
     });
     for (label, offer) in labels.iter_mut().zip(offered) {
-        if *label == Label::Empty && !offer {
+        if matches!(label, Label::Empty) && !offer {
             *label = Label::Obstacle;
         }
     }

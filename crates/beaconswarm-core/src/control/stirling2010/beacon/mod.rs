@@ -241,7 +241,7 @@ pub fn step<const K: usize>(
     record_searched(mem, &labels, p);
     let failed = lost.filter(|&l| on_silent(mem, l, p));
     for (gap, label) in mem.gap.iter_mut().zip(&labels) {
-        *gap &= *label == Label::Empty;
+        *gap &= matches!(label, Label::Empty);
     }
     if route_home_lost(mem, before, &labels, lost) {
         mem.lost_fwd = mem.fwd;
@@ -255,8 +255,8 @@ pub fn step<const K: usize>(
     } else {
         mem.searched
     };
-    let blocked = |d: usize| searched[d] || labels[d] == Label::Obstacle;
-    mem.empty = std::array::from_fn(|d| labels[d] == Label::Empty && !blocked(d));
+    let blocked = |d: usize| searched[d] || matches!(labels[d], Label::Obstacle);
+    mem.empty = std::array::from_fn(|d| matches!(labels[d], Label::Empty) && !blocked(d));
     let empty = (0..K).find(|&d| mem.empty[d]);
     let frontier = empty.is_some();
 
@@ -423,7 +423,7 @@ fn give_up_if_starved<const K: usize>(
     p: &BeaconParams,
 ) -> (bool, bool) {
     let d = usize::from(mem.dir) % K;
-    let asking = labels[d] == Label::Empty && !mem.searched[d];
+    let asking = matches!(labels[d], Label::Empty) && !mem.searched[d];
     // A redeploying link no shallower than us is a supply on its way: it may detach
     // and fly (a shallower one cannot while we, deeper, hold on: that would deadlock;
     // nor can one that knows no route home, forwards 0, as beyond a failure).
@@ -441,7 +441,7 @@ fn give_up_if_starved<const K: usize>(
     let patience = (p.frontier_patience_ilps * p.ilp_s).max(p.frontier_patience_min_s);
     if mem.idle_s + 1e-9 >= patience {
         for (searched, label) in mem.searched.iter_mut().zip(labels) {
-            *searched |= *label == Label::Empty;
+            *searched |= matches!(label, Label::Empty);
         }
         mem.idle_s = 0.0;
         return (false, true);
