@@ -224,8 +224,48 @@ pub fn label_directions<const K: usize>(
         }
     }
     mem.track = track;
-    offer_clearest(&mut labels, obs.scan, p);
+    mem.scan_facts.update(obs.scan, p);
+    offer_clearest(&mut labels, &mem.scan_facts.clearance, p);
     (labels, lost)
+}
+
+/// What a beacon's scan tells that the labels do not change: each direction's place
+/// clearance ([`spot_clearance`]) and whether the beacon is in open space. A hanging
+/// beacon's scan does not change (its walls do not move), so they are worked out again
+/// only for a scan other than the one they hold (the parameters are the trial's, fixed).
+#[derive(Clone, Debug)]
+pub(super) struct ScanFacts<const K: usize> {
+    scan: Vec<f64>,
+    /// Whether `scan` has been read (no facts are known before the first step).
+    known: bool,
+    clearance: [f64; K],
+    pub(super) open_space: bool,
+}
+
+impl<const K: usize> Default for ScanFacts<K> {
+    fn default() -> Self {
+        ScanFacts {
+            scan: Vec::new(),
+            known: false,
+            clearance: [f64::INFINITY; K],
+            open_space: false,
+        }
+    }
+}
+
+impl<const K: usize> ScanFacts<K> {
+    /// The facts of `scan`, worked out unless they are known already.
+    fn update(&mut self, scan: &[f64], p: &BeaconParams) {
+        if self.known && self.scan.as_slice() == scan {
+            return;
+        }
+        self.scan.clear();
+        self.scan.extend_from_slice(scan);
+        self.known = true;
+        let place = |d: usize| unit_dir(d, K) * p.interspace_m;
+        self.clearance = std::array::from_fn(|d| spot_clearance(scan, d, K, place(d), p));
+        self.open_space = is_open_space(scan, K, p);
+    }
 }
 
 /// Of the empty directions, keeps as places only those a body fits (clearance at least
@@ -234,11 +274,15 @@ pub fn label_directions<const K: usize>(
 /// the first clockwise; the rest are labelled obstacle (not a place). At K = 4 neither
 /// binds: no two cardinal places are within 4.2 m, and what the other rays meet lies at
 /// least I_r sin 45 = 2.1 m from a place (docs/model.md, "Scanner beacons").
-fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &BeaconParams) {
+fn offer_clearest<const K: usize>(
+    labels: &mut [Label; K],
+    clearances: &[f64; K],
+    p: &BeaconParams,
+) {
     let place = |d: usize| unit_dir(d, K) * p.interspace_m;
     let clearance: [f64; K] = std::array::from_fn(|d| {
         if matches!(labels[d], Label::Empty) {
-            spot_clearance(scan, d, K, place(d), p)
+            clearances[d]
         } else {
             f64::NEG_INFINITY
         }
@@ -337,5 +381,22 @@ mod path_tests {
             "{on_way}"
         );
         assert!(on_way < way.spot_clearance_m && at_place >= place_only.spot_clearance_m);
+    }
+
+    #[test]
+    fn the_scan_facts_follow_a_changed_scan() {
+        const K: usize = 4;
+        let p = BeaconParams::default();
+        let (corridor, room) = ([3.5, 3.5, 1.0, 3.5, 3.5, 3.5, 1.0, 3.5], [3.5; 2 * K]);
+        let mut facts = ScanFacts::<K>::default();
+        for scan in [&corridor, &corridor, &room, &corridor] {
+            facts.update(scan, &p);
+            let place = |d: usize| unit_dir(d, K) * p.interspace_m;
+            for d in 0..K {
+                assert_eq!(facts.clearance[d], spot_clearance(scan, d, K, place(d), &p));
+            }
+            assert_eq!(facts.open_space, is_open_space(scan, K, &p));
+        }
+        assert!(!is_open_space(&corridor, K, &p) && is_open_space(&room, K, &p));
     }
 }

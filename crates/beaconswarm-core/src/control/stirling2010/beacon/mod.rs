@@ -28,7 +28,7 @@ use crate::geom::Vec2;
 use direction::{
     choose_direction, forwards, has_deeper_unblocked, lattice, points_back, relay_max,
 };
-use labels::NeighbourTrack;
+use labels::{NeighbourTrack, ScanFacts};
 
 /// Beacon settings (I_r from the paper; thresholds assumed, docs/model.md).
 #[derive(Clone, Debug)]
@@ -159,6 +159,8 @@ pub struct BeaconMemory<const K: usize = 4> {
     cut_off_s: f64,
     /// Running averages of where the beacons heard are.
     track: NeighbourTrack,
+    /// What the scan tells (worked out once while it does not change).
+    scan_facts: ScanFacts<K>,
     wait_s: f64,
     /// Seconds this frontier has heard no explorer.
     idle_s: f64,
@@ -207,6 +209,7 @@ impl<const K: usize> BeaconMemory<K> {
             lost_fwd: 0,
             cut_off_s: 0.0,
             track: NeighbourTrack::new(2 * K),
+            scan_facts: ScanFacts::default(),
             wait_s: 0.0,
             idle_s: 0.0,
         }
@@ -237,7 +240,7 @@ pub fn step<const K: usize>(
 ) -> BeaconDecision {
     let before = (mem.links, mem.link_msgs);
     let (labels, lost) = label_directions(mem, obs, p);
-    mem.open_space = is_open_space(obs.scan, K, p);
+    mem.open_space = mem.scan_facts.open_space;
     record_searched(mem, &labels, p);
     let failed = lost.filter(|&l| on_silent(mem, l, p));
     for (gap, label) in mem.gap.iter_mut().zip(&labels) {
