@@ -9,7 +9,7 @@ use crate::control::{Heard, Message};
 use crate::geom::{Vec2, Vec3};
 use crate::physics::Body;
 use crate::spatial::{SpatialGrid, StaticIndex};
-use crate::world::World;
+use crate::world::{RayOrigin, World};
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
 
@@ -38,9 +38,11 @@ impl Scene {
     /// `radius` at `robots`), at most the infrared range (`free`: the free quadrants
     /// at `at`; in one, no wall is in reach).
     #[inline]
+    #[allow(clippy::too_many_arguments)]
     fn along(
         &self,
         at: Vec2,
+        origin: RayOrigin,
         d: Vec2,
         free: u8,
         robots: &[Vec2],
@@ -50,7 +52,7 @@ impl Scene {
         let wall = if free != 0 && free & quadrant_bit(d) != 0 {
             p.ir_range_m
         } else {
-            self.map.ray(at, d, p.ir_range_m)
+            self.map.ray_from(origin, at, d, p.ir_range_m)
         };
         robots
             .iter()
@@ -94,16 +96,17 @@ impl Scene {
             return [p.ir_range_m; 8]; // what noisy_distance gives a clear ray
         }
         let k = samples.max(1);
+        let origin = self.map.ray_origin(at);
         let mut out = [0.0; 8];
         let per = self.sector.len() / dirs.len();
         for (s, (o, &axis)) in out.iter_mut().zip(dirs).enumerate() {
             // A sensor reports the nearest of its rays (one ray: along its axis).
             let truth = if per == 0 {
-                self.along(at, axis, free, robots, radius, p)
+                self.along(at, origin, axis, free, robots, radius, p)
             } else {
                 let rays = &self.sector[s * per..(s + 1) * per];
                 rays.iter()
-                    .map(|&d| self.along(at, d, free, robots, radius, p))
+                    .map(|&d| self.along(at, origin, d, free, robots, radius, p))
                     .fold(f64::INFINITY, f64::min)
             };
             let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
@@ -130,11 +133,12 @@ impl Scene {
             return;
         }
         let k = samples.max(1);
+        let origin = self.map.ray_origin(at);
         for &d in dirs {
             let truth = if free != 0 && free & quadrant_bit(d) != 0 {
                 p.ir_range_m
             } else {
-                self.map.ray(at, d, p.ir_range_m)
+                self.map.ray_from(origin, at, d, p.ir_range_m)
             };
             let sum: f64 = (0..k).map(|_| noisy_distance(truth, p, rng)).sum();
             out.push(sum / k as f64);

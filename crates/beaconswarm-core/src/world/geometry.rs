@@ -8,7 +8,7 @@
 //! over a raster, cells from its top-left corner): the robots' spatial indices
 //! and the per-cell coverage measure count in it.
 
-use super::grid::{line_of_sight, ray_to_wall, GridMap, CELL_M};
+use super::grid::{cell_of, line_of_sight, ray_to_wall, walk_from, GridMap, CELL_M};
 use super::raster::Raster;
 use crate::geom::Vec2;
 
@@ -19,6 +19,15 @@ pub enum World {
     Grid(GridMap),
     /// A floor plan as an occupancy raster.
     Raster(Raster),
+}
+
+/// Where the rays from one point start: a free grid cell, a wall (every ray reads 0),
+/// or a raster (which needs no start).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RayOrigin {
+    Cell(i64, i64),
+    InWall,
+    Raster,
 }
 
 impl From<GridMap> for World {
@@ -92,6 +101,32 @@ impl World {
         match self {
             World::Grid(m) => ray_to_wall(m, from, dir, max),
             World::Raster(r) => r.ray(from, dir, max),
+        }
+    }
+
+    /// Where rays from `from` start ([`World::ray_from`]): on a grid, its cell.
+    #[inline]
+    pub fn ray_origin(&self, from: Vec2) -> RayOrigin {
+        match self {
+            World::Grid(m) => {
+                let (c, r) = (cell_of(from.x), cell_of(from.y));
+                if m.is_free(c, r) {
+                    RayOrigin::Cell(c, r)
+                } else {
+                    RayOrigin::InWall
+                }
+            }
+            World::Raster(_) => RayOrigin::Raster,
+        }
+    }
+
+    /// [`World::ray`] from `from`, whose [`World::ray_origin`] is `origin`.
+    #[inline]
+    pub fn ray_from(&self, origin: RayOrigin, from: Vec2, dir: Vec2, max: f64) -> f64 {
+        match (self, origin) {
+            (World::Grid(m), RayOrigin::Cell(c, r)) => walk_from(m, from, (c, r), dir, max),
+            (World::Grid(_), _) => 0.0,
+            (World::Raster(r), _) => r.ray(from, dir, max),
         }
     }
 

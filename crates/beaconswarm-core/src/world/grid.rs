@@ -210,10 +210,17 @@ impl GridMap {
 
 /// Distance from `from` along unit `dir` to the first wall, up to `max` (grid DDA).
 pub fn ray_to_wall(map: &GridMap, from: Vec2, dir: Vec2, max: f64) -> f64 {
-    let (mut c, mut r) = (cell_of(from.x), cell_of(from.y));
-    if !map.is_free(c, r) {
+    let start = (cell_of(from.x), cell_of(from.y));
+    if !map.is_free(start.0, start.1) {
         return 0.0;
     }
+    walk_from(map, from, start, dir, max)
+}
+
+/// [`ray_to_wall`] from `from` in the free cell `start` (its cell, worked out once for
+/// the rays a sensor ring casts from one point).
+pub fn walk_from(map: &GridMap, from: Vec2, start: (i64, i64), dir: Vec2, max: f64) -> f64 {
+    let (mut c, mut r) = start;
     let step_c = if dir.x > 0.0 { 1 } else { -1 };
     let step_r = if dir.y > 0.0 { 1 } else { -1 };
     let next_boundary = |p: f64, cell: i64, step: i64| {

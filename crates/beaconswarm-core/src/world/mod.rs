@@ -11,7 +11,7 @@ pub mod stats;
 
 pub use format::{parse_map, print_map, MapError};
 pub use generate::{GenerateError, Generator, Level, SizeParams};
-pub use geometry::World;
+pub use geometry::{RayOrigin, World};
 pub use grid::{cell_of, line_of_sight, ray_to_wall, Cell, GridMap, CELL_M, DIRS};
 pub use raster::{Raster, RasterError};
 
