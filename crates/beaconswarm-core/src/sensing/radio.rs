@@ -149,15 +149,16 @@ impl Scene {
     #[inline]
     pub fn in_radio_reach(&self, a: Vec3, b: Vec3, range: f64) -> bool {
         let open = self.free_quadrants(a.xy()) == ALL_QUADRANTS;
-        self.reaches(a, open, b, Reach::new(range))
+        self.reaches(a, (open, self.map.ray_origin(a.xy())), b, Reach::new(range))
     }
 
-    /// [`Scene::in_radio_reach`] for a listener at `a` whose openness is known (a free
+    /// [`Scene::in_radio_reach`] for a listener at `a` whose openness and ray origin are
+    /// known (a free
     /// quadrant alone is not asked: most links in a corridor building the walk decides
     /// in a cell or two, and the test cost more than it saved, docs/performance.md).
     #[inline]
-    fn reaches(&self, a: Vec3, a_open: bool, b: Vec3, reach: Reach) -> bool {
-        reach.within((b - a).norm2()) && (a_open || self.map.line_of_sight(a.xy(), b.xy()))
+    fn reaches(&self, a: Vec3, (a_open, origin): (bool, RayOrigin), b: Vec3, reach: Reach) -> bool {
+        reach.within((b - a).norm2()) && (a_open || self.map.sight_from(origin, a.xy(), b.xy()))
     }
 }
 
@@ -364,9 +365,10 @@ impl Radio {
         }
         self.flying.for_each_in(block, |j| near.push(j));
         let open = scene.free_quadrants(at.xy()) == ALL_QUADRANTS;
+        let listener = (open, scene.map.ray_origin(at.xy()));
         let reach = Reach::new(self.range);
         for &j in &self.near {
-            if j == i || !scene.reaches(at, open, bodies[j].pos, reach) {
+            if j == i || !scene.reaches(at, listener, bodies[j].pos, reach) {
                 continue;
             }
             let other = bodies[j].pos;

@@ -8,7 +8,7 @@
 //! over a raster, cells from its top-left corner): the robots' spatial indices
 //! and the per-cell coverage measure count in it.
 
-use super::grid::{cell_of, line_of_sight, ray_to_wall, walk_from, GridMap, CELL_M};
+use super::grid::{cell_of, line_of_sight, ray_to_wall, sight_from, walk_from, GridMap, CELL_M};
 use super::raster::Raster;
 use crate::geom::Vec2;
 
@@ -127,6 +127,16 @@ impl World {
             (World::Grid(m), RayOrigin::Cell(c, r)) => walk_from(m, from, (c, r), dir, max),
             (World::Grid(_), _) => 0.0,
             (World::Raster(r), _) => r.ray(from, dir, max),
+        }
+    }
+
+    /// [`World::line_of_sight`] from `a`, whose [`World::ray_origin`] is `origin`.
+    #[inline]
+    pub fn sight_from(&self, origin: RayOrigin, a: Vec2, b: Vec2) -> bool {
+        match (self, origin) {
+            (World::Grid(m), RayOrigin::Cell(c, r)) => sight_from(m, a, Some((c, r)), b),
+            (World::Grid(m), _) => sight_from(m, a, None, b),
+            (World::Raster(r), _) => r.line_of_sight(a, b),
         }
     }
 

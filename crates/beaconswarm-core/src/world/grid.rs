@@ -274,17 +274,24 @@ pub fn walk_from(map: &GridMap, from: Vec2, start: (i64, i64), dir: Vec2, max: f
 
 /// Whether the straight segment from `a` to `b` stays in free cells.
 pub fn line_of_sight(map: &GridMap, a: Vec2, b: Vec2) -> bool {
+    let ca = (cell_of(a.x), cell_of(a.y));
+    sight_from(map, a, map.is_free(ca.0, ca.1).then_some(ca), b)
+}
+
+/// [`line_of_sight`] from `a`, whose cell is `start` if free (None: `a` is in a wall).
+pub fn sight_from(map: &GridMap, a: Vec2, start: Option<(i64, i64)>, b: Vec2) -> bool {
     let d = b - a;
     let len = d.norm();
     if len < 1e-9 {
         return true;
     }
-    let ca = (cell_of(a.x), cell_of(a.y));
-    let cb = (cell_of(b.x), cell_of(b.y));
-    if ca == cb {
-        return map.is_free(ca.0, ca.1);
+    let Some(ca) = start else {
+        return false; // from a wall nothing is in sight but the point itself
+    };
+    if ca == (cell_of(b.x), cell_of(b.y)) {
+        return true;
     }
-    ray_to_wall(map, a, d * (1.0 / len), len) >= len
+    walk_from(map, a, ca, d * (1.0 / len), len) >= len
 }
 
 #[cfg(test)]
