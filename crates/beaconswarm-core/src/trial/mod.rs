@@ -77,6 +77,9 @@ pub struct Trial<A: Algorithm> {
     msgs: Vec<Message>,
     next_msgs: Vec<Message>,
     forces: Vec<Vec3>,
+    /// The robots in the air as the tick's physics begins, in index order: only they
+    /// can move or change altitude in its substeps (no robot takes off within a tick).
+    airborne: Vec<u32>,
     radio: Radio,
     coverage: CoverageObserver,
     recorder: Option<Recorder>,
@@ -163,6 +166,7 @@ impl<A: Algorithm> Trial<A> {
             next_msgs: msgs.clone(),
             msgs,
             forces: vec![Vec3::default(); n],
+            airborne: Vec::with_capacity(n),
             swarm,
             coverage,
             recorder,
@@ -219,6 +223,7 @@ impl<A: Algorithm> Trial<A> {
     /// The rest of a tick once every robot has decided: the physics substeps and the
     /// tick's bookkeeping (the batched control path, `batch.rs`, shares it).
     fn after_control(&mut self) {
+        self.list_airborne();
         for _ in 0..self.m.sim.physics_substeps {
             self.physics_step();
         }

@@ -22,13 +22,26 @@ impl<A: Algorithm> Trial<A> {
         }
     }
 
+    /// Lists the robots in the air before the substeps; every other one's force is 0.
+    pub(super) fn list_airborne(&mut self) {
+        self.airborne.clear();
+        for (i, life) in self.swarm.life.iter().enumerate() {
+            if life.airborne() {
+                self.airborne.push(i as u32);
+            } else {
+                self.forces[i] = Vec3::default();
+            }
+        }
+    }
+
     pub(super) fn physics_step(&mut self) {
         let dt = self.m.sim.control_dt_s / self.m.sim.physics_substeps as f64;
         let weight = self.m.body.mass_kg * self.m.body.gravity;
         let floor = self.m.body.height_m / 2.0;
         let perch = beacon_altitude(&self.m, self.mode);
         let s = &self.swarm;
-        for i in 0..s.len() {
+        for &i in &self.airborne {
+            let i = i as usize;
             let (t, z) = match s.life[i] {
                 Life::Flying => (s.targets[i], self.m.flight.altitude_m),
                 Life::TakingOff | Life::Detaching => (Vec2::default(), self.m.flight.altitude_m),
@@ -53,7 +66,9 @@ impl<A: Algorithm> Trial<A> {
 
     pub(super) fn altitude_transitions(&mut self, perch: f64, floor: f64, dt: f64) {
         let alt = self.m.flight.altitude_m;
-        for i in 0..self.swarm.len() {
+        let airborne = std::mem::take(&mut self.airborne);
+        for &i in &airborne {
+            let i = i as usize;
             let z = self.swarm.bodies[i].pos.z;
             let life = self.swarm.life[i];
             match life {
@@ -74,6 +89,7 @@ impl<A: Algorithm> Trial<A> {
                 _ => {}
             }
         }
+        self.airborne = airborne;
     }
 
     /// Whether robot `i`, at its perch, has held there long enough for its attachment
