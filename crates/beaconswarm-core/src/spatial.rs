@@ -50,6 +50,10 @@ pub struct SpatialGrid {
     start: Vec<u32>,
     items: Vec<u32>,
     cell_of: Vec<u32>,
+    /// The cells of the build before (to tell whether anyone changed cell).
+    spare: Vec<u32>,
+    /// Whether the buckets have been built at all.
+    built: bool,
     fill: Vec<u32>,
 }
 
@@ -67,16 +71,24 @@ impl SpatialGrid {
     }
 
     /// Rebuilds the buckets from the robots' positions; `include[i]` false leaves robot i out.
+    /// If every robot is in the cell it was in at the last build, the buckets stand.
     pub fn rebuild(&mut self, positions: impl ExactSizeIterator<Item = (Vec2, bool)>) {
-        self.cell_of.clear();
-        self.start.fill(0);
-        for (p, include) in positions {
-            let cell = if include {
+        let mut cell_of = std::mem::take(&mut self.spare);
+        cell_of.clear();
+        cell_of.extend(positions.map(|(p, include)| {
+            if include {
                 self.cells.index(p)
             } else {
                 u32::MAX
-            };
-            self.cell_of.push(cell);
+            }
+        }));
+        self.spare = std::mem::replace(&mut self.cell_of, cell_of);
+        if self.built && self.cell_of == self.spare {
+            return;
+        }
+        self.built = true;
+        self.start.fill(0);
+        for &cell in &self.cell_of {
             if cell != u32::MAX {
                 self.start[cell as usize + 1] += 1;
             }
@@ -213,5 +225,27 @@ mod tests {
         found.clear();
         index.for_each_within(Vec2::new(19.0, 19.0), 1.0, |j| found.push(j));
         assert!(found.is_empty());
+    }
+
+    #[test]
+    fn a_rebuild_follows_moves_across_cells_and_in_and_out() {
+        let mut grid = SpatialGrid::new(10, 10);
+        let found = |grid: &SpatialGrid, p: Vec2| {
+            let mut v = Vec::new();
+            grid.for_each_within(p, 1.0, |j| v.push(j));
+            v
+        };
+        let (a, b) = (Vec2::new(1.0, 1.0), Vec2::new(1.0, 4.0));
+        grid.rebuild([(a, true), (b, true)].into_iter());
+        assert_eq!(found(&grid, Vec2::new(1.5, 1.5)), vec![0]);
+        // Within its cell: the buckets stand and still answer.
+        grid.rebuild([(a + Vec2::new(0.5, 0.5), true), (b, true)].into_iter());
+        assert_eq!(found(&grid, Vec2::new(1.5, 1.5)), vec![0]);
+        // Robot 1 into robot 0's cell, then robot 0 left out.
+        grid.rebuild([(a, true), (Vec2::new(2.0, 2.0), true)].into_iter());
+        assert_eq!(found(&grid, Vec2::new(1.5, 1.5)), vec![0, 1]);
+        assert!(found(&grid, Vec2::new(1.5, 4.5)).is_empty());
+        grid.rebuild([(a, false), (Vec2::new(2.0, 2.0), true)].into_iter());
+        assert_eq!(found(&grid, Vec2::new(1.5, 1.5)), vec![1]);
     }
 }
