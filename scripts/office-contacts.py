@@ -193,7 +193,8 @@ def main() -> None:
         key, value = item.split("=", 1)
         section, name = key.removeprefix("model.").split(".")
         model.setdefault(section, {})[name] = {"true": True, "false": False}.get(
-            value, float(value) if value.replace(".", "", 1).isdigit() else value)
+            value, int(value) if value.isdigit() else
+            float(value) if value.replace(".", "", 1).isdigit() else value)
     k = 16 if args.algorithm == "stirling2010_scanner" else 4
     kinds, acts, where, cut, spent = Counter(), Counter(), Counter(), Counter(), Counter()
     episodes = onsets = door_eps = crossings = 0
