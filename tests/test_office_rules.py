@@ -103,3 +103,38 @@ def test_bridge_frontiers_only_is_off_by_default_and_changes_nothing_when_off():
     a, b = cfg.run(), cfg.set(scanner__bridge_frontiers_only=False).run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)
+
+
+
+# Office trial index 9 of experiments/floorplans.toml (base seed 22).
+OFFICE_9 = 3205684712602588314
+
+
+def test_with_no_frontier_heard_the_search_is_over():
+    # Office trial index 9, the three way rules on: with the last frontier gone (every
+    # reverse hop-count 0) no beacon near the base enters redeployment (each has a deeper
+    # branch, whose beacons cannot detach without a frontier), so none says the search is
+    # over; the base points explorers at its neighbour 3 m west and that one points them back
+    # at the base. Redeploying explorers fly between the two for 700 s: 337 collisions,
+    # 5 batteries spent. Taking a network with no frontier heard as the signal
+    # (`scanner.over_without_frontier`) sends them home: none spent, the search ends at 684 s
+    # instead of 1,412 s.
+    cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                    algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
+    kept = cfg.run()
+    over = cfg.set(scanner__over_without_frontier=True).run()
+    assert kept.spent_landings >= 3 and kept.collisions > 300, (kept.spent_landings,
+                                                                 kept.collisions)
+    assert over.spent_landings == 0 and over.collisions < 100, (over.spent_landings,
+                                                                 over.collisions)
+    assert over.sim_time_s < 0.6 * kept.sim_time_s
+    assert over.coverage >= kept.coverage - 1e-9
+
+
+def test_the_switches_are_off_by_default_and_change_nothing_when_off():
+    cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                    algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
+    off = cfg.set(scanner__over_without_frontier=False)
+    a, b = cfg.run(), off.run()
+    assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
+                                                           b.flight_time_s)

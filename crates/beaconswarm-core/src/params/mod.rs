@@ -318,6 +318,13 @@ section! {
              it, whatever its hop-count (the scanner's links are one per sector, not mutual, so \
              a link's hop-count can be two more than the guide's: attaching there stacks a \
              beacon on it; false: the bridge for every guide)";
+        over_without_frontier: bool = false, "", "assumed (paper 3.3.1: the search is over \
+             when a redeploying beacon says so)", Choice("true, false"),
+            "with keep_search_over, an explorer that hears beacons but none with a reverse \
+             hop-count above 0 (no frontier in any heard beacon's network) takes the search as \
+             over, as if a beacon had said so (false: only a redeploying beacon's signal): a \
+             beacon with a deeper branch never enters redeployment, and with no frontier left \
+             no beacon detaches, so near the base no beacon ever says so";
     }
 }
 

@@ -74,6 +74,10 @@ pub struct ExplorerParams {
     /// An explorer told the search is over keeps it until a guide shows a frontier
     /// (`explorer.keep_search_over`; false: only while its guide says so, the paper).
     pub keep_told_over: bool,
+    /// With `keep_told_over`, beacons heard but none with a reverse hop-count above 0 (no
+    /// frontier in their network) tell the search is over as a redeploying beacon would
+    /// (`scanner.over_without_frontier`; false: only a redeploying beacon's signal).
+    pub over_without_frontier: bool,
 }
 
 /// An explorer's own memory.
@@ -209,7 +213,11 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let told = beacon.msg.says_search_over();
     if p.keep_told_over {
         // A frontier anywhere in the guide's network (reverse hop-count > 0) clears it.
-        mem.told_over = told || (mem.told_over && beacon.msg.rev == 0);
+        // With `over_without_frontier`, no frontier in any heard beacon's network sets it: a
+        // beacon with a deeper branch never redeploys, and with no frontier none detaches.
+        let no_frontier = p.over_without_frontier
+            && obs.heard.iter().all(|h| !h.msg.beacon || h.msg.rev == 0);
+        mem.told_over = told || no_frontier || (mem.told_over && beacon.msg.rev == 0);
     }
     let over = told || mem.told_over;
     if over && !told && p.return_home && beacon.msg.fwd != 1 {

@@ -80,6 +80,7 @@ impl ExplorerParams {
                 f64::NAN
             },
             keep_told_over: e.keep_search_over,
+            over_without_frontier: false,
         }
     }
 }
@@ -120,6 +121,7 @@ impl ExplorerParams {
                 f64::NAN
             },
             keep_told_over: m.scanner.keep_search_over,
+            over_without_frontier: m.scanner.over_without_frontier,
             ..ExplorerParams::from_model(m)
         }
     }
