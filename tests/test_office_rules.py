@@ -5,6 +5,7 @@ search-over signal an explorer keeps (`scanner.keep_search_over`)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from beaconswarm.api import TrialConfig, run_trials
@@ -105,6 +106,30 @@ def test_bridge_frontiers_only_is_off_by_default_and_changes_nothing_when_off():
                                                            b.flight_time_s)
 
 
+def closest_beacons_m(result) -> float:
+    """The least distance between two beacons hanging at the trial's end (m)."""
+    xy = [(b.x, b.y) for b in result.beacons]
+    return min((math.dist(a, b) for i, a in enumerate(xy) for b in xy[i + 1:]),
+               default=math.inf)
+
+
+def test_an_explorer_does_not_attach_under_a_beacon():
+    # The same three stacks: the explorers attach 0.2-0.3 m (horizontally) from a beacon
+    # already hanging there (mixed-r30 trial 46: five of them in 53 s). With the attach
+    # refused while a beacon is heard within a body diameter (`scanner.attach_clear`) none of
+    # the three passes 50 collisions (2, 0 and 28; 94, 84 and 104 without).
+    for name, base, seed in STACKED:
+        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=WAYS)
+        stacked = cfg.run()
+        clear = cfg.set(scanner__attach_clear=True).run()
+        assert stacked.collisions > 50, (name, stacked.collisions)
+        assert clear.collisions <= 50 and clear.spent_landings == 0, (
+            name, clear.collisions, clear.spent_landings)
+        # At the end the beacons hang at least 2.5 m apart (stacked, 0.5 m in two of them).
+        assert closest_beacons_m(clear) > 1.0, (name, closest_beacons_m(clear))
+
 
 # Office trial index 9 of experiments/floorplans.toml (base seed 22).
 OFFICE_9 = 3205684712602588314
@@ -134,7 +159,7 @@ def test_with_no_frontier_heard_the_search_is_over():
 def test_the_switches_are_off_by_default_and_change_nothing_when_off():
     cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
                                     algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
-    off = cfg.set(scanner__over_without_frontier=False)
+    off = cfg.set(scanner__over_without_frontier=False, scanner__attach_clear=False)
     a, b = cfg.run(), off.run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)

@@ -325,6 +325,11 @@ section! {
              over, as if a beacon had said so (false: only a redeploying beacon's signal): a \
              beacon with a deeper branch never enters redeployment, and with no frontier left \
              no beacon detaches, so near the base no beacon ever says so";
+        attach_clear: bool = false, "", "assumed (paper 3.4.1: the attach test alone)",
+            Choice("true, false"),
+            "an explorer does not attach while it hears a beacon within a body diameter \
+             (2 body.radius_m, horizontally) of it: two bodies cannot hang there, and a beacon \
+             hung beside another is a stack (false: the attach test alone)";
     }
 }
 

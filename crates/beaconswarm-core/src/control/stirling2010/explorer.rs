@@ -78,6 +78,9 @@ pub struct ExplorerParams {
     /// frontier in their network) tell the search is over as a redeploying beacon would
     /// (`scanner.over_without_frontier`; false: only a redeploying beacon's signal).
     pub over_without_frontier: bool,
+    /// An explorer does not attach with a beacon heard within a body diameter of it
+    /// (`scanner.attach_clear`: two bodies cannot hang there; false: the attach test alone).
+    pub attach_clear: bool,
 }
 
 /// An explorer's own memory.
@@ -215,8 +218,8 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         // A frontier anywhere in the guide's network (reverse hop-count > 0) clears it.
         // With `over_without_frontier`, no frontier in any heard beacon's network sets it: a
         // beacon with a deeper branch never redeploys, and with no frontier none detaches.
-        let no_frontier = p.over_without_frontier
-            && obs.heard.iter().all(|h| !h.msg.beacon || h.msg.rev == 0);
+        let no_frontier =
+            p.over_without_frontier && obs.heard.iter().all(|h| !h.msg.beacon || h.msg.rev == 0);
         mem.told_over = told || no_frontier || (mem.told_over && beacon.msg.rev == 0);
     }
     let over = told || mem.told_over;
@@ -253,7 +256,12 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let way = p.give_way || mem.held_s + 1e-9 >= p.give_way_after_s;
     let robots = robot_avoidance(obs, goal_cm(l.norm()), way, p);
     let t = steer(mem, n, l, beacon.source, beacon.msg.dir, p) + walls + robots;
-    let settled = !over && settles(l, walls, robots, n, p);
+    let under = p.attach_clear
+        && obs
+            .heard
+            .iter()
+            .any(|h| h.msg.beacon && h.rel.norm() < 2.0 * p.body_radius_m);
+    let settled = !over && !under && settles(l, walls, robots, n, p);
     mem.activity = if !settled && l.norm() < p.hold_radius_m {
         Activity::Hold
     } else {

@@ -81,6 +81,7 @@ impl ExplorerParams {
             },
             keep_told_over: e.keep_search_over,
             over_without_frontier: false,
+            attach_clear: false,
         }
     }
 }
@@ -122,6 +123,7 @@ impl ExplorerParams {
             },
             keep_told_over: m.scanner.keep_search_over,
             over_without_frontier: m.scanner.over_without_frontier,
+            attach_clear: m.scanner.attach_clear,
             ..ExplorerParams::from_model(m)
         }
     }
