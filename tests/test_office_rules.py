@@ -159,7 +159,33 @@ def test_with_no_frontier_heard_the_search_is_over():
 def test_the_switches_are_off_by_default_and_change_nothing_when_off():
     cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
                                     algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
-    off = cfg.set(scanner__over_without_frontier=False, scanner__attach_clear=False)
+    off = cfg.set(scanner__over_without_frontier=False, scanner__attach_clear=False,
+                  scanner__path_between_rays=False)
     a, b = cfg.run(), off.run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)
+
+
+# Office trial indices 6, 37 and 42 of experiments/floorplans.toml (base seed 22).
+DOORS = (1359489594697058695, 3531997814371721697, 7405314075668537658)
+
+
+def test_a_way_through_a_door_clears_a_jamb_that_ends_between_two_rays():
+    # With the way rules, `over_without_frontier` and `attach_clear`, these three trials pass
+    # 50 collisions (148, 57, 65), nearly all redeploying explorers touching door frames: the
+    # way to a place through a door clears the wall points the scan's 32 rays met by a body
+    # radius, but the jamb's corner lies between two rays, and explorers flying that way
+    # touch it (office trial 22: 16 explorers one after another in 82 s at the west jamb of the
+    # door at (9, 6), 0.27 m off its middle). Counting a wall as reaching half-way to the
+    # next ray (`scanner.path_between_rays`) takes each below 50, covering as much or more.
+    model = {"scanner": dict(WAYS["scanner"], over_without_frontier=True, attach_clear=True)}
+    for seed in DOORS:
+        cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=model)
+        hits = cfg.run()
+        halves = cfg.set(scanner__path_between_rays=True).run()
+        assert hits.collisions > 50, (seed, hits.collisions)
+        assert halves.collisions <= 50 and halves.spent_landings == 0, (
+            seed, halves.collisions, halves.spent_landings)
+        assert halves.coverage > 0.8, (seed, halves.coverage)

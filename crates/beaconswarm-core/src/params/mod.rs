@@ -330,6 +330,12 @@ section! {
             "an explorer does not attach while it hears a beacon within a body diameter \
              (2 body.radius_m, horizontally) of it: two bodies cannot hang there, and a beacon \
              hung beside another is a stack (false: the attach test alone)";
+        path_between_rays: bool = false, "", "assumed (scanner.path_fits: the rays' hit points \
+             alone)", Choice("true, false"),
+            "with path_fits, a wall a scan ray met counts as reaching half-way to the next ray \
+             on either side at that range (the scan cannot tell where between two rays a wall \
+             ends, and a door's jamb ends there): the way to a place must clear those points \
+             by a body radius as well";
     }
 }
 

@@ -21,6 +21,7 @@ impl BeaconParams {
             scan_range_m: m.sensing.ir_range_m,
             spot_clearance_m: m.body.radius_m,
             path_clearance: false,
+            path_between_rays: false,
             points_back_steps: 0,
             sector_half_width_cos: cos_deg(b.sector_half_width_deg),
             sector_keep_cos: cos_deg(b.sector_keep_deg),
@@ -98,6 +99,7 @@ impl BeaconParams {
             occupied_radius_m: s.occupied_radius_m,
             points_back_steps: s.points_back_steps,
             path_clearance: s.path_fits,
+            path_between_rays: s.path_between_rays,
             ..BeaconParams::from_model(m, ilp_s)
         }
     }

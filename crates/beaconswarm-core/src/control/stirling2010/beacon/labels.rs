@@ -269,15 +269,28 @@ fn offer_clearest<const K: usize>(labels: &mut [Label; K], scan: &[f64], p: &Bea
 fn spot_clearance(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams) -> f64 {
     let rays = 2 * k;
     let along = spot * (1.0 / spot.dot(spot).max(1e-12));
+    let from = |wall: Vec2| {
+        if p.path_clearance {
+            (wall - spot * wall.dot(along).clamp(0.0, 1.0)).norm()
+        } else {
+            (wall - spot).norm()
+        }
+    };
+    // With `path_between_rays`, a wall a ray met may reach half-way to the next ray on
+    // either side at that range: the scan cannot tell where between two rays it ends.
+    let half = std::f64::consts::PI / rays as f64;
+    let (s, c) = half.sin_cos();
     scan.iter()
         .enumerate()
         .filter(|&(j, &r)| j != 2 * d && r + 1e-9 < p.scan_range_m)
         .map(|(j, &r)| {
-            let wall = unit_dir(j, rays) * r;
-            if p.path_clearance {
-                (wall - spot * wall.dot(along).clamp(0.0, 1.0)).norm()
+            let ray = unit_dir(j, rays);
+            let on = from(ray * r);
+            if p.path_clearance && p.path_between_rays {
+                on.min(from(ray.turned(s, c) * r))
+                    .min(from(ray.turned(-s, c) * r))
             } else {
-                (wall - spot).norm()
+                on
             }
         })
         .fold(f64::INFINITY, f64::min)
@@ -337,5 +350,44 @@ mod path_tests {
             "{on_way}"
         );
         assert!(on_way < way.spot_clearance_m && at_place >= place_only.spot_clearance_m);
+    }
+
+    #[test]
+    fn a_jamb_that_ends_between_two_rays_blocks_the_way_only_with_path_between_rays() {
+        // K = 16: the ray 22.5 degrees east of North meets a jamb 0.8 m out, 0.31 m from the
+        // way North (a body fits); the ray at 11.25 degrees passes. The jamb may reach
+        // half-way to it (16.9 degrees): 0.23 m from the way, less than a body radius.
+        const K: usize = 16;
+        let mut scan = [3.5; 2 * K];
+        scan[2] = 0.8;
+        let spot = unit_dir(0, K) * 3.0;
+        let way = BeaconParams {
+            path_clearance: true,
+            ..BeaconParams::default()
+        };
+        let between = BeaconParams {
+            path_between_rays: true,
+            ..way.clone()
+        };
+        let hits = spot_clearance(&scan, 0, K, spot, &way);
+        let halves = spot_clearance(&scan, 0, K, spot, &between);
+        assert!(
+            (hits - 0.8 * 22.5f64.to_radians().sin()).abs() < 1e-9,
+            "{hits}"
+        );
+        assert!(
+            (halves - 0.8 * 16.875f64.to_radians().sin()).abs() < 1e-9,
+            "{halves}"
+        );
+        assert!(hits >= way.spot_clearance_m && halves < between.spot_clearance_m);
+        // Without path_fits the switch does nothing: the place alone is tested.
+        let place_only = BeaconParams {
+            path_between_rays: true,
+            ..BeaconParams::default()
+        };
+        assert_eq!(
+            spot_clearance(&scan, 0, K, spot, &place_only),
+            spot_clearance(&scan, 0, K, spot, &BeaconParams::default())
+        );
     }
 }

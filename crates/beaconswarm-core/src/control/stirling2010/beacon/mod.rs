@@ -50,6 +50,9 @@ pub struct BeaconParams {
     /// The clearance is the way's, not the place's alone: no wall the scan saw may lie within
     /// `spot_clearance_m` of the segment from the beacon to the place (`scanner.path_fits`).
     pub path_clearance: bool,
+    /// With `path_clearance`, a wall a scan ray met counts as reaching half-way to the next
+    /// ray on either side at that range (`scanner.path_between_rays`).
+    pub path_between_rays: bool,
     /// A neighbour's desired direction points back at us (D ~ -N) when within this many
     /// directions of the opposite one (0: exactly the opposite, the cardinal rule).
     pub points_back_steps: usize,
