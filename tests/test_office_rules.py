@@ -160,7 +160,7 @@ def test_the_switches_are_off_by_default_and_change_nothing_when_off():
     cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
                                     algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
     off = cfg.set(scanner__over_without_frontier=False, scanner__attach_clear=False,
-                  scanner__path_between_rays=False)
+                  scanner__path_between_rays=False, scanner__over_still_land_s=math.inf)
     a, b = cfg.run(), off.run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)
@@ -189,3 +189,24 @@ def test_a_way_through_a_door_clears_a_jamb_that_ends_between_two_rays():
         assert halves.collisions <= 50 and halves.spent_landings == 0, (
             seed, halves.collisions, halves.spent_landings)
         assert halves.coverage > 0.8, (seed, halves.coverage)
+
+
+def test_an_explorer_held_still_when_the_search_is_over_lands():
+    # open-r30 trial index 35 (base seed 22) with the way rules and the three switches above:
+    # the search is over (every reverse hop-count 0) and an explorer told so hovers under its
+    # guide, a redeploying beacon whose way home (N + D) the walls' push cancels, for 900 s
+    # until its battery is spent; the search ends at 1,024 s. Landing where it is once held
+    # within a body diameter for 10 s (`scanner.over_still_land_s`, as `explorer.lost_land_s`)
+    # spends none and ends the search sooner, with the same coverage.
+    model = {"scanner": dict(WAYS["scanner"], over_without_frontier=True, attach_clear=True,
+                             path_between_rays=True)}
+    cfg = TrialConfig.from_map_file(MAPS / "open-r30.yaml", base=(14.745, -10.539),
+                                    algorithm="stirling2010_scanner", seed=5170921443608039576,
+                                    model=model)
+    hovers = cfg.run()
+    lands = cfg.set(scanner__over_still_land_s=10.0).run()
+    assert hovers.spent_landings >= 1 and hovers.sim_time_s > 900, (hovers.spent_landings,
+                                                                     hovers.sim_time_s)
+    assert lands.spent_landings == 0 and lands.sim_time_s < 0.5 * hovers.sim_time_s, (
+        lands.spent_landings, lands.sim_time_s)
+    assert lands.coverage == hovers.coverage

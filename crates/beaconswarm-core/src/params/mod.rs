@@ -336,6 +336,12 @@ section! {
              on either side at that range (the scan cannot tell where between two rays a wall \
              ends, and a door's jamb ends there): the way to a place must clear those points \
              by a body radius as well";
+        over_still_land_s: f64 = f64::INFINITY, "s", "assumed (explorer.lost_land_s: 10 s)",
+            NonNegativeOrInf,
+            "an explorer that knows the search is over and has held still this long (its \
+             guide's reading within a body diameter of where it was) lands where it is: nothing is left to \
+             fill, and one held at a field's minimum under its guide would fly until its \
+             battery is spent (infinite: it flies on)";
     }
 }
 

@@ -81,6 +81,10 @@ pub struct ExplorerParams {
     /// An explorer does not attach with a beacon heard within a body diameter of it
     /// (`scanner.attach_clear`: two bodies cannot hang there; false: the attach test alone).
     pub attach_clear: bool,
+    /// An explorer that knows the search is over and has held still (its guide's reading
+    /// within a body diameter of where it was) this long lands where it is (s; `scanner.over_still_land_s`;
+    /// infinite: it flies on until it lands at the base or its battery is spent).
+    pub over_still_land_s: f64,
 }
 
 /// An explorer's own memory.
@@ -112,6 +116,10 @@ pub struct ExplorerMemory {
     via: (u32, Dir),
     /// A beacon said the search is over, and no guide has shown a frontier since.
     told_over: bool,
+    /// With the search over: the guide and its reading where the explorer last moved, and
+    /// for how long it has held still since (s).
+    still_at: (u32, Vec2),
+    still_s: f64,
 }
 
 impl Default for ExplorerMemory {
@@ -131,6 +139,8 @@ impl Default for ExplorerMemory {
             other_n: 0,
             via: (u32::MAX, 0),
             told_over: false,
+            still_at: (u32::MAX, Vec2::default()),
+            still_s: 0.0,
         }
     }
 }
@@ -223,6 +233,19 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
         mem.told_over = told || no_frontier || (mem.told_over && beacon.msg.rev == 0);
     }
     let over = told || mem.told_over;
+    if over && p.over_still_land_s.is_finite() {
+        // Nothing is left to fill: an explorer held in one spot (a field's minimum, a
+        // queue that does not move) lands there rather than fly until its battery is spent.
+        if mem.still_at.0 == beacon.source && (n - mem.still_at.1).norm() < 2.0 * p.body_radius_m {
+            mem.still_s += obs.dt;
+        } else {
+            mem.still_at = (beacon.source, n);
+            mem.still_s = 0.0;
+        }
+        if mem.still_s + 1e-9 >= p.over_still_land_s {
+            return ExplorerAction::Land;
+        }
+    }
     if over && !told && p.return_home && beacon.msg.fwd != 1 {
         // Told the search is over by a beacon since passed, and guided now by one that has
         // not entered its redeployment (it points outwards, to its deepest neighbour): the

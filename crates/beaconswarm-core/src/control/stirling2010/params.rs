@@ -83,6 +83,7 @@ impl ExplorerParams {
             keep_told_over: e.keep_search_over,
             over_without_frontier: false,
             attach_clear: false,
+            over_still_land_s: f64::INFINITY,
         }
     }
 }
@@ -126,6 +127,7 @@ impl ExplorerParams {
             keep_told_over: m.scanner.keep_search_over,
             over_without_frontier: m.scanner.over_without_frontier,
             attach_clear: m.scanner.attach_clear,
+            over_still_land_s: m.scanner.over_still_land_s,
             ..ExplorerParams::from_model(m)
         }
     }
