@@ -5,6 +5,7 @@ search-over signal an explorer keeps (`scanner.keep_search_over`)."""
 
 from __future__ import annotations
 
+import math
 from pathlib import Path
 
 from beaconswarm.api import TrialConfig, run_trials
@@ -103,3 +104,109 @@ def test_bridge_frontiers_only_is_off_by_default_and_changes_nothing_when_off():
     a, b = cfg.run(), cfg.set(scanner__bridge_frontiers_only=False).run()
     assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
                                                            b.flight_time_s)
+
+
+def closest_beacons_m(result) -> float:
+    """The least distance between two beacons hanging at the trial's end (m)."""
+    xy = [(b.x, b.y) for b in result.beacons]
+    return min((math.dist(a, b) for i, a in enumerate(xy) for b in xy[i + 1:]),
+               default=math.inf)
+
+
+def test_an_explorer_does_not_attach_under_a_beacon():
+    # The same three stacks: the explorers attach 0.2-0.3 m (horizontally) from a beacon
+    # already hanging there (mixed-r30 trial 46: five of them in 53 s). With the attach
+    # refused while a beacon is heard within a body diameter (`scanner.attach_clear`) none of
+    # the three passes 50 collisions (2, 0 and 28; 94, 84 and 104 without).
+    for name, base, seed in STACKED:
+        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=WAYS)
+        stacked = cfg.run()
+        clear = cfg.set(scanner__attach_clear=True).run()
+        assert stacked.collisions > 50, (name, stacked.collisions)
+        assert clear.collisions <= 50 and clear.spent_landings == 0, (
+            name, clear.collisions, clear.spent_landings)
+        # At the end the beacons hang at least 2.5 m apart (stacked, 0.5 m in two of them).
+        assert closest_beacons_m(clear) > 1.0, (name, closest_beacons_m(clear))
+
+
+# Office trial index 9 of experiments/floorplans.toml (base seed 22).
+OFFICE_9 = 3205684712602588314
+
+
+def test_with_no_frontier_heard_the_search_is_over():
+    # Office trial index 9, the three way rules on: with the last frontier gone (every
+    # reverse hop-count 0) no beacon near the base enters redeployment (each has a deeper
+    # branch, whose beacons cannot detach without a frontier), so none says the search is
+    # over; the base points explorers at its neighbour 3 m west and that one points them back
+    # at the base. Redeploying explorers fly between the two for 700 s: 337 collisions,
+    # 5 batteries spent. Taking a network with no frontier heard as the signal
+    # (`scanner.over_without_frontier`) sends them home: none spent, the search ends at 684 s
+    # instead of 1,412 s.
+    cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                    algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
+    kept = cfg.run()
+    over = cfg.set(scanner__over_without_frontier=True).run()
+    assert kept.spent_landings >= 3 and kept.collisions > 300, (kept.spent_landings,
+                                                                 kept.collisions)
+    assert over.spent_landings == 0 and over.collisions < 100, (over.spent_landings,
+                                                                 over.collisions)
+    assert over.sim_time_s < 0.6 * kept.sim_time_s
+    assert over.coverage >= kept.coverage - 1e-9
+
+
+def test_the_switches_are_off_by_default_and_change_nothing_when_off():
+    cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                    algorithm="stirling2010_scanner", seed=OFFICE_9, model=WAYS)
+    off = cfg.set(scanner__over_without_frontier=False, scanner__attach_clear=False,
+                  scanner__path_between_rays=False, scanner__over_still_land_s=math.inf)
+    a, b = cfg.run(), off.run()
+    assert (a.coverage, a.collisions, a.flight_time_s) == (b.coverage, b.collisions,
+                                                           b.flight_time_s)
+
+
+# Office trial indices 6, 37 and 42 of experiments/floorplans.toml (base seed 22).
+DOORS = (1359489594697058695, 3531997814371721697, 7405314075668537658)
+
+
+def test_a_way_through_a_door_clears_a_jamb_that_ends_between_two_rays():
+    # With the way rules, `over_without_frontier` and `attach_clear`, these three trials pass
+    # 50 collisions (148, 57, 65), nearly all redeploying explorers touching door frames: the
+    # way to a place through a door clears the wall points the scan's 32 rays met by a body
+    # radius, but the jamb's corner lies between two rays, and explorers flying that way
+    # touch it (office trial 22: 16 explorers one after another in 82 s at the west jamb of the
+    # door at (9, 6), 0.27 m off its middle). Counting a wall as reaching half-way to the
+    # next ray (`scanner.path_between_rays`) takes each below 50, covering as much or more.
+    model = {"scanner": dict(WAYS["scanner"], over_without_frontier=True, attach_clear=True)}
+    for seed in DOORS:
+        cfg = TrialConfig.from_map_file(MAPS / "office.yaml", base=(18.0, 7.2),
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=model)
+        hits = cfg.run()
+        halves = cfg.set(scanner__path_between_rays=True).run()
+        assert hits.collisions > 50, (seed, hits.collisions)
+        assert halves.collisions <= 50 and halves.spent_landings == 0, (
+            seed, halves.collisions, halves.spent_landings)
+        assert halves.coverage > 0.8, (seed, halves.coverage)
+
+
+def test_an_explorer_held_still_when_the_search_is_over_lands():
+    # open-r30 trial index 35 (base seed 22) with the way rules and the three switches above:
+    # the search is over (every reverse hop-count 0) and an explorer told so hovers under its
+    # guide, a redeploying beacon whose way home (N + D) the walls' push cancels, for 900 s
+    # until its battery is spent; the search ends at 1,024 s. Landing where it is once held
+    # within a body diameter for 10 s (`scanner.over_still_land_s`, as `explorer.lost_land_s`)
+    # spends none and ends the search sooner, with the same coverage.
+    model = {"scanner": dict(WAYS["scanner"], over_without_frontier=True, attach_clear=True,
+                             path_between_rays=True)}
+    cfg = TrialConfig.from_map_file(MAPS / "open-r30.yaml", base=(14.745, -10.539),
+                                    algorithm="stirling2010_scanner", seed=5170921443608039576,
+                                    model=model)
+    hovers = cfg.run()
+    lands = cfg.set(scanner__over_still_land_s=10.0).run()
+    assert hovers.spent_landings >= 1 and hovers.sim_time_s > 900, (hovers.spent_landings,
+                                                                     hovers.sim_time_s)
+    assert lands.spent_landings == 0 and lands.sim_time_s < 0.5 * hovers.sim_time_s, (
+        lands.spent_landings, lands.sim_time_s)
+    assert lands.coverage == hovers.coverage

@@ -318,6 +318,30 @@ section! {
              it, whatever its hop-count (the scanner's links are one per sector, not mutual, so \
              a link's hop-count can be two more than the guide's: attaching there stacks a \
              beacon on it; false: the bridge for every guide)";
+        over_without_frontier: bool = false, "", "assumed (paper 3.3.1: the search is over \
+             when a redeploying beacon says so)", Choice("true, false"),
+            "with keep_search_over, an explorer that hears beacons but none with a reverse \
+             hop-count above 0 (no frontier in any heard beacon's network) takes the search as \
+             over, as if a beacon had said so (false: only a redeploying beacon's signal): a \
+             beacon with a deeper branch never enters redeployment, and with no frontier left \
+             no beacon detaches, so near the base no beacon ever says so";
+        attach_clear: bool = false, "", "assumed (paper 3.4.1: the attach test alone)",
+            Choice("true, false"),
+            "an explorer does not attach while it hears a beacon within a body diameter \
+             (2 body.radius_m, horizontally) of it: two bodies cannot hang there, and a beacon \
+             hung beside another is a stack (false: the attach test alone)";
+        path_between_rays: bool = false, "", "assumed (scanner.path_fits: the rays' hit points \
+             alone)", Choice("true, false"),
+            "with path_fits, a wall a scan ray met counts as reaching half-way to the next ray \
+             on either side at that range (the scan cannot tell where between two rays a wall \
+             ends, and a door's jamb ends there): the way to a place must clear those points \
+             by a body radius as well";
+        over_still_land_s: f64 = f64::INFINITY, "s", "assumed (explorer.lost_land_s: 10 s)",
+            NonNegativeOrInf,
+            "an explorer that knows the search is over and has held still this long (its \
+             guide's reading within a body diameter of where it was) lands where it is: nothing is left to \
+             fill, and one held at a field's minimum under its guide would fly until its \
+             battery is spent (infinite: it flies on)";
     }
 }
 

@@ -74,6 +74,17 @@ pub struct ExplorerParams {
     /// An explorer told the search is over keeps it until a guide shows a frontier
     /// (`explorer.keep_search_over`; false: only while its guide says so, the paper).
     pub keep_told_over: bool,
+    /// With `keep_told_over`, beacons heard but none with a reverse hop-count above 0 (no
+    /// frontier in their network) tell the search is over as a redeploying beacon would
+    /// (`scanner.over_without_frontier`; false: only a redeploying beacon's signal).
+    pub over_without_frontier: bool,
+    /// An explorer does not attach with a beacon heard within a body diameter of it
+    /// (`scanner.attach_clear`: two bodies cannot hang there; false: the attach test alone).
+    pub attach_clear: bool,
+    /// An explorer that knows the search is over and has held still (its guide's reading
+    /// within a body diameter of where it was) this long lands where it is (s; `scanner.over_still_land_s`;
+    /// infinite: it flies on until it lands at the base or its battery is spent).
+    pub over_still_land_s: f64,
 }
 
 /// An explorer's own memory.
@@ -105,6 +116,10 @@ pub struct ExplorerMemory {
     via: (u32, Dir),
     /// A beacon said the search is over, and no guide has shown a frontier since.
     told_over: bool,
+    /// With the search over: the guide and its reading where the explorer last moved, and
+    /// for how long it has held still since (s).
+    still_at: (u32, Vec2),
+    still_s: f64,
 }
 
 impl Default for ExplorerMemory {
@@ -124,6 +139,8 @@ impl Default for ExplorerMemory {
             other_n: 0,
             via: (u32::MAX, 0),
             told_over: false,
+            still_at: (u32::MAX, Vec2::default()),
+            still_s: 0.0,
         }
     }
 }
@@ -209,9 +226,26 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let told = beacon.msg.says_search_over();
     if p.keep_told_over {
         // A frontier anywhere in the guide's network (reverse hop-count > 0) clears it.
-        mem.told_over = told || (mem.told_over && beacon.msg.rev == 0);
+        // With `over_without_frontier`, no frontier in any heard beacon's network sets it: a
+        // beacon with a deeper branch never redeploys, and with no frontier none detaches.
+        let no_frontier =
+            p.over_without_frontier && obs.heard.iter().all(|h| !h.msg.beacon || h.msg.rev == 0);
+        mem.told_over = told || no_frontier || (mem.told_over && beacon.msg.rev == 0);
     }
     let over = told || mem.told_over;
+    if over && p.over_still_land_s.is_finite() {
+        // Nothing is left to fill: an explorer held in one spot (a field's minimum, a
+        // queue that does not move) lands there rather than fly until its battery is spent.
+        if mem.still_at.0 == beacon.source && (n - mem.still_at.1).norm() < 2.0 * p.body_radius_m {
+            mem.still_s += obs.dt;
+        } else {
+            mem.still_at = (beacon.source, n);
+            mem.still_s = 0.0;
+        }
+        if mem.still_s + 1e-9 >= p.over_still_land_s {
+            return ExplorerAction::Land;
+        }
+    }
     if over && !told && p.return_home && beacon.msg.fwd != 1 {
         // Told the search is over by a beacon since passed, and guided now by one that has
         // not entered its redeployment (it points outwards, to its deepest neighbour): the
@@ -245,7 +279,12 @@ pub fn step(mem: &mut ExplorerMemory, obs: &ExplorerObs<'_>, p: &ExplorerParams)
     let way = p.give_way || mem.held_s + 1e-9 >= p.give_way_after_s;
     let robots = robot_avoidance(obs, goal_cm(l.norm()), way, p);
     let t = steer(mem, n, l, beacon.source, beacon.msg.dir, p) + walls + robots;
-    let settled = !over && settles(l, walls, robots, n, p);
+    let under = p.attach_clear
+        && obs
+            .heard
+            .iter()
+            .any(|h| h.msg.beacon && h.rel.norm() < 2.0 * p.body_radius_m);
+    let settled = !over && !under && settles(l, walls, robots, n, p);
     mem.activity = if !settled && l.norm() < p.hold_radius_m {
         Activity::Hold
     } else {

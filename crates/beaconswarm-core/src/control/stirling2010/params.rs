@@ -21,6 +21,7 @@ impl BeaconParams {
             scan_range_m: m.sensing.ir_range_m,
             spot_clearance_m: m.body.radius_m,
             path_clearance: false,
+            path_between_rays: false,
             points_back_steps: 0,
             sector_half_width_cos: cos_deg(b.sector_half_width_deg),
             sector_keep_cos: cos_deg(b.sector_keep_deg),
@@ -80,6 +81,9 @@ impl ExplorerParams {
                 f64::NAN
             },
             keep_told_over: e.keep_search_over,
+            over_without_frontier: false,
+            attach_clear: false,
+            over_still_land_s: f64::INFINITY,
         }
     }
 }
@@ -96,6 +100,7 @@ impl BeaconParams {
             occupied_radius_m: s.occupied_radius_m,
             points_back_steps: s.points_back_steps,
             path_clearance: s.path_fits,
+            path_between_rays: s.path_between_rays,
             ..BeaconParams::from_model(m, ilp_s)
         }
     }
@@ -120,6 +125,9 @@ impl ExplorerParams {
                 f64::NAN
             },
             keep_told_over: m.scanner.keep_search_over,
+            over_without_frontier: m.scanner.over_without_frontier,
+            attach_clear: m.scanner.attach_clear,
+            over_still_land_s: m.scanner.over_still_land_s,
             ..ExplorerParams::from_model(m)
         }
     }
