@@ -114,7 +114,8 @@ def comparison(db: str, out: Path) -> pd.DataFrame:
         base = t[t.group == name].set_index("seed")
         for alg, group in (("stirling2010", name), ("scanner", name + SCANNER),
                            ("scanner, patience 10", name + SCANNER + "-patience"),
-                           ("scanner, way rules", name + SCANNER + "-ways")):
+                           ("scanner, way rules", name + SCANNER + "-ways"),
+                           ("scanner, office switches", name + SCANNER + "-office")):
             g = t[t.group == group].set_index("seed")
             if g.empty:
                 continue
@@ -144,7 +145,9 @@ def comparison(db: str, out: Path) -> pd.DataFrame:
         "plan, the same seeds for both algorithms). Coverage: mean ± standard error; the "
         "paired difference is the scanner's minus the paper's, seed by seed; 'patience 10' "
         "is the scanner with `model.beacon.frontier_patience_ilps = 10`; 'way rules' the scanner "
-        "with `model.scanner.via_guide`, `path_fits` and `keep_search_over` on (docs/model.md). "
+        "with `model.scanner.via_guide`, `path_fits` and `keep_search_over` on; 'office switches' "
+        "those and `over_without_frontier`, `attach_clear`, `path_between_rays` and "
+        "`over_still_land_s = 10` (docs/model.md). "
         "Livelock classes: trials "
         "with a spent battery, with more than 50 collisions, ended by the time cap.\n\n"
         + "\n".join(lines) + "\n", encoding="utf-8")

@@ -222,7 +222,9 @@ STUDY_HEAD = """\
 # docs/model.md, "Scanner beacons"), and the scanner again with frontier patience
 # (model.beacon.frontier_patience_ilps = 10, issue 9's departure) and with the rules
 # for the way to a place (scanner.via_guide, path_fits, keep_search_over: issue 23's
-# office round, off by default), all on the same seeds (neither the algorithm nor model
+# office round, off by default), and those with the office's third round's four switches
+# (scanner.over_without_frontier, attach_clear, path_between_rays, over_still_land_s = 10;
+# off by default), all on the same seeds (neither the algorithm nor model
 # values are part of a trial's seed: the groups are paired). Results:
 # docs/results/floorplans/.
 # Run:    beaconswarm study run experiments/floorplans.toml --db floorplans.sqlite
@@ -236,9 +238,9 @@ trials = 50
 
 
 def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
-    """The study file: four groups per plan (the paper's algorithm, the scanner, the
-    scanner with frontier patience, the scanner with the rules for the way to a place),
-    20 robots, ILP 6 s, 50 seeds."""
+    """The study file: five groups per plan (the paper's algorithm, the scanner, the
+    scanner with frontier patience, the scanner with the rules for the way to a place,
+    and those with the office's four switches), 20 robots, ILP 6 s, 50 seeds."""
     rel = Path("maps") if maps.resolve().parent == study_path.resolve().parent else maps
     parts = [STUDY_HEAD]
     for plan in plans:
@@ -257,6 +259,15 @@ def study(plans: list[Plan], maps: Path, study_path: Path) -> str:
                      f"default)\n{where}algorithm = \"{SCANNER}\"\n"
                      "model.scanner.via_guide = true\nmodel.scanner.path_fits = true\n"
                      "model.scanner.keep_search_over = true\n")
+        parts.append(f"\n[groups.{plan.name}-scanner-office]\n# the way rules and the office's "
+                     "four switches (docs/model.md; off by default)\n"
+                     f"{where}algorithm = \"{SCANNER}\"\n"
+                     "model.scanner.via_guide = true\nmodel.scanner.path_fits = true\n"
+                     "model.scanner.keep_search_over = true\n"
+                     "model.scanner.over_without_frontier = true\n"
+                     "model.scanner.attach_clear = true\n"
+                     "model.scanner.path_between_rays = true\n"
+                     "model.scanner.over_still_land_s = 10\n")
     return "".join(parts)
 
 

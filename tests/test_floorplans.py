@@ -198,9 +198,9 @@ def test_the_api_reads_plans_and_the_study_runs_one_trial_per_plan(tmp_path):
     with pytest.raises(UserError, match="inside a wall"):
         TrialConfig.from_map_file(MAPS / "hall-pillars.yaml", base=(0.0, 0.0))
     study = load_study(REPO / "experiments" / "floorplans.toml", trials_override=1)
-    # 11 plans, each by the paper's algorithm, the scanner, the scanner with patience and
-    # the scanner with the way rules
-    assert len(study.conditions) == 44
+    # 11 plans, each by the paper's algorithm, the scanner, the scanner with patience, the
+    # scanner with the way rules and with those and the office switches
+    assert len(study.conditions) == 55
     assert all(c.plan is not None and c.family.startswith("map-") for c in study.conditions)
     from beaconswarm.study.runner import plan, trial_config
 
