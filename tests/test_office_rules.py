@@ -78,6 +78,15 @@ STACKED = (("mixed-r00", (16.5, -31.5), 7675297496646158507),
            ("mixed-r45", (33.941, -10.607), 8088717977806886813))
 
 
+def stacked_runs(**switch: bool):
+    """Each stacked trial with the way rules, and again with `switch` on as well."""
+    for name, base, seed in STACKED:
+        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
+                                        algorithm="stirling2010_scanner", seed=seed,
+                                        model=WAYS)
+        yield name, cfg.run(), cfg.set(**switch).run()
+
+
 def test_a_guide_that_is_no_frontier_offers_no_place_to_bridge():
     # With the three way rules, explorers attach 0.1-0.5 m from a beacon that hangs at their
     # guide's place: the guide, no frontier, points on to that beacon (its deeper link, or
@@ -86,12 +95,7 @@ def test_a_guide_that_is_no_frontier_offers_no_place_to_bridge():
     # place free. Up to five beacons stack there and touch (84-104 collisions, nearly all
     # robot pairs). With the bridge for frontier guides alone (`scanner.bridge_frontiers_only`)
     # the beacon there takes the place: under 10 collisions in each.
-    for name, base, seed in STACKED:
-        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
-                                        algorithm="stirling2010_scanner", seed=seed,
-                                        model=WAYS)
-        stacked = cfg.run()
-        bridged = cfg.set(scanner__bridge_frontiers_only=True).run()
+    for name, stacked, bridged in stacked_runs(scanner__bridge_frontiers_only=True):
         assert stacked.collisions > 50, (name, stacked.collisions)
         assert bridged.collisions < 10 and bridged.spent_landings == 0, (
             name, bridged.collisions, bridged.spent_landings)
@@ -118,12 +122,7 @@ def test_an_explorer_does_not_attach_under_a_beacon():
     # already hanging there (mixed-r30 trial 46: five of them in 53 s). With the attach
     # refused while a beacon is heard within a body diameter (`scanner.attach_clear`) none of
     # the three passes 50 collisions (2, 0 and 28; 94, 84 and 104 without).
-    for name, base, seed in STACKED:
-        cfg = TrialConfig.from_map_file(MAPS / f"{name}.yaml", base=base,
-                                        algorithm="stirling2010_scanner", seed=seed,
-                                        model=WAYS)
-        stacked = cfg.run()
-        clear = cfg.set(scanner__attach_clear=True).run()
+    for name, stacked, clear in stacked_runs(scanner__attach_clear=True):
         assert stacked.collisions > 50, (name, stacked.collisions)
         assert clear.collisions <= 50 and clear.spent_landings == 0, (
             name, clear.collisions, clear.spent_landings)
