@@ -153,9 +153,8 @@ impl Scene {
     }
 
     /// [`Scene::in_radio_reach`] for a listener at `a` whose openness and ray origin are
-    /// known (a free
-    /// quadrant alone is not asked: most links in a corridor building the walk decides
-    /// in a cell or two, and the test cost more than it saved, docs/performance.md).
+    /// known. Its free quadrants are not asked: the walk decides most links in a cell or
+    /// two, and the test cost more than it saved (docs/performance.md).
     #[inline]
     fn reaches(&self, a: Vec3, (a_open, origin): (bool, RayOrigin), b: Vec3, reach: Reach) -> bool {
         reach.within((b - a).norm2()) && (a_open || self.map.sight_from(origin, a.xy(), b.xy()))
