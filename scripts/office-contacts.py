@@ -12,7 +12,8 @@ robot-robot contact counts 2, as in the core. Printed: contacts by kind, by expl
 within 1 m, the nearest beacon its guide; else travel), at door frames or plain walls, how
 often the straight line from the explorer to L passes within a body radius of the frame it
 touched, onsets per contact episode (one robot, one spot, under 1 s apart), contact episodes
-per door passage, and for each robot whose battery was spent what its last 300 s show.
+per door passage, how far from a door's middle explorers cross its line, and for each robot
+whose battery was spent what its last 300 s show.
 """
 
 from __future__ import annotations
@@ -148,19 +149,21 @@ def trace(cfg: bs.TrialConfig, k: int) -> dict:
     return dict(result=sim.result(), contacts=contacts, tracks=tracks)
 
 
-def passages(tracks: dict) -> int:
-    """How many times robots crossed a door's line within its opening."""
-    count = 0
+def passages(tracks: dict) -> list[float]:
+    """Each time a robot crossed a door's line within its opening: how far from the door's
+    middle it crossed (m)."""
+    offsets = []
     for rows in tracks.values():
         for a, b in zip(rows, rows[1:], strict=False):
             if b[0] - a[0] > 0.15:
                 continue
             for cx, cy, o in DOORS:
-                if o == "h":
-                    count += (a[2] - cy) * (b[2] - cy) < 0 and abs(a[1] - cx) < 0.6
-                else:
-                    count += (a[1] - cx) * (b[1] - cx) < 0 and abs(a[2] - cy) < 0.6
-    return count
+                # (along the wall, across it) of both ends, the door's middle at the origin
+                (a0, a1), (b0, b1) = ((p[1] - cx, p[2] - cy) if o == "h" else (p[2] - cy, p[1] - cx)
+                                      for p in (a, b))
+                if a1 * b1 < 0 and abs(a0) < 0.6:
+                    offsets.append(abs(a0 + (b0 - a0) * a1 / (a1 - b1)))
+    return offsets
 
 
 def spent_class(rows: list) -> str:
@@ -197,7 +200,8 @@ def main() -> None:
             float(value) if value.replace(".", "", 1).isdigit() else value)
     k = 16 if args.algorithm == "stirling2010_scanner" else 4
     kinds, acts, where, cut, spent = Counter(), Counter(), Counter(), Counter(), Counter()
-    episodes = onsets = door_eps = crossings = 0
+    episodes = onsets = door_eps = 0
+    crossings: list[float] = []
     for i in picks:
         cfg = bs.TrialConfig.from_map_file(REPO / "experiments" / "maps" / "office.yaml",
                                            base=(18.0, 7.2), algorithm=args.algorithm,
@@ -234,8 +238,13 @@ def main() -> None:
               f"frame: {cut[True]} of {cut[True] + cut[False]}")
     if episodes:
         print(f"wall onsets {onsets:.0f} in {episodes} episodes ({onsets / episodes:.2f} each); "
-              f"door episodes {door_eps} in {crossings} door passages "
-              f"({door_eps / max(crossings, 1):.2f} a passage)")
+              f"door episodes {door_eps} in {len(crossings)} door passages "
+              f"({door_eps / max(len(crossings), 1):.3f} a passage)")
+    if crossings:
+        off = np.array(crossings)
+        print(f"where doors are crossed, from the middle: median {np.median(off):.3f} m, "
+              f"90th percentile {np.percentile(off, 90):.3f} m, "
+              f"beyond 0.2 m {np.mean(off > 0.2):.1%}")
     print("spent robots:", dict(spent.most_common()))
 
 
