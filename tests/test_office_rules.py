@@ -209,3 +209,23 @@ def test_an_explorer_held_still_when_the_search_is_over_lands():
     assert lands.spent_landings == 0 and lands.sim_time_s < 0.5 * hovers.sim_time_s, (
         lands.spent_landings, lands.sim_time_s)
     assert lands.coverage == hovers.coverage
+
+
+def test_the_contact_script_measures_where_a_track_crosses_a_door():
+    # scripts/office-contacts.py's door crossings (the diagnosis of docs/model.md's fourth
+    # office round rests on them): a track through the door at (27, 6) (a horizontal wall),
+    # crossing 0.2 m east of its middle between two ticks; one beside the door, through the
+    # wall's line beyond the opening, and one with a gap in time are no crossings.
+    import importlib.util
+
+    path = Path(__file__).resolve().parents[1] / "scripts" / "office-contacts.py"
+    spec = importlib.util.spec_from_file_location("office_contacts", path)
+    assert spec is not None and spec.loader is not None
+    script = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(script)
+    through = [(0.0, 27.1, 5.8, "travel", 0.0, None), (0.1, 27.3, 6.2, "travel", 0.1, None)]
+    beside = [(0.0, 28.0, 5.8, "travel", 0.0, None), (0.1, 28.0, 6.2, "travel", 0.1, None)]
+    late = [(0.0, 27.1, 5.8, "travel", 0.0, None), (0.5, 27.3, 6.2, "travel", 0.5, None)]
+    offsets = script.passages({1: through, 2: beside, 3: late})
+    assert len(offsets) == 1
+    assert math.isclose(offsets[0], 0.2, abs_tol=1e-9)
