@@ -355,6 +355,32 @@ def test_store_refuses_a_second_writer_and_another_study(tmp_path, core):
         cli("study", "run", str(other), "--db", str(db), "--quiet")
 
 
+def test_an_updated_study_file_runs_only_its_changed_conditions(tmp_path, core):
+    # A user who changes one group of a study file and runs it with --update waits for that
+    # group's trials only: the others are kept, and the store equals a fresh run's.
+    _, db = run_tiny(tmp_path)
+    before, calls = stored(db), len(core.calls)
+    hover = 'robots = 5\nilp_s = [2]\nbeacon_mode = "hover"'
+    assert hover in SMALL
+    changed = write(tmp_path, SMALL.replace(hover, hover.replace("robots = 5", "robots = 6")))
+    with pytest.raises(UserError, match="use --update to keep .*--force"):
+        cli("study", "run", str(changed), "--db", str(db), "--quiet")
+    assert stored(db) == before  # a refusal deletes nothing
+    assert cli("study", "run", str(changed), "--db", str(db), "--quiet", "--update") == 0
+    assert len(core.calls) == calls + 4  # the changed group's 4 trials, no other
+    after = stored(db)
+    unchanged = {k: v for k, v in before.items() if not k[0].startswith("mixed-hover|")}
+    assert {k: v for k, v in after.items() if not k[0].startswith("mixed-hover|")} == unchanged
+    assert len(after) == len(before)
+    fresh = tmp_path / "fresh.sqlite"
+    assert cli("study", "run", str(changed), "--db", str(fresh), "--quiet") == 0
+    assert stored(fresh) == after
+    # Another study (its base seed changed) is no update: --update refuses it still.
+    other = write(tmp_path, SMALL.replace("base_seed = 11", "base_seed = 12"), "other.toml")
+    with pytest.raises(UserError, match="use --force to discard"):
+        cli("study", "run", str(other), "--db", str(db), "--quiet", "--update")
+
+
 def test_the_unique_key_keeps_one_row_per_trial(tmp_path, core):
     spec = next(runner.plan(parse_study(SMALL, "t")))
     record = runner.run_one(spec)

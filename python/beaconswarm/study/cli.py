@@ -54,6 +54,10 @@ def _add_run(commands: argparse._SubParsersAction) -> None:
                      help="trials per Dask task (default: automatic)")
     run.add_argument("--retry-failed", action="store_true",
                      help="run failed trials again instead of keeping their failure")
+    run.add_argument("--update", action="store_true",
+                     help="if the database holds this study with other conditions (the "
+                     "study file changed), keep the trials of the conditions it still has "
+                     "and run only the rest")
     run.add_argument("--force", action="store_true",
                      help="if the database holds another study (or this one with other "
                      "conditions), discard its trials and start over")
@@ -118,7 +122,11 @@ def cmd_run(args: argparse.Namespace) -> int:
     output_path(db, "--db")
     execute = _executor(args)
     with Store(db, writer=True) as store:
-        claim_store(store, study, force=args.force)  # before anything is deleted
+        # before anything is deleted
+        forgotten = claim_store(store, study, force=args.force, update=args.update)
+        if forgotten and not args.quiet:
+            print(f"{db}: forgot {forgotten} trials of conditions the study no longer has",
+                  file=sys.stderr)
         if args.retry_failed:
             store.delete_failed()
         try:

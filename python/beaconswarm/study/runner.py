@@ -226,29 +226,46 @@ def conditions_digest(study: Study) -> str:
     return hashlib.blake2b(text.encode("utf-8"), digest_size=16).hexdigest()
 
 
-def claim_store(store: Store, study: Study, force: bool = False) -> None:
+def claim_store(store: Store, study: Study, force: bool = False,
+                update: bool = False) -> int:
     """Bind the store to this study; refuse a store of another study or of changed conditions.
 
-    With `force`, a store that holds another study is emptied first (a fresh start).
+    With `force`, a store that holds another study is emptied first (a fresh start). With
+    `update`, a store of this study (its name and base seed) whose conditions changed keeps
+    the trials of the conditions the study still has and forgets the others: a trial is a
+    pure function of its condition's key (everything simulated) and its seed, so those
+    trials are the ones a fresh run would give. Returns how many trials were forgotten.
     """
     digest = conditions_digest(study)
     problem = _claim_problem(store, study, digest)
-    if problem and not force:
-        raise UserError(f"{store.path}: {problem}: use --force to discard its trials and "
-                        "start over, or another --db")
-    if problem:
-        store.clear()
+    forgotten = 0
+    same = _same_study(store, study)
+    if problem and update and same:
+        forgotten = store.delete_conditions_except({c.key for c in study.conditions})
+    elif problem and not force:
+        keep = "--update to keep the trials of the conditions it still has, " if same else ""
+        raise UserError(f"{store.path}: {problem}: use {keep}--force to discard its trials "
+                        "and start over, or another --db")
+    elif problem:
+        forgotten = store.clear()
     store.set_meta("study_name", study.name)
     store.set_meta("base_seed", str(study.base_seed))
     store.set_meta("conditions_digest", digest)
     store.set_meta("study_file", study.path)
     store.set_meta("study_toml", study.text)
+    return forgotten
+
+
+def _same_study(store: Store, study: Study) -> bool:
+    """Whether the store holds this study's name and base seed (or no study yet)."""
+    name, seed = store.get_meta("study_name"), store.get_meta("base_seed")
+    return name is None or (name, seed) == (study.name, str(study.base_seed))
 
 
 def _claim_problem(store: Store, study: Study, digest: str) -> str | None:
     """Why the store cannot take this study's trials (None: it can)."""
     name, seed = store.get_meta("study_name"), store.get_meta("base_seed")
-    if name is not None and (name, seed) != (study.name, str(study.base_seed)):
+    if not _same_study(store, study):
         return (f"holds study {name!r} with base seed {seed}; this is {study.name!r} "
                 f"with base seed {study.base_seed}")
     stored = store.get_meta("conditions_digest")

@@ -302,6 +302,13 @@ class Store:
         return n
 
     @_database_errors
+    def delete_conditions_except(self, keep: set[str]) -> int:
+        """Forget the trials of every condition not in `keep`; how many were removed."""
+        with self.db:
+            return sum(self.db.execute("DELETE FROM trials WHERE condition = ?", (c,)).rowcount
+                       for c in self.conditions() if c not in keep)
+
+    @_database_errors
     def add(self, record: TrialRecord) -> bool:
         """Store one trial and commit at once; False if that key was already stored."""
         placeholders = ", ".join("?" for _ in COLUMNS)
