@@ -43,12 +43,18 @@ DOORS = ([(x, y, "h") for y in (6, 18) for x in (9, 15, 21, 27)]
          + [(x, 8.4, "h") for x in (11.6, 18.0, 24.4)])
 
 
+def in_door_frame(p: tuple[float, float], door: tuple) -> tuple[float, float]:
+    """Point p (x, y) relative to a door's middle: (along its wall, across it)."""
+    cx, cy, o = door
+    return (p[0] - cx, p[1] - cy) if o == "h" else (p[1] - cy, p[0] - cx)
+
+
 def door_of(p: tuple[float, float]) -> str | None:
     """The door whose frame the wall point p belongs to, if any."""
-    for cx, cy, o in DOORS:
-        along, across = (p[0] - cx, p[1] - cy) if o == "h" else (p[1] - cy, p[0] - cx)
+    for door in DOORS:
+        along, across = in_door_frame(p, door)
         if abs(across) <= 0.2 and 0.3 <= abs(along) <= 0.8:
-            return f"({cx:g}, {cy:g})"
+            return f"({door[0]:g}, {door[1]:g})"
     return None
 
 
@@ -157,10 +163,8 @@ def passages(tracks: dict) -> list[float]:
         for a, b in zip(rows, rows[1:], strict=False):
             if b[0] - a[0] > 0.15:
                 continue
-            for cx, cy, o in DOORS:
-                # (along the wall, across it) of both ends, the door's middle at the origin
-                (a0, a1), (b0, b1) = ((p[1] - cx, p[2] - cy) if o == "h" else (p[2] - cy, p[1] - cx)
-                                      for p in (a, b))
+            for door in DOORS:
+                (a0, a1), (b0, b1) = in_door_frame(a[1:3], door), in_door_frame(b[1:3], door)
                 if a1 * b1 < 0 and abs(a0) < 0.6:
                     offsets.append(abs(a0 + (b0 - a0) * a1 / (a1 - b1)))
     return offsets
