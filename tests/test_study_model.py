@@ -92,6 +92,10 @@ def test_seeds_are_the_same_for_every_value_of_a_swept_parameter():
     ("model.radio = 4\n", ["groups.a.model.radio", "a section"]),
     ("model.warp.factor = 9\n", ["groups.a.model.warp.factor", "unknown parameter"]),
     ('algorithm = "greedy"\n', ["groups.a.algorithm", "stirling2010"]),
+    ("model.scanner.sector_keep_deg = 7.5\n",
+     ["groups.a.model.scanner.sector_keep_deg", "at least sector_half_width_deg (11.25)"]),
+    ("model.scanner = {sector_half_width_deg = 5.625, sector_keep_deg = [7.5, 5]}\n",
+     ["groups.a", "sector_keep_deg", "at least sector_half_width_deg (5.625)"]),
 ])
 def test_bad_model_keys_and_values_name_the_file_and_key_path(tmp_path, model, words):
     path = tmp_path / "bad.toml"
@@ -104,6 +108,15 @@ def test_bad_model_keys_and_values_name_the_file_and_key_path(tmp_path, model, w
     assert len(lines) == 1 and "Traceback" not in proc.stderr, proc.stderr
     for word in [str(path), *words]:
         assert word in lines[0], (word, lines[0])
+
+
+def test_values_that_bound_each_other_are_checked_together():
+    # A sector kept at least as wide as it is given: both set in one file pass, though the
+    # kept width alone is below the given one's default (11.25 degrees).
+    s = parse_study(study("model.scanner = {sector_half_width_deg = 5.625, "
+                          "sector_keep_deg = 7.5}\n"))
+    assert {c.model for c in s.conditions} == {(("scanner.sector_half_width_deg", 5.625),
+                                                ("scanner.sector_keep_deg", 7.5))}
 
 
 @pytest.fixture(scope="module")

@@ -120,12 +120,13 @@ def assignments(table: Any, fail: Fail, where: str) -> list[Assignment]:
     if not isinstance(table, dict):
         raise fail(where, f"expected a table of model parameters, got {table!r}")
     leaves = _leaves(table, "", fail, where)
-    choices = {path: _values(path, raw, fail, f"{where}.{path}")
+    keys: dict[tuple[str, str], str] = {}  # (path, value) -> where the file gives that value
+    choices = {path: _values(path, raw, fail, f"{where}.{path}", keys)
                for path, raw in sorted(leaves.items())}
     combos = [tuple(zip(choices, values, strict=True))
               for values in itertools.product(*choices.values())]
     for combo in combos:
-        _check(combo, fail, where)
+        _check_combination(combo, fail, where, keys)
     return combos
 
 
@@ -142,16 +143,24 @@ def _leaves(table: dict[str, Any], prefix: str, fail: Fail, where: str) -> dict[
     return out
 
 
-def _values(path: str, raw: Any, fail: Fail, key: str) -> list[Any]:
-    """The value(s) of one parameter: a list sweeps it (distinct values), a scalar fixes it."""
+def _values(path: str, raw: Any, fail: Fail, key: str,
+            keys: dict[tuple[str, str], str]) -> list[Any]:
+    """The value(s) of one parameter: a list sweeps it (distinct values), a scalar fixes it.
+
+    Each value's key in the file goes into `keys`, to name it if the core refuses it.
+    """
     _known(path, fail, key)
     if not isinstance(raw, list):
-        return [_value(path, raw, fail, key)]
+        value = _value(path, raw, fail, key)
+        keys[(path, json.dumps(value))] = key
+        return [value]
     if not raw:
         raise fail(key, "expected a value or a non-empty list of values, got []")
     values = [_value(path, v, fail, f"{key}[{i}]") for i, v in enumerate(raw)]
     if len({json.dumps(v) for v in values}) != len(values):
         raise fail(key, f"values repeat: {raw!r}")
+    for i, v in enumerate(values):
+        keys[(path, json.dumps(v))] = f"{key}[{i}]"
     return values
 
 
@@ -182,20 +191,31 @@ def _value(path: str, value: Any, fail: Fail, key: str) -> Any:
     if isinstance(value, float) and math.isinf(value):
         # JSON has no such number: the core reads the word and checks the parameter allows it.
         value = "inf" if value > 0 else "-inf"
-    _check(((path, value),), fail, key, single=True)
     return value
 
 
-def _check(combo: Assignment, fail: Fail, where: str, single: bool = False) -> None:
-    """Let the core check the values on a tiny building; its message, under our key path."""
+def _check_combination(combo: Assignment, fail: Fail, where: str,
+                       keys: dict[tuple[str, str], str]) -> None:
+    """Let the core check a combination on a tiny building; its message, under the key of
+    the value it names (or of the combination).
+
+    The values are checked together: one value's range can depend on another's (a sector
+    kept at least as wide as it is given), so a value checked beside the other's default
+    could be refused though the file sets both.
+    """
     from beaconswarm import _core
 
     config = {"map": TINY_MAP, "model": nested(combo)}
     try:
         _core.check_trial(json.dumps(config))
     except ValueError as exc:
-        raise fail(where if single else f"{where} {label(combo)}",
-                   _reworded(str(exc), combo)) from None
+        message = str(exc).removeprefix("bad trial config: ")
+        for path, value in combo:
+            head = f"model.{path}"
+            if message.startswith((f"{head} = ", f"{head}: ")):
+                raise fail(keys[(path, json.dumps(value))],
+                           _reworded(message, ((path, value),))) from None
+        raise fail(f"{where} {label(combo)}", _reworded(message, combo)) from None
 
 
 def _reworded(message: str, combo: Assignment) -> str:
