@@ -266,7 +266,8 @@ section! {
              the four directions and the diagonals) and sends its desired direction as one of K";
         sector_half_width_deg: f64 = 11.25, "deg", "assumed (180/K at K = 16)", Angle,
             "a beacon becomes the link in a direction when heard within this angle of it \
-             (half the spacing of the directions: the sectors tile the circle)";
+             (half the spacing of the directions: the sectors tile the circle; at most 180/K, \
+             so set it with the directions)";
         sector_keep_deg: f64 = 15.0, "deg", "assumed (beacon.sector_keep_deg x 4/K at K = 16: 10; \
              widened to keep the hysteresis above the bearing noise)", Angle,
             "a link stays while heard within this wider angle (hysteresis)";
@@ -641,6 +642,18 @@ impl ModelParams {
                 self.scanner.directions
             ));
         }
+        // The sectors tile the circle at most (docs/model.md, "Scanner beacons"): a wider
+        // one, left at K = 16's figure with more directions, keeps links a step or more off
+        // their bearing and sends explorers where the neighbour is not.
+        let tile = 180.0 / self.scanner.directions as f64;
+        if self.scanner.sector_half_width_deg > tile + 1e-9 {
+            return Err(format!(
+                "model.scanner.sector_half_width_deg = {}: with scanner.directions = {} the \
+                 sectors would overlap: must be at most 180/K = {tile} (set the scanner's \
+                 sector angles with its directions)",
+                self.scanner.sector_half_width_deg, self.scanner.directions
+            ));
+        }
         if self.scanner.sector_keep_deg < self.scanner.sector_half_width_deg {
             return Err(format!(
                 "model.scanner.sector_keep_deg = {}: must be at least sector_half_width_deg ({})",
@@ -704,6 +717,24 @@ mod tests {
             .check()
             .unwrap_err()
             .starts_with("model.flight.altitude_m"));
+    }
+
+    #[test]
+    fn scanner_sectors_may_not_overlap() {
+        let mut m = ModelParams::default();
+        m.scanner.directions = 32;
+        let err = m.check().unwrap_err();
+        assert!(
+            err.starts_with("model.scanner.sector_half_width_deg = 11.25") && err.contains("5.625"),
+            "{err}"
+        );
+        m.scanner.sector_half_width_deg = 5.625;
+        m.scanner.sector_keep_deg = 7.5;
+        m.check().unwrap();
+        // Fewer directions leave gaps between the sectors, as the cardinal 30 degrees do.
+        let mut m = ModelParams::default();
+        m.scanner.directions = 8;
+        m.check().unwrap();
     }
 
     #[test]
