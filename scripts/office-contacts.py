@@ -12,8 +12,9 @@ robot-robot contact counts 2, as in the core. Printed: contacts by kind, by expl
 within 1 m, the nearest beacon its guide; else travel), at door frames or plain walls, how
 often the straight line from the explorer to L passes within a body radius of the frame it
 touched, onsets per contact episode (one robot, one spot, under 1 s apart), contact episodes
-per door passage, how far from a door's middle explorers cross its line, and for each robot
-whose battery was spent what its last 300 s show.
+per door passage, how far from a door's middle explorers cross its line, how often a crossing
+that far off the middle touched the door's frame (within 1 s), and for each robot whose
+battery was spent what its last 300 s show.
 """
 
 from __future__ import annotations
@@ -54,7 +55,7 @@ def door_of(p: tuple[float, float]) -> str | None:
     for door in DOORS:
         along, across = in_door_frame(p, door)
         if abs(across) <= 0.2 and 0.3 <= abs(along) <= 0.8:
-            return f"({door[0]:g}, {door[1]:g})"
+            return door_name(door)
     return None
 
 
@@ -155,19 +156,48 @@ def trace(cfg: bs.TrialConfig, k: int) -> dict:
     return dict(result=sim.result(), contacts=contacts, tracks=tracks)
 
 
-def passages(tracks: dict) -> list[float]:
-    """Each time a robot crossed a door's line within its opening: how far from the door's
-    middle it crossed (m)."""
-    offsets = []
-    for rows in tracks.values():
+def door_name(door: tuple) -> str:
+    """A door as `door_of` names it."""
+    return f"({door[0]:g}, {door[1]:g})"
+
+
+def crossings(tracks: dict) -> list[tuple]:
+    """Each time a robot crossed a door's line within its opening: the robot, the time, the
+    door, and how far from the door's middle it crossed (m)."""
+    found = []
+    for robot, rows in tracks.items():
         for a, b in zip(rows, rows[1:], strict=False):
             if b[0] - a[0] > 0.15:
                 continue
             for door in DOORS:
                 (a0, a1), (b0, b1) = in_door_frame(a[1:3], door), in_door_frame(b[1:3], door)
                 if a1 * b1 < 0 and abs(a0) < 0.6:
-                    offsets.append(abs(a0 + (b0 - a0) * a1 / (a1 - b1)))
-    return offsets
+                    found.append((robot, a[0], door_name(door),
+                                  abs(a0 + (b0 - a0) * a1 / (a1 - b1))))
+    return found
+
+
+def passages(tracks: dict) -> list[float]:
+    """How far from a door's middle (m) each crossing of `crossings` was."""
+    return [c[3] for c in crossings(tracks)]
+
+
+# Bands of a crossing's distance from the door's middle (m) for `touch_rates`.
+OFFSET_BANDS = (0.0, 0.1, 0.15, 0.2, 0.25, math.inf)
+
+
+def touch_rates(found: list, contacts: list) -> list[tuple[float, float, int, int]]:
+    """Per band of OFFSET_BANDS: (from, to, crossings, of them how many the robot touched
+    that door's frame within 1 s of); `found` as `crossings` gives, `contacts` as `trace`."""
+    touches = [(c["robot"], c["t"], door_of(tuple(c["at"]))) for c in contacts
+               if c["kind"] == "wall"]
+    rows = []
+    for lo, hi in zip(OFFSET_BANDS, OFFSET_BANDS[1:], strict=False):
+        band = [c for c in found if lo <= c[3] < hi]
+        hit = sum(any(r == c[0] and abs(t - c[1]) <= 1.0 and d == c[2] for r, t, d in touches)
+                  for c in band)
+        rows.append((lo, hi, len(band), hit))
+    return rows
 
 
 def spent_class(rows: list) -> str:
@@ -205,7 +235,8 @@ def main() -> None:
     k = 16 if args.algorithm == "stirling2010_scanner" else 4
     kinds, acts, where, cut, spent = Counter(), Counter(), Counter(), Counter(), Counter()
     episodes = onsets = door_eps = 0
-    crossings: list[float] = []
+    found: list = []
+    contacts: list = []
     for i in picks:
         cfg = bs.TrialConfig.from_map_file(REPO / "experiments" / "maps" / "office.yaml",
                                            base=(18.0, 7.2), algorithm=args.algorithm,
@@ -230,7 +261,10 @@ def main() -> None:
                 episodes += 1
                 door_eps += door is not None
             last[c["robot"]] = (c["t"], c["at"])
-        crossings += passages(out["tracks"])
+        # Robots keyed by trial and robot, so that trials' robots are told apart.
+        found += [((i, r), t, d, o) for r, t, d, o in crossings(out["tracks"])]
+        contacts += [dict(c, robot=(i, c["robot"])) for c in out["contacts"]
+                     if c["kind"] == "wall"]
         for rows in out["tracks"].values():
             if rows[-1][4] >= cfg_endurance(cfg) - 1:
                 spent[spent_class(rows)] += 1
@@ -242,13 +276,16 @@ def main() -> None:
               f"frame: {cut[True]} of {cut[True] + cut[False]}")
     if episodes:
         print(f"wall onsets {onsets:.0f} in {episodes} episodes ({onsets / episodes:.2f} each); "
-              f"door episodes {door_eps} in {len(crossings)} door passages "
-              f"({door_eps / max(len(crossings), 1):.3f} a passage)")
-    if crossings:
-        off = np.array(crossings)
+              f"door episodes {door_eps} in {len(found)} door passages "
+              f"({door_eps / max(len(found), 1):.3f} a passage)")
+    if found:
+        off = np.array([c[3] for c in found])
         print(f"where doors are crossed, from the middle: median {np.median(off):.3f} m, "
               f"90th percentile {np.percentile(off, 90):.3f} m, "
               f"beyond 0.2 m {np.mean(off > 0.2):.1%}")
+        print("door frame touched within 1 s of a crossing, by its distance from the middle:",
+              "; ".join(f"{lo:.2f}-{hi:.2f} m {hit} of {n}" for lo, hi, n, hit in
+                        touch_rates(found, contacts)))
     print("spent robots:", dict(spent.most_common()))
 
 

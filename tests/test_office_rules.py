@@ -229,3 +229,15 @@ def test_the_contact_script_measures_where_a_track_crosses_a_door():
     offsets = script.passages({1: through, 2: beside, 3: late})
     assert len(offsets) == 1
     assert math.isclose(offsets[0], 0.2, abs_tol=1e-9)
+    # The touch rates by offset: robot 1's crossing, 0.2 m off, touched the frame of that door
+    # 0.5 s later; a touch by another robot, one 2 s later and one at another door do not count.
+    found = script.crossings({1: through})
+    jamb = (27.5, 6.0)  # the door's east jamb, in the frame `door_of` recognises
+    touches = [dict(kind="wall", robot=1, t=0.5, at=jamb),
+               dict(kind="wall", robot=2, t=0.1, at=jamb),
+               dict(kind="wall", robot=1, t=2.5, at=jamb),
+               dict(kind="wall", robot=1, t=0.2, at=(21.5, 6.0))]
+    rates = {(lo, hi): (n, hit) for lo, hi, n, hit in script.touch_rates(found, touches)}
+    assert rates[(0.2, 0.25)] == (1, 1)
+    assert sum(n for n, _ in rates.values()) == 1
+    assert script.touch_rates(found, touches[1:])[3] == (0.2, 0.25, 1, 0)
