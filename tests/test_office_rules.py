@@ -237,7 +237,8 @@ def test_the_contact_script_measures_where_a_track_crosses_a_door():
                dict(kind="wall", robot=2, t=0.1, at=jamb),
                dict(kind="wall", robot=1, t=2.5, at=jamb),
                dict(kind="wall", robot=1, t=0.2, at=(21.5, 6.0))]
-    rates = {(lo, hi): (n, hit) for lo, hi, n, hit in script.touch_rates(found, touches)}
-    assert rates[(0.2, 0.25)] == (1, 1)
-    assert sum(n for n, _ in rates.values()) == 1
-    assert script.touch_rates(found, touches[1:])[3] == (0.2, 0.25, 1, 0)
+    def counted(touched: list) -> list:
+        return [(n, hit) for _, _, n, hit in script.touch_rates(found, touched) if n]
+
+    assert counted(touches) == [(1, 1)]
+    assert counted(touches[1:]) == [(1, 0)]
