@@ -228,3 +228,38 @@ fn inf_is_a_value_of_patience_and_refused_where_a_finite_number_is_needed() {
     let err = api::check_trial(&word.to_string()).unwrap_err();
     assert!(err.contains("model.radio.range_m"), "{err}");
 }
+
+#[test]
+fn every_literal_reading_of_the_new_switches_still_searches_a_short_corridor() {
+    // Issue 36's switches, each at the paper's literal reading alone: a corridor the
+    // swarm can fill is still searched to the end, whatever the reading.
+    let readings = [
+        (
+            "beacon",
+            "corridor_test",
+            serde_json::json!("opposing_walls"),
+        ),
+        ("beacon", "occupied_label", serde_json::json!(false)),
+        ("beacon", "skip_pointing_back", serde_json::json!(false)),
+        ("beacon", "detach_needs_frontier", serde_json::json!(false)),
+        ("explorer", "avoid_robots", serde_json::json!("rays")),
+        ("explorer", "lost_land_s", serde_json::json!("inf")),
+        ("explorer", "filter_alpha", serde_json::json!(1.0)),
+        ("body", "noise_kind", serde_json::json!("force")),
+    ];
+    for (section, key, value) in readings {
+        for seed in SEEDS {
+            let cfg = serde_json::json!({
+                "map": straight(6), "robots": 6, "seed": seed,
+                "model": {section: {key: value}},
+            });
+            let r: serde_json::Value =
+                serde_json::from_str(&api::run_trial(&cfg.to_string()).unwrap()).unwrap();
+            assert_eq!(r["end_reason"], "complete", "{section}.{key}, seed {seed}");
+            assert!(
+                r["collisions"].as_u64().unwrap() < 10,
+                "{section}.{key}, seed {seed}: {r}"
+            );
+        }
+    }
+}

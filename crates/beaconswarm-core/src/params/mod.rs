@@ -40,7 +40,8 @@ section! {
         mass_kg: f64 = 0.5, "kg", "eye-bot", Positive, "mass";
         radius_m: f64 = 0.25, "m", "eye-bot", Positive, "body radius (a vertical cylinder)";
         height_m: f64 = 0.566, "m", "eye-bot", Positive, "body height";
-        air_density: f64 = 1.205, "kg/m^3", "paper App. B", Positive, "air density rho";
+        air_density: f64 = 1.205, "kg/m^3", "eye-bot (the design brief; paper App. B names rho, no value)",
+            Positive, "air density rho";
         drag_area_m2: f64 = 0.2, "m^2", "eye-bot", NonNegative, "drag reference area A";
         drag_coefficient: f64 = 16.6, "", "eye-bot", NonNegative, "drag coefficient C_d";
         gravity: f64 = 9.81, "m/s^2", "physics", Positive, "gravity";
@@ -48,6 +49,11 @@ section! {
             "coefficient of restitution of contacts (a soft plastic frame)";
         noise_m: f64 = 0.025, "m", "paper App. B", NonNegative,
             "std of the Gaussian body noise per control step and horizontal axis";
+        noise_kind: BodyNoise = BodyNoise::Position, "", "paper App. B (\"applied to the body state\")",
+            Choice("position, force"),
+            "how the body noise enters: position (a jump of the body state each control step, \
+             App. B's text) or force (Eq. 1's noise term: a force held over the control step \
+             whose displacement over that step has std noise_m, so the noise drifts the velocity)";
     }
 }
 
@@ -184,6 +190,23 @@ section! {
         quiet_announce_s: f64 = 1.0, "s", "assumed (ten messages)", NonNegative,
             "quiet cue: the least time a beacon announces its redeployment phase before it \
              detaches, so that its links hear it leave and record its place as searched";
+        corridor_test: CorridorTest = CorridorTest::FreeQuadrant, "",
+            "assumed (paper 3.3: opposing_walls)", Choice("free_quadrant, opposing_walls"),
+            "what makes a beacon an open-space one: free_quadrant (no two opposite readings \
+             meet walls and two adjacent cardinals and the diagonal between are free, beacon \
+             rule 3) or opposing_walls (the paper: a corridor beacon detects two opposing walls \
+             closer than 3.0 m = I_r; every other beacon is in open space)";
+        occupied_label: bool = true, "", "assumed (paper Fig. 3: three labels)", Choice("true, false"),
+            "an empty direction where a beacon is heard near the place a new one would go is \
+             labelled occupied, not empty (false: the paper's three labels, beacon, obstacle, \
+             empty)";
+        skip_pointing_back: bool = true, "", "assumed (paper Fig. 2: false)", Choice("true, false"),
+            "a corridor beacon does not send explorers to a deeper neighbour that points back \
+             at it (false: the unblocked neighbour with the highest hop-count, Fig. 2)";
+        detach_needs_frontier: bool = true, "", "assumed (paper 3.3.1: false)", Choice("true, false"),
+            "a redeploying beacon detaches only while a frontier exists somewhere (reverse \
+             hop-count > 0, not falling) (false: the paper, every neighbour's forwards hop-count \
+             lower or equal is enough)";
         repair: bool = true, "", "paper 5 (future work)", Choice("true, false"),
             "a beacon that declares a neighbour failed asks for a replacement in its place \
              (false: the place counts as searched, and what lay beyond is cut off)";
@@ -203,8 +226,14 @@ section! {
             "robots whose height differs by more than this are not avoided";
         filter_alpha: f64 = 0.3, "", "assumed", Unit,
             "weight of a new reading in the smoothed nearest-beacon vector";
-        lost_land_s: f64 = 10.0, "s", "assumed", Positive,
-            "seconds with no beacon heard before an explorer lands where it is";
+        lost_land_s: f64 = 10.0, "s", "assumed (the paper: inf)", NonNegativeOrInf,
+            "seconds with no beacon heard before an explorer lands where it is (\"inf\": \
+             never, the paper has no such rule)";
+        avoid_robots: RobotAvoidance = RobotAvoidance::RangeBearing, "",
+            "assumed (paper 3.4.1: rays)", Choice("range_bearing, rays"),
+            "how explorers sense robots to avoid: range_bearing (the relative-positioning \
+             sensor) or rays (the paper: C from the distance sensors alone, which then see \
+             robots' bodies as well as walls)";
         guide_switch_margin_m: f64 = 0.5, "m", "assumed (paper 3.4.1: 0)", NonNegative,
             "another beacon becomes the guide only when heard this much nearer";
         place_taken_m: f64 = 1.5, "m", "assumed", NonNegative,
@@ -535,6 +564,36 @@ pub enum SearchedRule {
     Phase,
     /// A deeper neighbour there points back at it (Fig. 3), stored for good.
     PointsBack,
+}
+
+/// What makes a beacon a corridor or an open-space beacon.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CorridorTest {
+    /// Open space iff some quadrant is free and no opposite pair meets walls (rule 3).
+    FreeQuadrant,
+    /// Corridor iff two opposite readings are closer than 3.0 m (paper 3.3).
+    OpposingWalls,
+}
+
+/// How explorers sense the robots they avoid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum RobotAvoidance {
+    /// By the relative-positioning sensor (range and bearing).
+    RangeBearing,
+    /// By the distance sensors, which see robots' bodies (paper 3.4.1).
+    Rays,
+}
+
+/// How the body noise enters the dynamics.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[serde(rename_all = "snake_case")]
+pub enum BodyNoise {
+    /// A jump of the body's position each control step.
+    Position,
+    /// A force held over each control step (Eq. 1's noise term).
+    Force,
 }
 
 /// Where a redeploying beacon points explorers.

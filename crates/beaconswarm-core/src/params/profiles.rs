@@ -68,8 +68,9 @@ fn paper() -> Vec<(&'static str, Value, &'static str)> {
         (
             "explorer.climb_station",
             json!(true),
-            "3.2: explorers utilise their relative-positioning sensor with reference to the \
-             static beacons to stabilise flight (the climb included)",
+            "kept departure (declared): the paper says nothing of the climb; 3.2: explorers \
+             utilise their relative-positioning sensor with reference to the static beacons to \
+             stabilise flight, read as the climb included (T = 0 drifts new beacons 0.14 m)",
         ),
         (
             "explorer.search_over",
@@ -111,6 +112,51 @@ fn paper() -> Vec<(&'static str, Value, &'static str)> {
             json!("reverse"),
             "3.3.1: beacons in open space determine the deployment phase by checking if their \
              reverse hop-count equals 0",
+        ),
+        (
+            "beacon.corridor_test",
+            json!("opposing_walls"),
+            "3.3: beacons that detect two opposing walls closer than 3.0 m form corridor \
+             beacons, otherwise they are open space beacons",
+        ),
+        (
+            "beacon.occupied_label",
+            json!(false),
+            "3.3.1: each direction is labelled beacon, obstacle or empty space",
+        ),
+        (
+            "beacon.skip_pointing_back",
+            json!(false),
+            "3.3.1: propagating beacons point to the unblocked neighbour with the highest hop-count",
+        ),
+        (
+            "beacon.detach_needs_frontier",
+            json!(false),
+            "3.3.1: beacons in the redeployment phase detach only when all neighbours have a \
+             lower or equal forwards hop-count",
+        ),
+        (
+            "explorer.avoid_robots",
+            json!("rays"),
+            "3.4.1: explorers use their distance sensing for local collision avoidance, C \
+             pointing away from the closest detected obstacle",
+        ),
+        (
+            "explorer.lost_land_s",
+            json!("inf"),
+            "3.4.1: no rule lands an explorer that hears no beacon",
+        ),
+        (
+            "explorer.filter_alpha",
+            json!(1.0),
+            "3.4.1: the relative-positioning sensor gives the vector N to the nearest beacon \
+             (no filter)",
+        ),
+        (
+            "body.noise_kind",
+            json!("position"),
+            "App. B: Gaussian noise was applied to the body state (std 2.5 cm); Eq. 1's force \
+             term has no figure of its own",
         ),
     ]
 }

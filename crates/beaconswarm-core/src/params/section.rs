@@ -136,7 +136,10 @@ choices!(
     super::DetachCue,
     super::RedeployDirection,
     super::OpenSpacePhase,
-    super::SearchedRule
+    super::SearchedRule,
+    super::CorridorTest,
+    super::RobotAvoidance,
+    super::BodyNoise
 );
 
 /// A number as JSON carries it, or one of the words for the numbers it cannot carry.

@@ -4,6 +4,7 @@
 use super::robot::Mind;
 use super::{Life, Trial};
 use crate::control::{Algorithm, BeaconObs, Explore, ExplorerObs, Message};
+use crate::params::RobotAvoidance;
 
 impl<A: Algorithm> Trial<A> {
     /// Robot `i` listens: the radio holds what it heard until the next robot listens.
@@ -82,7 +83,7 @@ impl<A: Algorithm> Trial<A> {
 
     /// An explorer's infrared readings: walls, and robots' bodies if the sensors see them.
     pub(super) fn explorer_rays(&mut self, i: usize) -> [f64; 8] {
-        if !self.m.sensing.sees_robots {
+        if !self.m.sensing.sees_robots && self.m.explorer.avoid_robots != RobotAvoidance::Rays {
             return self.read_walls(i, 1);
         }
         let at = self.swarm.bodies[i].pos;

@@ -5,20 +5,32 @@ use super::{beacon_altitude, Life, Trial};
 use crate::control::flight::control_force;
 use crate::control::Algorithm;
 use crate::geom::{Vec2, Vec3};
+use crate::params::BodyNoise;
 use crate::physics::Motion;
 use crate::sensing::gauss;
 
 impl<A: Algorithm> Trial<A> {
+    /// The body noise of App. B for the next control step: a jump of each free body's
+    /// position, or (`body.noise_kind = "force"`, Eq. 1's noise term) a force held over
+    /// the step whose displacement over it, 1/2 (F / m) dt^2, has std `noise_m`.
     pub(super) fn apply_body_noise(&mut self) {
         let s = self.m.body.noise_m;
-        for b in self
-            .swarm
-            .bodies
-            .iter_mut()
-            .filter(|b| b.motion == Motion::Free)
-        {
-            b.pos.x += s * gauss(&mut self.rng);
-            b.pos.y += s * gauss(&mut self.rng);
+        let force = self.m.body.noise_kind == BodyNoise::Force;
+        let dt = self.m.sim.control_dt_s;
+        let per_n = 2.0 * self.m.body.mass_kg / (dt * dt);
+        let swarm = &mut self.swarm;
+        for (b, f) in swarm.bodies.iter_mut().zip(swarm.noise_force.iter_mut()) {
+            if b.motion != Motion::Free {
+                *f = Vec2::default();
+                continue;
+            }
+            let jump = Vec2::new(s * gauss(&mut self.rng), s * gauss(&mut self.rng));
+            if force {
+                *f = jump * per_n;
+            } else {
+                b.pos.x += jump.x;
+                b.pos.y += jump.y;
+            }
         }
     }
 
@@ -54,7 +66,9 @@ impl<A: Algorithm> Trial<A> {
             };
             let b = &s.bodies[i];
             let reading = b.pos.z + s.altimeter_noise[i];
-            self.forces[i] = control_force(&self.m.flight, t, b.vel, reading, z, weight);
+            let noise = s.noise_force[i];
+            self.forces[i] = control_force(&self.m.flight, t, b.vel, reading, z, weight)
+                + Vec3::new(noise.x, noise.y, 0.0);
         }
         let report = self
             .engine

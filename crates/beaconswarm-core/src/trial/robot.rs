@@ -77,6 +77,8 @@ pub struct Swarm<A: Algorithm> {
     pub flown: Vec<f64>,
     /// This control step's altimeter error of each airborne robot (m).
     pub altimeter_noise: Vec<f64>,
+    /// This control step's noise force on each free body (`body.noise_kind = "force"`; N).
+    pub noise_force: Vec<Vec2>,
     /// Whether each robot has attached or landed at some time (the base has).
     pub settled_once: Vec<bool>,
     /// Whether each robot has detached at some time: its flights since are redeployments.
@@ -124,6 +126,7 @@ impl<A: Algorithm> Swarm<A> {
             scan: vec![Vec::new(); n],
             flown: vec![0.0; n],
             altimeter_noise: vec![0.0; n],
+            noise_force: vec![Vec2::default(); n],
             settled_once: (0..n).map(|i| i == 0).collect(),
             redeployed: vec![false; n],
             activity: vec![Activity::Travel; n],

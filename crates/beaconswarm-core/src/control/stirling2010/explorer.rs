@@ -27,6 +27,9 @@ pub struct ExplorerParams {
     pub filter_alpha: f64,
     /// Seconds with no beacon in range before an explorer lands where it is.
     pub lost_land_s: f64,
+    /// Robots are avoided as the distance sensors see them (3.4.1), not by range and
+    /// bearing: the robot part of C is then always zero (the rays' part holds them).
+    pub robots_by_rays: bool,
     /// Infrared range (m): a reading this long saw nothing.
     pub ir_range_m: f64,
     /// Flight endurance (s) of one battery charge; an explorer that has flown this
@@ -182,6 +185,9 @@ pub fn wall_avoidance(obs: &ExplorerObs<'_>, p: &ExplorerParams) -> Vec2 {
 /// explorers converging on one empty place cannot hold each other off for ever.
 pub fn robot_avoidance(obs: &ExplorerObs<'_>, goal_cm: u8, way: bool, p: &ExplorerParams) -> Vec2 {
     let mut c = Vec2::default();
+    if p.robots_by_rays {
+        return c;
+    }
     for r in obs.heard {
         let dist = r.rel.norm();
         let s = dist - 2.0 * p.body_radius_m;

@@ -4,8 +4,8 @@
 
 use super::{BeaconParams, ExplorerParams};
 use crate::params::{
-    DetachCue, ModelParams, OpenSpacePhase, RedeployDirection, SearchOver, SearchedRule, WaitStart,
-    DEFAULT_ILP_S,
+    CorridorTest, DetachCue, ModelParams, OpenSpacePhase, RedeployDirection, RobotAvoidance,
+    SearchOver, SearchedRule, WaitStart, DEFAULT_ILP_S,
 };
 
 impl BeaconParams {
@@ -34,6 +34,10 @@ impl BeaconParams {
             redeploy_home: b.redeploy_direction == RedeployDirection::Home,
             room_phase: b.open_space_phase == OpenSpacePhase::Room,
             searched_points_back: b.searched_rule == SearchedRule::PointsBack,
+            opposing_walls_test: b.corridor_test == CorridorTest::OpposingWalls,
+            occupied_label: b.occupied_label,
+            skip_pointing_back: b.skip_pointing_back,
+            detach_needs_frontier: b.detach_needs_frontier,
             frontier_patience_ilps: b.frontier_patience_ilps,
             frontier_patience_min_s: b.frontier_patience_min_s,
             silence_timeout_s: b.silence_timeout_s,
@@ -61,6 +65,7 @@ impl ExplorerParams {
             avoid_dz_m: e.avoid_dz_m,
             filter_alpha: e.filter_alpha,
             lost_land_s: e.lost_land_s,
+            robots_by_rays: e.avoid_robots == RobotAvoidance::Rays,
             ir_range_m: m.sensing.ir_range_m,
             endurance_s: m.energy.endurance_s,
             guide_switch_margin_m: e.guide_switch_margin_m,

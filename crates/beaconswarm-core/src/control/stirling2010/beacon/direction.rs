@@ -117,8 +117,12 @@ pub(super) fn deeper_points_back<const K: usize>(
     mem: &BeaconMemory<K>,
     labels: &[Label; K],
     d: usize,
-    steps: usize,
+    p: &BeaconParams,
 ) -> bool {
+    if !p.skip_pointing_back {
+        return false;
+    }
+    let steps = p.points_back_steps;
     match labels[d] {
         Label::Beacon(link) => {
             let m = link.msg;
@@ -150,9 +154,7 @@ pub(super) fn choose_direction<const K: usize>(
                     // calls no neighbour deeper: two such, each sending explorers to
                     // the other unless it points back, flip their directions for ever.
                     let deeper = mem.fwd > 0 && deeper_than(&link.msg, mem.fwd);
-                    deeper
-                        && !blocked(d)
-                        && !deeper_points_back(mem, labels, d, p.points_back_steps)
+                    deeper && !blocked(d) && !deeper_points_back(mem, labels, d, p)
                 }
                 _ => false,
             };
@@ -166,7 +168,7 @@ pub(super) fn choose_direction<const K: usize>(
         let deploy = if mem.open_space {
             best_dir(labels, |d| !blocked(d), |m| m.rev as i32)
         } else {
-            let sends_back = |d: usize| deeper_points_back(mem, labels, d, p.points_back_steps);
+            let sends_back = |d: usize| deeper_points_back(mem, labels, d, p);
             best_dir(labels, |d| !blocked(d) && !sends_back(d), unknown_deepest)
         };
         if deploy.is_some() {

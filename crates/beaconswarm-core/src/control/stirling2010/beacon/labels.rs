@@ -215,7 +215,8 @@ pub fn label_directions<const K: usize>(
         let spot = unit_dir(d, K) * p.interspace_m;
         if matches!(label, Label::Empty) && obs.scan[2 * d] < p.obstacle_m {
             *label = Label::Obstacle;
-        } else if matches!(label, Label::Empty)
+        } else if p.occupied_label
+            && matches!(label, Label::Empty)
             && beacons
                 .iter()
                 .any(|h| (h.rel - spot).norm() < p.occupied_radius_m)
@@ -346,6 +347,11 @@ fn spot_clearance(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams
 /// `diagonal_free_m`; and no two opposite directions meet walls (the paper's corridor).
 /// At k = 4: two adjacent cardinals and the diagonal between.
 pub fn is_open_space(scan: &[f64], k: usize, p: &BeaconParams) -> bool {
+    if p.opposing_walls_test {
+        // 3.3: "two opposing walls ... closer than 3.0 m" form a corridor beacon.
+        let near = |j: usize| scan[2 * j] < p.interspace_m;
+        return !(0..k / 2).any(|e| near(e) && near(e + k / 2));
+    }
     let rays = 2 * k;
     // The paper's own corridor test (3.3): walls on two opposite sides. At k = 4 a free
     // quadrant leaves none (each opposite pair has one of its two directions).
@@ -372,6 +378,32 @@ fn find(slots: &[(u32, Vec2, u16)], source: u32) -> Option<(Vec2, u16)> {
 #[cfg(test)]
 mod path_tests {
     use super::*;
+
+    #[test]
+    fn the_papers_corridor_test_calls_a_junction_open_space_and_a_dead_end_a_corridor() {
+        // N, NE, E, SE, S, SW, W, NW: a T junction (wall north, corridors east, south and
+        // west, the corners' diagonals blocked) and a dead end open to the west.
+        let t_junction = [1.5, 2.1, 3.5, 2.1, 3.5, 2.1, 3.5, 2.1];
+        let dead_end = [1.5, 2.1, 1.5, 2.1, 1.5, 2.1, 3.5, 2.1];
+        let rule3 = BeaconParams::default();
+        let paper = BeaconParams {
+            opposing_walls_test: true,
+            ..BeaconParams::default()
+        };
+        assert!(
+            !is_open_space(&t_junction, 4, &rule3),
+            "rule 3: no free quadrant"
+        );
+        assert!(
+            is_open_space(&t_junction, 4, &paper),
+            "3.3: no two opposing walls"
+        );
+        assert!(!is_open_space(&dead_end, 4, &rule3));
+        assert!(
+            !is_open_space(&dead_end, 4, &paper),
+            "north and south walls oppose"
+        );
+    }
 
     #[test]
     fn a_jamb_beside_the_way_blocks_the_place_only_with_path_clearance() {

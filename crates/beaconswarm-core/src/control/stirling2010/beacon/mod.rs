@@ -92,6 +92,18 @@ pub struct BeaconParams {
     /// as searched when a deeper neighbour there points back at it, for good, and an
     /// open-space beacon records none; false: the phase bit (beacon rule 4).
     pub searched_points_back: bool,
+    /// The paper's corridor test (3.3): a corridor beacon reads two opposite directions
+    /// closer than I_r (3.0 m); every other beacon is in open space. False: beacon rule 3.
+    pub opposing_walls_test: bool,
+    /// An empty direction with a beacon heard near its place is labelled occupied (false:
+    /// the paper's three labels).
+    pub occupied_label: bool,
+    /// A corridor beacon does not send explorers to a deeper link that points back at it
+    /// (false: Fig. 2, the unblocked neighbour with the highest hop-count).
+    pub skip_pointing_back: bool,
+    /// A redeploying beacon detaches only while a frontier exists (reverse hop-count > 0
+    /// and not falling); false: the paper's neighbour test alone (3.3.1).
+    pub detach_needs_frontier: bool,
     /// A frontier that hears no explorer for this many inter-launch periods
     /// (at least `frontier_patience_min_s`) gives its empty places up as searched:
     /// no robot is coming, so the chain redeploys and searches elsewhere (a ring
@@ -292,8 +304,7 @@ pub fn step<const K: usize>(
     // A falling reverse hop-count is a frontier gone, counting down: no place to go.
     let eligible = !mem.is_base
         && mem.redeploying
-        && mem.rev > 0
-        && mem.rev >= last_rev
+        && (!p.detach_needs_frontier || (mem.rev > 0 && mem.rev >= last_rev))
         && mem.fwd > 0
         && lattice(&labels).all(|m| m.fwd > 0 && m.fwd <= mem.fwd);
     let waiting = if p.wait_from_phase {
