@@ -1,6 +1,7 @@
 """The study report, a one-way pipeline: the trials (frame.py) -> the tables (tables.py,
-factors.py, failures.py, compare.py) -> the figures (figures.py, section_figures.py) ->
-summary.md (summary_md.py). This module only runs the stages in order and writes files.
+factors.py, failures.py, compare.py) and the claims ledger (claims.py) -> the figures
+(figures.py, section_figures.py) -> summary.md (summary_md.py). This module only runs the
+stages in order and writes files.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ import pandas as pd
 from beaconswarm.study import (
     adaptive,
     adaptive_figures,
+    claims,
     compare,
     departures,
     factors,
@@ -55,6 +57,7 @@ class Tables:
     failures: list[Any]
     departures: list[Any]
     adaptive: adaptive.Analysis | None = None
+    claims: claims.Ledger | None = None
 
 
 def compute(store: Store, frame: pd.DataFrame) -> Tables:
@@ -82,7 +85,10 @@ def compute(store: Store, frame: pd.DataFrame) -> Tables:
     report.departures = departures.describe(census_rows)
     by_need = adaptive.analyse(adaptive.adaptive_trials(rows))
     report.adaptive = adaptive.describe(by_need)
-    return Tables(frame, summary, report, swept, compared, swept_faults, census_rows, by_need)
+    ledger = claims.ledger(claims.with_spent(frame, rows), f"the study database `{store.path}`")
+    report.claims = claims.describe(ledger)
+    return Tables(frame, summary, report, swept, compared, swept_faults, census_rows, by_need,
+                  ledger)
 
 
 def build_report(store: Store, out: Path) -> Report:
@@ -104,6 +110,8 @@ def write_tables(tables: Tables, out: Path, skipped: list[str]) -> list[str]:
     paths += failures.write_csv(tables.failures, out)
     paths += departures.write_csv(tables.departures, out)
     paths += adaptive.write_csv(tables.adaptive, out)
+    if tables.claims is not None:
+        paths += claims.write(tables.claims, out)
     return paths
 
 
