@@ -31,7 +31,7 @@ from beaconswarm.study.summary_md import fmt
 # ---------------------------------------------------------------- the rules' thresholds
 ALPHA = 0.05  # C2: complexity significant below it; C3: the ILP not significant at or above
 R_MIN = 0.95  # C4: Pearson's r of mean flight time against mean energy, corridors
-HOVER_RATIO_MIN = 2.0  # C6: hover energy / ceiling energy at every measured condition
+HOVER_RATIO_MIN = 3.0  # C6: "several times": more than two (the issue: our 2.6 is below the paper)
 HOVER_SPREAD_MAX = 1.25  # C6: largest / smallest ratio across kinds and complexities
 MIXED_RISE_MAX = 1.00  # C7: upper 95 % bound of the rise of coverage time, mixed 6 -> 24 s
 BUDGET_MIN = 2.5  # C8: beacon seconds / flight seconds, mixed buildings at 6 s
