@@ -260,6 +260,102 @@ def confirm(args: argparse.Namespace) -> None:
     evaluate("confirm", args.name, readings[args.name], args.trials, args.workers)
 
 
+def all_runs() -> list[dict[str, object]]:
+    """Every scored reading of runs.csv, values decoded."""
+    with open(RUNS, newline="") as f:
+        rows = list(csv.DictReader(f))
+    for r in rows:
+        r["reading"] = {k: json.loads(r[k]) for k in KEYS}
+        r["verdicts"] = json.loads(r["verdicts"])
+        for k in ("departures", "held", "measured", "livelocks", "spent", "over50",
+                  "time_cap", "trials"):
+            r[k] = int(r[k])
+    return rows
+
+
+def claim_family(claim_id: str) -> str:
+    """The ledger row's family: D (directions), C1..C8, L (livelocks)."""
+    return claim_id.split("-")[0]
+
+
+def effects_table() -> list[str]:
+    """Stage 1's main effects: for each switch, the mean difference (other value minus
+    the paper's) over the 64 readings of the design in claims held, livelocked trials
+    and, per claim family, rows held."""
+    runs = [r for r in all_runs() if r["stage"] == "screen" and r["name"].startswith("d")]
+    families = sorted({claim_family(c) for r in runs for c in r["verdicts"]},
+                      key=lambda f: (f[0] != "D", f[0] == "L", f))
+
+    def held(r: dict[str, object], family: str) -> int:
+        return sum(1 for c, v in r["verdicts"].items()
+                   if claim_family(c) == family and v == "holds")
+
+    def diff(hi: list[dict[str, object]], lo: list[dict[str, object]], get: object) -> str:
+        a = sum(get(r) for r in hi) / max(len(hi), 1)
+        b = sum(get(r) for r in lo) / max(len(lo), 1)
+        return f"{a - b:+.2f}"
+
+    head = ["switch", "the other value", "claims held", "livelocked trials", *families]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for f in FACTORS:
+        hi = [r for r in runs if r["reading"][f.key] == f.other]
+        lo = [r for r in runs if r["reading"][f.key] != f.other]
+
+        cells = [f"`{f.key}`", f"`{json.dumps(f.other)}`", diff(hi, lo, lambda r: r["held"]),
+                 diff(hi, lo, lambda r: r["livelocks"])]
+        cells += [diff(hi, lo, lambda r, fam=fam: held(r, fam)) for fam in families]
+        lines.append("| " + " | ".join(cells) + " |")
+    return lines
+
+
+def runs_table(stage: str) -> list[str]:
+    """A stage's readings, best first: claims held, livelocks, departures, the failing
+    claims, and the switches at their other value."""
+    runs = sorted((r for r in all_runs() if r["stage"] == stage),
+                  key=lambda r: (-r["held"], r["livelocks"], r["departures"]))
+    lines = ["| reading | claims held | livelocked trials (spent / >50 / cap) | departures | "
+             "fails | switches at the other value |", "|---|---|---|---|---|---|"]
+    for r in runs:
+        fails = ", ".join(sorted(c for c, v in r["verdicts"].items() if v == "fails"))
+        other = ", ".join(k.split(".")[1] + ("=" + json.dumps(r["reading"][k])
+                                             if k == "explorer.attach_rule" else "")
+                          for k in KEYS if r["reading"][k] != LITERAL[k])
+        lines.append(f"| {r['name']} | {r['held']}/{r['measured']} | {r['livelocks']} "
+                     f"({r['spent']} / {r['over50']} / {r['time_cap']}) | {r['departures']} "
+                     f"| {fails or '-'} | {other or '(the literal reading)'} |")
+    return lines
+
+
+def effects(_: argparse.Namespace) -> None:
+    """Prints stage 1's main effects."""
+    print("\n".join(effects_table()))
+
+
+def page(_: argparse.Namespace) -> None:
+    """Writes docs/results/readings/results.md from runs.csv."""
+    stages = {r["stage"] for r in all_runs()}
+    lines = ["# The readings search: results", "",
+             "Made by `python scripts/readings-search.py page` from [runs.csv](runs.csv); "
+             "the rule and the design are [README.md](README.md). A reading's claims are the "
+             "ledger's rows (`python/beaconswarm/study/claims.py`); livelocked trials have a "
+             "spent battery, over 50 collisions or the time cap.", ""]
+    if "screen" in stages:
+        lines += ["## Stage 1: screening (10 trials per condition, base seed 3601)", "",
+                  "Main effects over the 64 readings of the design: the mean difference, "
+                  "readings with the switch at its other value minus readings with the "
+                  "paper's, in ledger rows held (in all, and per family of claims) and "
+                  "livelocked trials (of 460).", "", *effects_table(), "",
+                  "Every reading, best first:", "", *runs_table("screen"), ""]
+    for stage, title in (("sequential", "Stage 2: sequential (20 trials per condition, "
+                                        "base seed 3602)"),
+                         ("confirm", "Stage 4: confirmation (100 trials per condition, "
+                                     "base seed 3603)")):
+        if stage in stages:
+            lines += [f"## {title}", "", *runs_table(stage), ""]
+    (DOCS / "results.md").write_text("\n".join(lines), encoding="utf-8")
+    print(f"{DOCS / 'results.md'} written")
+
+
 def main() -> None:
     """The command line."""
     ap = argparse.ArgumentParser(description=__doc__,
@@ -273,8 +369,12 @@ def main() -> None:
             p.add_argument("--steps", type=int, default=3)
         if cmd == "confirm":
             p.add_argument("name")
+    sub.add_parser("effects")
+    sub.add_parser("page")
     args = ap.parse_args()
-    {"screen": screen, "sequential": sequential, "confirm": confirm}[args.cmd](args)
+    commands = {"screen": screen, "sequential": sequential, "confirm": confirm,
+                "effects": effects, "page": page}
+    commands[args.cmd](args)
 
 
 if __name__ == "__main__":
