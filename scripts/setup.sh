@@ -55,7 +55,7 @@ fi
 say "updating pip"
 logged pip "" .venv/bin/python -m pip install -q --upgrade pip
 extras=""
-[ "${1:-}" = "--test" ] && extras="[test]"
+[ "${1:-}" = "--test" ] && extras="[test,robotics]"
 # Editable install: Python edits need no rebuild; the Rust core is rebuilt by re-running
 # this script (cargo keeps target/ between builds, so a second run only checks it).
 say "installing the Python dependencies${extras:+ and the test tools}, building the Rust core (release: 1-3 minutes on 2 cores the first time)"

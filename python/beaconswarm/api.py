@@ -377,6 +377,24 @@ class TrialResult:
 
         return save_snapshot(self._track(), t, path, SceneStyle(**options))
 
+    def to_mcap(self, path: str | os.PathLike[str]) -> Path:
+        """Write the replay as an MCAP file of ROS 2 messages (the robotics extra); the path."""
+        return self._export(path, "mcap")
+
+    def to_rrd(self, path: str | os.PathLike[str]) -> Path:
+        """Write the replay as a Rerun recording (the robotics extra); the path."""
+        return self._export(path, "rrd")
+
+    def _export(self, path: str | os.PathLike[str], kind: str) -> Path:
+        """The replay in a robotics file of `kind` (docs/viewer.md, "Robotics tools")."""
+        from beaconswarm.robotics import export
+
+        if self.replay is None:
+            raise ValueError("this trial has no replay: run it with replay_hz > 0")
+        summary = {k: v for k, v in self.row().items() if v is None or isinstance(
+            v, (str, int, float, bool))}
+        return export(self.replay, path, summary, "path", kind=kind)
+
     def _track(self) -> Any:
         """The replay as a pictures Track (the config must have set `replay_hz`)."""
         from beaconswarm.pictures import Track

@@ -118,8 +118,9 @@ def _check_replay_flags(args: argparse.Namespace) -> None:
     """Refuse replay and picture flags that do not apply, and outputs that cannot be written."""
     from beaconswarm.pictures.cli import check_picture_args, wants_pictures
 
-    if args.replay_hz is not None and not (args.replay or wants_pictures(args)):
-        raise UserError("--replay-hz does not apply without --replay, --video or --snapshot")
+    if args.replay_hz is not None and not (args.replay or wants_pictures(args) or args.record):
+        raise UserError("--replay-hz does not apply without --replay, --record, --video or "
+                        "--snapshot")
     check_picture_args(args)
     if args.replay:
         output_path(args.replay, "--replay")
@@ -132,9 +133,19 @@ def cmd_run(args: argparse.Namespace) -> int:
     from beaconswarm.report_text import print_metrics, tidy
 
     _check_replay_flags(args)
-    shown = args.replay or wants_pictures(args)
+    _check_robotics_flags(args)
+    shown = args.replay or wants_pictures(args) or args.record
     cfg, _ = run_config(args, replay_hz=(args.replay_hz or 4.0) if shown else 0.0)
-    result = core.run_trial(cfg.to_dict())
+    sampled = bool(args.record) and args.record.lower().endswith(".mcap")
+    if args.live is not None or sampled:
+        result, sensors = _run_stepped(cfg, args, sampled)
+    else:
+        result, sensors = core.run_trial(cfg.to_dict()), None
+    if args.record:
+        from beaconswarm.robotics import export
+
+        summary = {k: v for k, v in result.items() if k != "replay"}
+        export(result["replay"], args.record, summary, "--record", sensors)
     if args.replay:
         _write_replay(result, args.replay, "--replay")
     pictures = _pictures(result, args)
@@ -145,9 +156,53 @@ def cmd_run(args: argparse.Namespace) -> int:
         print_metrics(result)
         if args.replay:
             print(f"replay: {args.replay}")
+        if args.record:
+            print(f"record: {args.record}")
         for path in pictures:
             print(f"wrote {path}")
     return 0
+
+
+def _check_robotics_flags(args: argparse.Namespace) -> None:
+    """`--record FILE` and `--live`: the file, the libraries and the algorithm, before work."""
+    from beaconswarm import robotics
+
+    if args.no_wait and args.live is None:
+        raise UserError("--no-wait applies with --live")
+    if args.record:
+        robotics.check_export(args.record, "--record")
+    if args.live is not None:
+        from beaconswarm.robotics.live import parse_address
+
+        parse_address(args.live)
+        robotics.need("live", "--live")
+    algorithm = getattr(args, "algorithm", None) or ""
+    if (args.record or args.live is not None) and algorithm.startswith("python:"):
+        flag = "--record" if args.record else "--live"
+        raise UserError(f"{flag} steps the trial through beaconswarm.Sim, which runs the "
+                        "core's algorithms, not a Python pair: write a replay with --replay "
+                        "FILE.json and export it with `replay export`")
+
+
+def _run_stepped(cfg: Any, args: argparse.Namespace, sampled: bool) -> tuple[dict[str, Any], Any]:
+    """`--record FILE.mcap` and `--live`: the trial stepped through Sim (the same result, bit
+    for bit), streamed live, its sensors sampled (`sampled`); its result and the samples."""
+    from beaconswarm.sim import Sim
+
+    sim = Sim(cfg)
+    hz = cfg.replay_hz if sampled else None
+    if args.live is not None:
+        from beaconswarm.robotics.live import parse_address, serve_recorded
+
+        host, port = parse_address(args.live)
+        sensors = serve_recorded(sim, host=host, port=port, speed=args.speed or 1.0,
+                                 wait=not args.no_wait, keys=True, record_hz=hz)
+        result = sim.result_dict()
+    else:
+        from beaconswarm.robotics.recording import run_sampled
+
+        result, sensors = run_sampled(sim, hz)
+    return result, sensors
 
 
 def _pictures(result: dict[str, Any], args: argparse.Namespace) -> list[str]:
@@ -260,9 +315,12 @@ def build_parser() -> argparse.ArgumentParser:
     run.add_argument("--replay-hz", type=positive_float,
                      help="replay frames per second (with --replay, --video, --snapshot; "
                           "default 4, at most 10)")
-    from beaconswarm.pictures.cli import add_picture_args, add_replay_parser
+    from beaconswarm.pictures.cli import VIDEO_SPEED, add_picture_args, add_replay_parser
 
-    add_picture_args(run, "also write the trial as a video: .mp4 or .gif")
+    add_picture_args(run, "also write the trial as a video: .mp4 or .gif",
+                     speed_help=f"simulated seconds per second: of the video (default "
+                     f"{VIDEO_SPEED:g}), of --live (default 1: real time)")
+    _add_robotics_args(run)
     run.set_defaults(func=cmd_run)
     add_replay_parser(sub)
 
@@ -272,6 +330,21 @@ def build_parser() -> argparse.ArgumentParser:
 
     add_audit_parser(sub)
     return parser
+
+
+def _add_robotics_args(run: argparse.ArgumentParser) -> None:
+    """`run --record FILE.mcap|.rrd` and `run --live [HOST:PORT] [--no-wait]`."""
+    g = run.add_argument_group("robotics tools (docs/viewer.md; pip install -e '.[robotics]')")
+    g.add_argument("--record", metavar="FILE",
+                   help="also write the trial as an MCAP file of ROS 2 messages (.mcap: "
+                   "Foxglove, ros2 bag; with the infrared rays and radio messages) or a "
+                   "Rerun recording (.rrd)")
+    g.add_argument("--live", nargs="?", const="127.0.0.1:8765", metavar="HOST:PORT",
+                   help="stream the trial while it runs through a Foxglove WebSocket server "
+                   "(default 127.0.0.1:8765; port 0: a free one), at --speed; keys: space "
+                   "pause, s step, + and - speed, q stop streaming")
+    g.add_argument("--no-wait", action="store_true",
+                   help="with --live: start at once, not when a viewer subscribes")
 
 
 def _add_study(sub: Any) -> None:

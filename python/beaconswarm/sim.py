@@ -101,8 +101,14 @@ class Sim:
     def __init__(self, config: TrialConfig | Mapping[str, Any]) -> None:
         """Sets the trial up (checked as `run` checks it: UserError naming the key)."""
         self._sim = core._call(_core.Sim, _config_json(config))
+        self._config = config
         self._robots = int(self._sim.robots)
         self._result: TrialResult | None = None
+
+    @property
+    def config(self) -> TrialConfig | Mapping[str, Any]:
+        """The trial's config, as given."""
+        return self._config
 
     def step(self, n: int = 1) -> int:
         """Runs up to `n` control ticks, fewer if the trial ends; returns how many ran.
@@ -191,6 +197,17 @@ class Sim:
             self._sim.fail(self._robot(i))
         except ValueError as e:
             raise UserError(str(e)) from None
+
+    def serve(self, host: str = "127.0.0.1", port: int = 8765, speed: float = 1.0,
+              wait: bool = True, keys: bool = False) -> TrialResult:
+        """Run the trial to its end streamed live through a Foxglove WebSocket server on
+        host:port, at `speed` simulated seconds per second; its result, equal to `run()`'s.
+
+        With `wait` it starts when a viewer subscribes; `keys` reads pause (space), step
+        (s) and speed (+, -) from stdin. Needs the robotics extra (docs/viewer.md, "Live")."""
+        from beaconswarm.robotics.live import serve
+
+        return serve(self, host=host, port=port, speed=speed, wait=wait, keys=keys)
 
     def _robot(self, i: int) -> int:
         """`i` as a robot index (ValueError naming it if it is none)."""

@@ -33,6 +33,7 @@ class Sequence:
     files: list[str]
     times: list[float]
     note: str | None
+    result: dict[str, Any] | None = None  # the re-run's result, with its replay
 
 
 def add_sequence_args(report: argparse.ArgumentParser) -> None:
@@ -43,6 +44,10 @@ def add_sequence_args(report: argparse.ArgumentParser) -> None:
     report.add_argument("--times", type=_times_arg, metavar="T,T,...",
                         help=f"the snapshots' times in s (with --trial; default "
                         f"{DEFAULT_PANELS} evenly up to the trial's end)")
+    report.add_argument("--export", action="append", metavar="FILE",
+                        help="with --trial: also write the trial as an MCAP file of ROS 2 "
+                        "messages (.mcap) or a Rerun recording (.rrd); repeatable; needs "
+                        "pip install -e '.[robotics]' (docs/viewer.md)")
 
 
 def _times_arg(text: str) -> list[float]:
@@ -156,18 +161,34 @@ def write_sequence(store: Store, trial: str, out: Path,
         path = out / f"sequence-{row['seed']}{suffix}"
         save_figure(fig, path, "--out")
         files.append(str(path))
-    return Sequence(files=files, times=times, note=note)
+    return Sequence(files=files, times=times, note=note, result=result)
 
 
 def report_sequence(store: Store, args: argparse.Namespace, out: Path) -> list[str]:
     """`study report --trial ID`: the trial's sequence figure; its files (none without --trial)."""
     import sys
 
+    exports = getattr(args, "export", None) or []
     if args.trial is None:
         if args.times is not None:
             raise UserError("--times applies with --trial (the trial to draw)")
+        if exports:
+            raise UserError("--export applies with --trial (the trial to export)")
         return []
+    if exports:
+        from beaconswarm.robotics import check_export
+
+        for path in exports:
+            check_export(path, "--export")
     sequence = write_sequence(store, args.trial, out, args.times)
     if sequence.note:
         print(f"note: --trial {args.trial}: {sequence.note}", file=sys.stderr)
-    return sequence.files
+    return sequence.files + _export(sequence.result or {}, exports)
+
+
+def _export(result: dict[str, Any], paths: list[str]) -> list[str]:
+    """`--export FILE`: the re-run trial as .mcap or .rrd files; the files written."""
+    from beaconswarm.robotics import export
+
+    summary = {k: v for k, v in result.items() if k != "replay"}
+    return [str(export(result["replay"], path, summary, "--export")) for path in paths]
