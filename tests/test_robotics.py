@@ -133,6 +133,8 @@ def test_the_markers_show_states_arrows_and_hop_counts(trial):
     markers = [m for m in messages(trial["mcap"]) if m.channel.topic == "/markers"][-1]
     by_ns = Counter(m.ns for m in markers.ros_msg.markers)
     assert markers.ros_msg.markers[0].action == 3  # DELETEALL, then the frame's markers
+    stamps = {m.header.stamp.sec * 10**9 + m.header.stamp.nanosec for m in markers.ros_msg.markers}
+    assert stamps == {markers.log_time_ns}
     beacons = [i for i, s in enumerate(last["state"]) if s in (2, 3)]
     assert by_ns["robots"] == 1 and by_ns["hops"] == len(beacons) > 0
     assert by_ns["arrows"] == sum(last["dir"][i] >= 0 for i in beacons)
@@ -239,17 +241,18 @@ def test_the_rerun_recording_loads_with_its_entities_and_timeline(trial):
     reader = RrdReader(trial["rrd"])
     assert len(reader.recordings()) == 1 and len(reader.blueprints()) == 1
     chunks = reader.stream().to_chunks()
-    rows: Counter = Counter()
+    rows: Counter = Counter()  # rows on the timeline (static ones apart)
+    static: Counter = Counter()
     for chunk in chunks:
-        rows[chunk.entity_path] += chunk.num_rows
+        (static if chunk.is_static else rows)[chunk.entity_path] += chunk.num_rows
     replay = trial["result"]["replay"]
     frames = len(replay["frames"])
     for entity in ("/robots", "/robots/trails", "/beacons/arrows", "/beacons/hops",
                    "/metrics/coverage", "/metrics/energy_j", "/metrics/flying"):
         assert rows[entity] == frames, entity
-    assert rows["/building/walls"] == 1 and rows["/building/floor"] == 1
+    assert static["/building/walls"] == 1 and static["/building/floor"] == 1
     assert 1 <= rows["/coverage"] <= frames
-    robots = [c for c in chunks if c.entity_path == "/robots"]
+    robots = [c for c in chunks if c.entity_path == "/robots" and not c.is_static]
     assert all("sim_time" in c.timeline_names for c in robots)
     batch = robots[0].to_record_batch()
     times = batch.column("sim_time").to_pylist()
@@ -422,3 +425,60 @@ def test_study_report_exports_the_trial(tmp_path):
     refused = cli("study", "report", str(db), "--out", str(tmp_path / "r2"), "--export",
                   str(tmp_path / "u.mcap"))
     assert refused.returncode == 2 and "--export applies with --trial" in refused.stderr
+
+
+SCREENSHOT = ROOT / "docs" / "images" / "mcap-markers.png"
+
+
+def test_a_picture_drawn_from_the_mcaps_messages_alone(tmp_path):
+    """docs/viewer.md's picture: what Foxglove's 3-D panel gets, drawn from the decoded
+    /map, /coverage and /markers (a headless Foxglove or Rerun viewer cannot render here)."""
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    result = bs.TrialConfig.generated("mixed", seed=1, replay_hz=2.0).run()
+    got = messages(result.to_mcap(tmp_path / "m.mcap"))
+    markers = [m for m in got if m.channel.topic == "/markers"]
+    moment = markers[int(len(markers) * 0.6)]
+    cover = [m for m in got if m.channel.topic == "/coverage"
+             and m.log_time_ns <= moment.log_time_ns][-1]
+    fig, ax = plt.subplots(figsize=(8, 5.2), dpi=110)
+    for grid, colors in ((next(m for m in got if m.channel.topic == "/map").ros_msg,
+                          {100: (0.17, 0.19, 0.23, 1), 0: (0.97, 0.96, 0.95, 1)}),
+                         (cover.ros_msg, {100: (0.13, 0.67, 0.63, 0.45)})):
+        info = grid.info
+        cells = np.array(grid.data).reshape(info.height, info.width)
+        rgba = np.zeros((*cells.shape, 4))
+        for value, color in colors.items():
+            rgba[cells == value] = color
+        x0, y0 = info.origin.position.x, info.origin.position.y
+        ax.imshow(rgba, origin="lower", interpolation="nearest", extent=(
+            x0, x0 + info.width * info.resolution, y0, y0 + info.height * info.resolution))
+    drawn = 0
+    for m in moment.ros_msg.markers:
+        if m.ns == "robots":
+            xy = np.array([(p.x, p.y) for p in m.points])
+            ax.scatter(xy[:, 0], xy[:, 1], s=18, c=[(c.r, c.g, c.b) for c in m.colors],
+                       edgecolors="white", linewidths=0.5, zorder=3)
+            drawn = len(xy)
+        elif m.ns == "arrows":
+            (a, b) = m.points
+            ax.annotate("", (b.x, b.y), (a.x, a.y), zorder=4,
+                        arrowprops={"arrowstyle": "-|>", "color": "#1f2430", "lw": 0.8})
+        elif m.ns == "hops":
+            ax.text(m.pose.position.x + 0.3, m.pose.position.y + 0.3, m.text, fontsize=5,
+                    color="#1f2430", zorder=5)
+    t = moment.log_time_ns / 1e9
+    ax.set_title(f"{SCREENSHOT.name}: /map, /coverage and /markers of an MCAP file at "
+                 f"t = {t:.0f} s (mixed building, seed 1)", fontsize=8)
+    ax.set_xlabel("x (m, east)", fontsize=7)
+    ax.set_ylabel("y (m, north)", fontsize=7)
+    ax.tick_params(labelsize=6)
+    fig.tight_layout()
+    SCREENSHOT.parent.mkdir(exist_ok=True)
+    fig.savefig(SCREENSHOT, metadata={"Software": None})
+    plt.close(fig)
+    assert drawn == result.robots + 1
+    assert SCREENSHOT.read_bytes()[:4] == b"\x89PNG"

@@ -66,7 +66,7 @@ class Controls:
         """React to one key."""
         if ch in (" ", "p"):
             self.paused = not self.paused
-        elif ch in ("s", "n"):
+        elif ch in ("s", "n") and self.paused:
             self.steps += 1
         elif ch == "+":
             self.speed *= 2

@@ -26,6 +26,7 @@ class Publisher:
         self.sink = sink
         self.building = building
         self.tf = ros2.tf_template(robots)
+        self.markers = ros2.MarkerEncoder(building)
 
     def map(self, t: float = 0.0) -> None:
         """The building on /map (its stamp stays 0: the map does not change)."""
@@ -36,7 +37,7 @@ class Publisher:
         t = frame.t
         self.sink.write(ros2.POSES, t, ros2.pose_array(t, frame.pos))
         self.sink.write(ros2.TF, t, ros2.tf_message(self.tf, t, frame.pos))
-        self.sink.write(ros2.MARKERS, t, ros2.marker_array(frame, self.building))
+        self.sink.write(ros2.MARKERS, t, self.markers.encode(frame))
         for name, value in frame.scalars().items():
             self.sink.write(ros2.METRICS[name], t, ros2.float64(value))
 

@@ -55,20 +55,27 @@ def write_rrd(replay: Mapping[str, Any], path: Path,
 def view(replay: Mapping[str, Any], summary: Mapping[str, Any] | None = None) -> None:
     """Open the replay in a Rerun viewer (spawned; it needs a display)."""
     import rerun as rr
+    from rerun.sinks import spawn
 
     rec = rr.RecordingStream("beaconswarm", recording_id=uuid.uuid4())
-    rec.spawn(default_blueprint=blueprint())
+    spawn(executable_path=viewer_executable(), default_blueprint=blueprint(), recording=rec)
     log_replay(rec, replay, summary)
     rec.flush()
     rec.disconnect()
 
 
-def viewer_problem() -> str | None:
-    """Why no Rerun viewer can open here (no executable, no display), None if one can."""
+def viewer_executable() -> str | None:
+    """The Rerun viewer: the one beside this Python (rerun-sdk's, in a virtualenv that is not
+    activated), else the first `rerun` on PATH; None if there is none."""
     import shutil
 
-    exe = Path(sys.executable).parent / "rerun"
-    if shutil.which("rerun") is None and not exe.exists():
+    beside = Path(sys.executable).parent / "rerun"
+    return str(beside) if beside.exists() else shutil.which("rerun")
+
+
+def viewer_problem() -> str | None:
+    """Why no Rerun viewer can open here (no executable, no display), None if one can."""
+    if viewer_executable() is None:
         return "no Rerun viewer is installed (the rerun-sdk package ships one: " \
                "pip install -e '.[robotics]')"
     if sys.platform.startswith("linux") and not (os.environ.get("DISPLAY")
@@ -170,36 +177,54 @@ def _runs(mask: np.ndarray) -> list[tuple[int, int]]:
 
 
 def _log_robots(rec: Any, frames: list[Frame], times: np.ndarray) -> None:
-    """Every robot as a point coloured by its state, each frame."""
+    """Every robot as a point coloured by its state, each frame (the radius once)."""
     import rerun as rr
 
-    robots = len(frames[0].pos) if frames else 0
-    pos = np.concatenate([f.pos for f in frames]) if frames else np.empty((0, 3))
-    colors = np.concatenate([STATE_RGBA[f.state] for f in frames]) if frames else None
+    rec.log("robots", rr.Points3D.from_fields(radii=ROBOT_RADIUS_M), static=True)
+    if not frames:
+        return
+    robots = len(frames[0].pos)
+    pos = np.concatenate([f.pos for f in frames])
+    colors = np.concatenate([STATE_RGBA[f.state] for f in frames])
     rec.send_columns("robots", indexes=[_time(times)],
-                     columns=rr.Points3D.columns(positions=pos, colors=colors,
-                                                 radii=np.full(len(pos), ROBOT_RADIUS_M))
+                     columns=rr.Points3D.columns(positions=pos, colors=colors)
                      .partition([robots] * len(frames)))
 
 
 def _log_trails(rec: Any, frames: list[Frame], times: np.ndarray) -> None:
-    """Each explorer's last TRAIL_S seconds as a line strip, each frame."""
+    """Each explorer's last TRAIL_S seconds as a line strip, each frame (the strips built as
+    one Arrow array: rerun-sdk would convert them one by one)."""
     import rerun as rr
 
-    pos = np.stack([f.pos for f in frames]) if frames else np.empty((0, 0, 3))
+    if not frames:
+        return
+    pos = np.stack([f.pos for f in frames])
     starts = np.searchsorted(times, times - TRAIL_S - 1e-9)
-    strips, counts = [], []
+    pieces, lengths, counts = [], [], []
     for k, frame in enumerate(frames):
         flying = np.flatnonzero(frame.state == EXPLORER)
-        strips += [pos[starts[k]: k + 1, i] for i in flying.tolist()]
+        pieces.append(pos[starts[k]: k + 1, flying].transpose(1, 0, 2).reshape(-1, 3))
+        lengths += [k + 1 - starts[k]] * len(flying)
         counts.append(len(flying))
-    if not strips:
+    if not lengths:
         return
+    strips = _strips(np.concatenate(pieces), np.asarray(lengths))
+    rec.log("robots/trails", rr.LineStrips3D.from_fields(colors=STATE_RGBA[EXPLORER],
+                                                         radii=0.03), static=True)
     rec.send_columns("robots/trails", indexes=[_time(times)],
-                     columns=rr.LineStrips3D.columns(strips=strips,
-                                                     colors=[STATE_RGBA[EXPLORER]] * len(strips),
-                                                     radii=[0.03] * len(strips))
-                     .partition(counts))
+                     columns=rr.LineStrips3D.columns(strips=strips).partition(counts))
+
+
+def _strips(points: np.ndarray, lengths: np.ndarray) -> Any:
+    """Line strips of these lengths, one after another in `points`, as an Arrow array."""
+    import pyarrow as pa
+    import rerun as rr
+    from rerun.encodings import Vec3DBatch
+
+    inner = Vec3DBatch(points.astype(np.float32)).as_arrow_array()
+    offsets = pa.array(np.concatenate(([0], np.cumsum(lengths))), type=pa.int32())
+    kind = rr.components.LineStrip3DBatch([]).as_arrow_array().type
+    return pa.ListArray.from_arrays(offsets, inner, type=kind)
 
 
 def _log_beacons(rec: Any, frames: list[Frame], times: np.ndarray, building: Building) -> None:
@@ -222,10 +247,12 @@ def _log_beacons(rec: Any, frames: list[Frame], times: np.ndarray, building: Bui
                                                      vectors=np.concatenate(vectors))
                          .partition(arrow_counts))
     if sum(label_counts):
+        import pyarrow as pa
+
+        rec.log("beacons/hops", rr.Points3D.from_fields(radii=0.02), static=True)
         rec.send_columns("beacons/hops", indexes=[_time(times)],
                          columns=rr.Points3D.columns(positions=np.concatenate(spots),
-                                                     labels=labels,
-                                                     radii=[0.02] * len(labels))
+                                                     labels=pa.array(labels, type=pa.utf8()))
                          .partition(label_counts))
 
 

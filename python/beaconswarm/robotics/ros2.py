@@ -7,12 +7,13 @@ Topics (docs/viewer.md, "MCAP and ROS 2"): /map, /poses, /tf, /markers, /coverag
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from importlib import resources
 
 import numpy as np
 
-from beaconswarm.robotics.cdr import Cdr, Template
+from beaconswarm.robotics.cdr import Cdr, Template, stamp_of
 from beaconswarm.robotics.scene import (
     BEACON,
     IR_RANGE_M,
@@ -260,28 +261,85 @@ def _marker(c: Cdr, t: float, ns: str, ident: int, kind: int, position: tuple[fl
     c.put("u8", 0)  # mesh_use_embedded_materials
 
 
-def marker_array(frame: Frame, building: Building) -> bytes:
-    """The robots (spheres coloured by state), the beacons' desired-direction arrows and
-    their hop-counts (forwards/reverse) at one frame; each message deletes the last."""
-    beacons = np.flatnonzero((frame.state == BEACON) | (frame.state == REDEPLOYING))
-    pointing = beacons[frame.dir[beacons] >= 0]
-    c = Cdr()
-    c.put("u32", 2 + len(pointing) + len(beacons))
-    _marker(c, frame.t, "", 0, 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0),
-            action=DELETEALL)
-    d = 2 * ROBOT_RADIUS_M
-    _marker(c, frame.t, "robots", 0, SPHERE_LIST, (0.0, 0.0, 0.0), (d, d, d),
-            (1.0, 1.0, 1.0, 1.0), points=frame.pos, colors=STATE_RGBA[frame.state])
-    vectors = building.arrows(frame.dir[pointing]) * ARROW_M
-    for i, vector in zip(pointing.tolist(), vectors, strict=True):
+class MarkerEncoder:
+    """/markers, frame by frame: the robots (spheres coloured by state), the beacons'
+    desired-direction arrows and their hop-counts (forwards/reverse); each message deletes
+    the last. A beacon's markers are encoded once while it stays as it is (a beacon does
+    not move): only their stamps are written anew."""
+
+    MOST = 200_000  # cached markers at most (then the cache starts again)
+
+    def __init__(self, building: Building) -> None:
+        """An encoder of markers in `building`."""
+        self.building = building
+        self.cache: dict[tuple[object, ...], bytes] = {}
+
+    def encode(self, frame: Frame) -> bytes:
+        """The frame's MarkerArray."""
+        beacons = np.flatnonzero((frame.state == BEACON) | (frame.state == REDEPLOYING))
+        pointing = beacons[frame.dir[beacons] >= 0]
+        c = Cdr()
+        c.put("u32", 2 + len(pointing) + len(beacons))
+        starts = [c.pos]  # where each marker (its stamp) starts: 4-aligned
+        _marker(c, 0.0, "", 0, 0, (0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0, 0.0),
+                action=DELETEALL)
+        c.align(4)
+        starts.append(c.pos)
+        d = 2 * ROBOT_RADIUS_M
+        _marker(c, 0.0, "robots", 0, SPHERE_LIST, (0.0, 0.0, 0.0), (d, d, d),
+                (1.0, 1.0, 1.0, 1.0), points=frame.pos, colors=STATE_RGBA[frame.state])
+        if len(self.cache) > self.MOST:
+            self.cache.clear()
+        for i in pointing.tolist():
+            c.align(4)
+            starts.append(c.pos)
+            c.buf += self._cached(("arrow", i, int(frame.dir[i]), frame.pos[i].tobytes()),
+                                  c.pos % 8, lambda m, i=i: self._arrow(m, frame, i))
+        for i in beacons.tolist():
+            c.align(4)
+            starts.append(c.pos)
+            key = ("hops", i, int(frame.fwd[i]), int(frame.rev[i]), frame.pos[i].tobytes())
+            c.buf += self._cached(key, c.pos % 8, lambda m, i=i: self._hops(m, frame, i))
+        return _stamped(c.done(), starts, frame.t)
+
+    def _cached(self, key: tuple[object, ...], at: int, build: Callable[[Cdr], None]) -> bytes:
+        """One marker's bytes when it starts `at` bytes past a multiple of 8."""
+        key = (*key, at)
+        data = self.cache.get(key)
+        if data is None:
+            m = Cdr()
+            m.buf += bytes(at)
+            build(m)
+            data = self.cache[key] = bytes(m.buf[4 + at:])
+        return data
+
+    def _arrow(self, c: Cdr, frame: Frame, i: int) -> None:
+        """Beacon i's desired-direction arrow."""
+        vector = self.building.arrows(frame.dir[i: i + 1])[0] * ARROW_M
         ends = np.stack([frame.pos[i], frame.pos[i] + vector])
-        _marker(c, frame.t, "arrows", i, ARROW, (0.0, 0.0, 0.0), (0.08, 0.22, 0.3),
-                ARROW_RGBA, points=ends)
-    for i in beacons.tolist():
+        _marker(c, 0.0, "arrows", i, ARROW, (0.0, 0.0, 0.0), (0.08, 0.22, 0.3), ARROW_RGBA,
+                points=ends)
+
+    @staticmethod
+    def _hops(c: Cdr, frame: Frame, i: int) -> None:
+        """Beacon i's hop-counts, forwards/reverse, above it."""
         x, y, z = frame.pos[i]
-        _marker(c, frame.t, "hops", i, TEXT_VIEW_FACING, (x, y, z + 0.45), (0.0, 0.0, 0.4),
+        _marker(c, 0.0, "hops", i, TEXT_VIEW_FACING, (x, y, z + 0.45), (0.0, 0.0, 0.4),
                 TEXT_RGBA, text=f"{frame.fwd[i]}/{frame.rev[i]}")
-    return c.done()
+
+
+def _stamped(data: bytes, starts: list[int], t: float) -> bytes:
+    """A message with the stamp t written at each of these payload offsets."""
+    out = np.frombuffer(data, dtype=np.uint8).copy()
+    sec, nanosec = stamp_of(t)
+    out[np.asarray(starts)[:, None] + 4 + np.arange(8)] = np.array(
+        [sec, nanosec], dtype="<u4").view(np.uint8)
+    return out.tobytes()
+
+
+def marker_array(frame: Frame, building: Building) -> bytes:
+    """The frame's MarkerArray (MarkerEncoder, without its cache)."""
+    return MarkerEncoder(building).encode(frame)
 
 
 def laser_scan(t: float, robot: int, ranges: np.ndarray) -> bytes:
