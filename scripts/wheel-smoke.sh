@@ -25,11 +25,15 @@ import importlib.resources as res
 import importlib.util
 import sys
 
-extra = [m for m in ("dask", "distributed", "pyarrow") if importlib.util.find_spec(m)]
+extra = [m for m in ("dask", "distributed", "pyarrow", "mcap", "rerun", "foxglove")
+         if importlib.util.find_spec(m)]
 if extra:
     sys.exit(f"wheel-smoke: the wheel pulled in {', '.join(extra)}: they are extras")
 if not res.files("beaconswarm").joinpath("py.typed").is_file():
     sys.exit("wheel-smoke: py.typed is not in the wheel")
+msg = res.files("beaconswarm.robotics").joinpath("msg/beaconswarm_msgs/msg/Message.msg")
+if not msg.is_file():
+    sys.exit("wheel-smoke: the radio message's definition (Message.msg) is not in the wheel")
 files = [str(f) for f in md.files("beaconswarm") or []]
 if not any(f.endswith("LICENSE") for f in files):
     sys.exit("wheel-smoke: LICENSE is not in the wheel")
@@ -39,6 +43,10 @@ cd "$work"
 say "beaconswarm demo"
 venv/bin/beaconswarm demo --out demo > demo.txt
 grep -q "coverage:" demo.txt && test -s demo/replay.html
+say "replay export --out t.mcap without the robotics extra: one line naming it, status 2"
+code=0
+venv/bin/beaconswarm replay export demo/replay.html --out t.mcap 2> mcap.txt || code=$?
+test "$code" = 2 && grep -qF "pip install -e '.[robotics]'" mcap.txt && test ! -e t.mcap
 say "beaconswarm study run experiments/small.toml"
 study_start=$SECONDS
 venv/bin/beaconswarm study run "$repo/experiments/small.toml" --db small.sqlite --quiet
