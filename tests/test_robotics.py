@@ -272,11 +272,12 @@ def test_the_rerun_walls_are_the_maps_wall_cells(trial):
     assert np.all(half[:, 2] == building.ceiling_m / 2)
 
 
-async def _watch(url: str, seconds: float) -> tuple[dict, list[tuple[int, int, bytes]]]:
-    """Subscribe to every channel a Foxglove server advertises; its channels and the
-    messages (channel, time ns, payload) until it closes or `seconds` pass."""
+async def _watch(url: str, seconds: float) -> tuple[dict, list[tuple[int, int, bytes]], list]:
+    """Subscribe to every channel a Foxglove server advertises; its channels, the messages
+    (channel, time ns, payload) until it closes or `seconds` pass, and its status reports."""
     channels: dict[int, dict] = {}
     got = []
+    status = []
     # foxglove-sdk's server speaks the Foxglove WebSocket protocol under its new name.
     async with websockets.connect(url, subprotocols=["foxglove.sdk.v1"]) as ws:
         end = time.monotonic() + seconds
@@ -287,6 +288,8 @@ async def _watch(url: str, seconds: float) -> tuple[dict, list[tuple[int, int, b
                 break
             if isinstance(message, str):
                 op = json.loads(message)
+                if op["op"] == "status":
+                    status.append(op)
                 if op["op"] == "advertise":
                     fresh = {c["id"]: c for c in op["channels"]}
                     channels |= fresh
@@ -295,7 +298,7 @@ async def _watch(url: str, seconds: float) -> tuple[dict, list[tuple[int, int, b
             elif message[0] == 1:  # message data: subscription, time, payload
                 sub, ns = struct.unpack_from("<IQ", message, 1)
                 got.append((sub, ns, message[13:]))
-    return channels, got
+    return channels, got, status
 
 
 def test_a_live_run_streams_every_channel_and_its_result_is_the_same(tmp_path):
@@ -308,7 +311,7 @@ def test_a_live_run_streams_every_channel_and_its_result_is_the_same(tmp_path):
         line = proc.stderr.readline()
         assert line.startswith("live: ws://127.0.0.1:"), line
         started = time.monotonic()
-        channels, got = asyncio.run(_watch(line.split()[1], 30))
+        channels, got, status = asyncio.run(_watch(line.split()[1], 30))
         watched = time.monotonic() - started
         out, err = proc.communicate(timeout=60)
     finally:
@@ -320,7 +323,8 @@ def test_a_live_run_streams_every_channel_and_its_result_is_the_same(tmp_path):
     assert {c["schemaEncoding"] for c in channels.values()} == {"ros2msg"}
     assert set(FRAME_TOPICS.items()) | {("/map", "nav_msgs/msg/OccupancyGrid"),
                                         ("/radio", ros2.MESSAGE)} <= set(types.items())
-    assert any(t.endswith("/scan") for t in types) and "/coverage" not in types
+    assert {f"/robot_{i}/scan" for i in range(1, 5)} <= set(types) and "/coverage" not in types
+    assert not [s for s in status if s["level"] >= 2], status  # no subscription was refused
     topics = Counter(channels[sub]["topic"] for sub, _, _ in got)
     assert all(topics[t] > 10 for t in FRAME_TOPICS) and topics["/map"] >= 1
     stamps = [ns for _, ns, _ in got]

@@ -40,8 +40,8 @@ class FoxgloveSink:
         self.context = context
         self.channels: dict[str, Any] = {}
 
-    def write(self, topic: ros2.Topic, t: float, data: bytes) -> None:
-        """One message, stamped with simulated time."""
+    def advertise(self, topic: ros2.Topic) -> Any:
+        """The topic's channel, made (and so advertised to viewers) if it is new."""
         channel = self.channels.get(topic.name)
         if channel is None:
             schema = self.foxglove.Schema(name=topic.type, encoding="ros2msg",
@@ -49,7 +49,11 @@ class FoxgloveSink:
             channel = self.foxglove.Channel(topic.name, schema=schema, message_encoding="cdr",
                                             context=self.context)
             self.channels[topic.name] = channel
-        channel.log(data, log_time=nanoseconds(t))
+        return channel
+
+    def write(self, topic: ros2.Topic, t: float, data: bytes) -> None:
+        """One message, stamped with simulated time."""
+        self.advertise(topic).log(data, log_time=nanoseconds(t))
 
 
 @dataclass
@@ -77,16 +81,21 @@ class Controls:
         self.changed.set()
 
 
-class _Viewers:
+def _viewers(foxglove: Any) -> Any:
     """A server listener that notes the first subscription (a viewer is watching)."""
 
-    def __init__(self) -> None:
-        """No viewer yet."""
-        self.first = threading.Event()
+    class Viewers(foxglove.websocket.ServerListener):  # the protocol's other callbacks: no-ops
+        """Sets `first` when a client first subscribes to a channel."""
 
-    def on_subscribe(self, client: Any, channel: Any) -> None:
-        """A viewer subscribed to a channel."""
-        self.first.set()
+        def __init__(self) -> None:
+            """No viewer yet."""
+            self.first = threading.Event()
+
+        def on_subscribe(self, client: Any, channel: Any) -> None:
+            """A viewer subscribed to a channel."""
+            self.first.set()
+
+    return Viewers()
 
 
 def parse_address(text: str) -> tuple[str, int]:
@@ -117,7 +126,7 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
     if not (math.isfinite(speed) and speed > 0):
         raise UserError(f"speed: expected a finite number above 0, got {speed!r}")
     say = say or (lambda text: print(text, file=sys.stderr, flush=True))
-    viewers = _Viewers()
+    viewers = _viewers(foxglove)
     context = foxglove.Context()
     try:
         server = foxglove.start_server(
@@ -131,9 +140,13 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
         say(f"live: ws://{host}:{server.port} (Foxglove: Open connection, Foxglove WebSocket)")
         if keys:
             say(KEYS_HELP)
-        streamer = _Streamer(sim, server, FoxgloveSink(foxglove, context), controls,
-                             record_hz)
-        streamer.publish()  # the first state: the channels are advertised from now on
+        sink = FoxgloveSink(foxglove, context)
+        streamer = _Streamer(sim, server, sink, controls, record_hz)
+        # Every channel before a viewer comes: one advertised while a viewer subscribes to
+        # others can be missed (foxglove-sdk 0.30 answers "Unknown channel ID").
+        for topic in (ros2.RADIO, *(ros2.scan_topic(i) for i in range(1, sim.robots))):
+            sink.advertise(topic)
+        streamer.publish()
         if wait:
             _wait_for_viewer(viewers, controls, keys, say)
         streamer.run()
@@ -146,7 +159,7 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
             restore()
 
 
-def _wait_for_viewer(viewers: _Viewers, controls: Controls, keys: bool,
+def _wait_for_viewer(viewers: Any, controls: Controls, keys: bool,
                      say: Callable[[str], None]) -> None:
     """Until a viewer subscribes (or, with keys, a key is pressed)."""
     say("live: waiting for a viewer to subscribe"
