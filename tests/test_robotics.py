@@ -347,6 +347,27 @@ def test_sim_serve_returns_the_result_of_run(capsys):
     assert said[0].startswith("live: ws://127.0.0.1:") and "trial over" in said[-1]
 
 
+def test_keys_from_a_pipe_pause_and_stop_a_live_run_and_leave_its_result():
+    plain = cli("run", *TRIAL, "--json")
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "beaconswarm", "run", *TRIAL, "--json", "--live", "127.0.0.1:0",
+         "--no-wait", "--speed", "10"], stdin=subprocess.PIPE, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, text=True, cwd=ROOT)
+    try:
+        assert proc.stderr.readline().startswith("live: ws://")
+        time.sleep(0.3)
+        proc.stdin.write(" ")  # pause
+        proc.stdin.flush()
+        time.sleep(1.0)
+        proc.stdin.write("ssq")  # two steps, then stop streaming: the rest runs at once
+        proc.stdin.flush()
+        out, err = proc.communicate(timeout=60)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0 and "live: trial over" in err, err
+    assert json.loads(out) == json.loads(plain.stdout)
+
+
 def test_the_keys_pause_step_and_change_the_speed():
     controls = Controls(speed=4.0)
     for key in " s+s":

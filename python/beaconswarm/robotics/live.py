@@ -128,12 +128,7 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
     say = say or (lambda text: print(text, file=sys.stderr, flush=True))
     viewers = _viewers(foxglove)
     context = foxglove.Context()
-    try:
-        server = foxglove.start_server(
-            name="beaconswarm", host=host, port=port, context=context,
-            server_listener=viewers, capabilities=[foxglove.Capability.Time])
-    except Exception as exc:  # the SDK raises its own error types
-        raise UserError(f"--live {host}:{port}: cannot listen there ({exc})") from None
+    server = _start_server(foxglove, host, port, context, viewers)
     controls = Controls(speed=speed)
     restore = _start_keys(controls) if keys else None
     try:
@@ -141,11 +136,8 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
         if keys:
             say(KEYS_HELP)
         sink = FoxgloveSink(foxglove, context)
+        _advertise_all(sink, sim.robots)
         streamer = _Streamer(sim, server, sink, controls, record_hz)
-        # Every channel before a viewer comes: one advertised while a viewer subscribes to
-        # others can be missed (foxglove-sdk 0.30 answers "Unknown channel ID").
-        for topic in (ros2.RADIO, *(ros2.scan_topic(i) for i in range(1, sim.robots))):
-            sink.advertise(topic)
         streamer.publish()
         if wait:
             _wait_for_viewer(viewers, controls, keys, say)
@@ -157,6 +149,24 @@ def serve_recorded(sim: Any, *, host: str = "127.0.0.1", port: int = 8765,
         server.stop()
         if restore:
             restore()
+
+
+def _start_server(foxglove: Any, host: str, port: int, context: Any, listener: Any) -> Any:
+    """A Foxglove WebSocket server on host:port (it sends simulated time)."""
+    try:
+        return foxglove.start_server(name="beaconswarm", host=host, port=port, context=context,
+                                     server_listener=listener,
+                                     capabilities=[foxglove.Capability.Time])
+    except Exception as exc:  # the SDK raises its own error types
+        raise UserError(f"--live {host}:{port}: cannot listen there ({exc})") from None
+
+
+def _advertise_all(sink: FoxgloveSink, robots: int) -> None:
+    """The channels that first come mid-stream, made now: a viewer that subscribed to one
+    as soon as it was advertised mid-stream was refused by foxglove-sdk 0.30 ("Unknown
+    channel ID")."""
+    for topic in (ros2.RADIO, *(ros2.scan_topic(i) for i in range(1, robots))):
+        sink.advertise(topic)
 
 
 def _wait_for_viewer(viewers: Any, controls: Controls, keys: bool,

@@ -128,7 +128,7 @@ def building_of_config(config: Any) -> Building:
         rows, raster = [], plan
         width_m = plan["width"] * plan["resolution_m"]
         height_m = plan["height"] * plan["resolution_m"]
-    # The coverage raster (0.5 m) is not shown live; its size only places nothing.
+    # A running Sim shows no coverage raster: its size here is a placeholder (0.5 m cells).
     header = {"map": rows, "cell_m": 3.0, "raster": raster, "frames": [],
               "coverage_grid": {"res_m": 0.5, "cols": math.ceil(width_m / 0.5),
                                 "rows": math.ceil(height_m / 0.5)}}
