@@ -8,6 +8,8 @@ import math
 from collections.abc import Callable, Mapping
 from typing import Any
 
+import numpy as np
+
 from beaconswarm import core
 from beaconswarm.errors import UserError
 
@@ -55,6 +57,55 @@ def number(value: Any, key: str, low: float = 0.0, high: float = math.inf,
         top = "" if math.isinf(high) else f" and at most {high:g}"
         raise FieldError(key, f"expected a finite number {bound}{top}, got {value!r}")
     return value
+
+
+def seed(value: Any, key: str) -> int:
+    """A trial's seed: an integer from 0 to 2^64 - 1 (a NumPy integer too; not a bool, not a
+    float such as 1.7 or 2.0, not a string)."""
+    if isinstance(value, np.integer):
+        value = int(value)
+    if isinstance(value, bool) or not isinstance(value, int) or not 0 <= value <= core.SEED_MAX:
+        raise FieldError(key, f"expected an integer from 0 to 2^64 - 1, got {short(value)}")
+    return value
+
+
+def actions(value: Any, shape: tuple[int, ...], key: str) -> np.ndarray:
+    """Actions as float64 of exactly `shape`: real numbers (not bools, strings or objects),
+    every one finite (NaN refused); FieldError naming `key` otherwise. Nothing is broadcast,
+    reshaped or cut: three numbers where two are expected are refused."""
+    try:
+        array = np.asarray(value)
+    except (ValueError, TypeError):  # ragged nesting
+        raise FieldError(key, f"expected {shape} numbers, got {short(value)}") from None
+    if array.dtype.kind not in "iuf":
+        raise FieldError(key, f"expected {shape} real numbers, got {short(value)}")
+    if array.shape != shape:
+        raise FieldError(key, f"expected {shape}, got shape {array.shape}")
+    array = array.astype("<f8")
+    bad = ~np.isfinite(array)
+    if bad.any():
+        where = tuple(int(i) for i in np.argwhere(bad)[0])
+        raise FieldError(key, f"expected finite numbers, got {array[where]} at {list(where)}")
+    return array
+
+
+def trial_config(value: Any, key: str = "config") -> Any:
+    """A `TrialConfig` (FieldError naming `key` for anything else, a dict say)."""
+    from beaconswarm.api import TrialConfig
+
+    if not isinstance(value, TrialConfig):
+        raise FieldError(key, "expected a beaconswarm.TrialConfig (e.g. beaconswarm.envs"
+                         f".env_config(), TrialConfig.generated(...)), got a "
+                         f"{type(value).__name__}")
+    return value
+
+
+def short(value: Any, most: int = 60) -> str:
+    """A value's repr, cut to its first `most` characters (a huge value stays one line)."""
+    if isinstance(value, np.ndarray):
+        return f"an array of shape {value.shape} ({value.dtype})"
+    text = repr(value)
+    return text if len(text) <= most else text[:most] + "..."
 
 
 def algorithm(value: Any, key: str) -> str:

@@ -43,9 +43,11 @@ class LearnerEnv(gymnasium.Env):
     def reset(self, *, seed: int | None = None,
               options: Mapping[str, Any] | None = None) -> tuple[np.ndarray, dict[str, Any]]:
         """A new trial seeded `seed`, else the last one plus one (the first: the config's)."""
+        if seed is not None:
+            seed = checks.seed(seed, "seed")
         super().reset(seed=seed)
         if seed is not None:
-            self._seed = checks.whole(seed, "seed", low=0)
+            self._seed = seed
         else:
             self._seed = self.config.seed if self._seed is None else self._seed + 1
         obs = self._vec.reset_env(0, self._seed)
@@ -55,7 +57,7 @@ class LearnerEnv(gymnasium.Env):
         """Hands robot 1 its translation vector T (m) and runs until it flies again."""
         if self._seed is None:
             raise RuntimeError("call reset() first")
-        t = np.asarray(action, dtype=float).reshape(1, 1, 2)
+        t = checks.actions(action, (2,), "action").reshape(1, 1, 2)
         obs, reward, _, _, info = self._vec.step(t)
         out: dict[str, Any] = {}
         done = bool(info["done"][0])

@@ -75,7 +75,7 @@ class SearchEnv(ParallelEnv):
     def __init__(self, config: TrialConfig | None = None, energy_weight: float = ENERGY_WEIGHT,
                  action_limit_m: float = ACTION_LIMIT_M) -> None:
         """An environment over `config` (its algorithm becomes stirling2010_external)."""
-        base = config if config is not None else env_config()
+        base = checks.trial_config(config) if config is not None else env_config()
         self.config = dataclasses.replace(base, algorithm=EXTERNAL)
         self.energy_weight = checks.number(energy_weight, "energy_weight", low_ok=True)
         action_limit_m = checks.number(action_limit_m, "action_limit_m")
@@ -119,7 +119,7 @@ class SearchEnv(ParallelEnv):
               options: Mapping[str, Any] | None = None) -> tuple[dict, dict]:
         """A new episode: the trial's seed is `seed`, else the last one plus one."""
         if seed is not None:
-            self._seed = int(seed)
+            self._seed = checks.seed(seed, "seed")
         elif self._sim is not None:
             self._seed += 1
         self._sim = Sim(dataclasses.replace(self.config, seed=self._seed))
@@ -133,11 +133,7 @@ class SearchEnv(ParallelEnv):
     def step(self, actions: Mapping[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         """Hands the live agents' actions to their explorers and runs one control tick."""
         sim = self.sim
-        limit = float(self._act_space.high[0])
-        live_now = set(self.agents)
-        given = {int(a[6:]): (min(max(float(t[0]), -limit), limit),
-                              min(max(float(t[1]), -limit), limit))
-                 for a, t in actions.items() if a in live_now}
+        given = self._actions(actions)
         if given:
             sim.set_actions(given)
         before = list(self.agents)
@@ -158,6 +154,26 @@ class SearchEnv(ParallelEnv):
                 obs[a], term[a], trunc[a] = self._observe(a), False, False
         rewards = dict.fromkeys(obs, reward)
         return obs, rewards, term, trunc, {a: {} for a in obs}
+
+    def _actions(self, actions: Any) -> dict[int, tuple[float, float]]:
+        """The live agents' actions by robot, clipped to the action limit (checks.actions:
+        two finite numbers each); an agent that is not live is ignored, a name that is no
+        agent's refused."""
+        if not isinstance(actions, Mapping):
+            raise checks.FieldError("actions", "expected a dict of agent name: action, got a "
+                                    f"{type(actions).__name__}")
+        limit = float(self._act_space.high[0])
+        known, live = set(self.possible_agents), set(self.agents)
+        given = {}
+        for agent, action in actions.items():
+            if agent not in known:
+                raise checks.FieldError("actions", f"no agent {agent!r} (agents are robot_1 "
+                                        f"to robot_{len(known)})")
+            t = checks.actions(action, (2,), f"actions[{agent!r}]")
+            if agent in live:
+                tx, ty = np.clip(t, -limit, limit).tolist()
+                given[int(agent[6:])] = (tx, ty)
+        return given
 
     def _advance(self) -> list[str]:
         """Adds (and returns) the explorers whose controllers ran for the first time;

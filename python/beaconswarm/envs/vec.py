@@ -67,12 +67,11 @@ class VecSearchEnv:
                  energy_weight: float = ENERGY_WEIGHT, action_limit_m: float = ACTION_LIMIT_M,
                  learner: bool = False) -> None:
         """The environments, each at the start of its first episode (call `reset`)."""
-        self.config = config if config is not None else env_config()
+        self.config = checks.trial_config(config) if config is not None else env_config()
         self.num_envs = checks.whole(n_envs, "n_envs")
         self.energy_weight = checks.number(energy_weight, "energy_weight", low_ok=True)
         self.action_limit_m = checks.number(action_limit_m, "action_limit_m")
-        self.seed = core.check_seed(checks.whole(self.config.seed if seed is None else seed,
-                                                 "seed", low=0), "seed")
+        self.seed = checks.seed(self.config.seed if seed is None else seed, "seed")
         base = dataclasses.replace(self.config, algorithm="stirling2010_external")
         self._core = core._call(_core.VecEnv, core._trial_json(base.to_dict()), self.num_envs,
                                 self.seed, bool(learner), self.energy_weight,
@@ -92,25 +91,36 @@ class VecSearchEnv:
         same seed in every environment compares policies on the same noise); observations
         (E, A, F) and `info["active"]` (E, A)."""
         if seeds is not None:
-            given = [checks.whole(s, "seeds", low=0) for s in np.asarray(seeds).reshape(-1)]
-            if len(given) != self.num_envs:
-                raise UserError(f"seeds: {len(given)} for {self.num_envs} environments")
+            given = self._seeds(seeds)
             raw = None
             for e, s in enumerate(given):
-                raw = core._call(self._core.reset, e, core.check_seed(s, "seeds"))
+                raw = core._call(self._core.reset, e, s)
             step = _arrays(raw, self.num_envs, self.n_agents)
         else:
             if seed is not None:
-                self.seed = core.check_seed(checks.whole(seed, "seed", low=0), "seed")
+                self.seed = checks.seed(seed, "seed")
             step = _arrays(core._call(self._core.reset, None, self.seed), self.num_envs,
                            self.n_agents)
         self._active = step.info["active"]
         return step.obs, step.info
 
+    def _seeds(self, seeds: Any) -> list[int]:
+        """One checked seed per environment (a list or an array of integers)."""
+        if isinstance(seeds, (str, bytes)) or np.ndim(seeds) != 1:
+            raise checks.FieldError("seeds", f"expected a list of {self.num_envs} seeds, got "
+                                    f"{checks.short(seeds)}")
+        given = [checks.seed(s, f"seeds[{e}]") for e, s in enumerate(seeds)]
+        if len(given) != self.num_envs:
+            raise UserError(f"seeds: {len(given)} for {self.num_envs} environments")
+        return given
+
     def reset_env(self, e: int, seed: int) -> np.ndarray:
         """Environment `e` anew with `seed`; its observations (A, F)."""
-        step = _arrays(core._call(self._core.reset, checks.whole(e, "e", low=0),
-                                  core.check_seed(checks.whole(seed, "seed", low=0), "seed")),
+        e = checks.whole(e, "e", low=0)
+        if e >= self.num_envs:
+            raise checks.FieldError("e", f"expected an environment from 0 to "
+                                    f"{self.num_envs - 1}, got {e}")
+        step = _arrays(core._call(self._core.reset, e, checks.seed(seed, "seed")),
                        self.num_envs, self.n_agents)
         self._active = step.info["active"]
         return step.obs[e]
@@ -119,10 +129,7 @@ class VecSearchEnv:
                                                  np.ndarray, dict[str, np.ndarray]]:
         """Hands every active agent its action (E, A, 2: T_x, T_y in m, clipped to the action
         limit) and steps every environment one control tick, in parallel."""
-        shape = (self.num_envs, self.n_agents, 2)
-        actions = np.asarray(actions, dtype="<f8")
-        if actions.shape != shape:
-            raise ValueError(f"actions of shape {actions.shape}: expected {shape}")
+        actions = checks.actions(actions, (self.num_envs, self.n_agents, 2), "actions")
         step = _arrays(core._call(self._core.step, np.ascontiguousarray(actions).tobytes()),
                        self.num_envs, self.n_agents)
         self.agent_steps += int(self._active.sum())
