@@ -6,11 +6,16 @@ keeps its robots' ticks in their memory slots and lands them after 8 s of flight
 
 from __future__ import annotations
 
+import time
+
 import numpy as np
 
 from beaconswarm import controllers as c
 
 AT_TICK = 60  # when `Wrong` goes wrong (the first explorers fly from about tick 36)
+# What a pair may raise that is no Exception, by `Wrong.how`.
+BASE_EXCEPTIONS = {"exit": SystemExit(7), "interrupt": KeyboardInterrupt(),
+                   "generator-exit": GeneratorExit("closed")}
 
 
 class Counting(c.Controller):
@@ -35,7 +40,8 @@ class Counting(c.Controller):
 
 class Wrong(Counting):
     """Counting until AT_TICK; then `how` (raise, shape, nan, inf, type, act, message,
-    memory; relay-raise and relay-inf go wrong in the beacons' role)."""
+    memory; exit, interrupt and generator-exit raise those; block sleeps an hour;
+    relay-raise and relay-inf go wrong in the beacons' role)."""
 
     how = "raise"
 
@@ -47,6 +53,10 @@ class Wrong(Counting):
         n = len(obs)
         if self.how == "raise":
             raise ZeroDivisionError("east is not a direction")
+        if self.how in BASE_EXCEPTIONS:
+            raise BASE_EXCEPTIONS[self.how]
+        if self.how == "block":
+            time.sleep(3600)  # what a Ctrl-C must not wait for
         if self.how == "shape":
             out.t = np.zeros((n, 3))
         elif self.how in ("nan", "inf"):
@@ -81,3 +91,15 @@ class Raises(Wrong):
     """Wrong by raising (importable by path, for the study's workers)."""
 
     how = "raise"
+
+
+class Exits(Wrong):
+    """Wrong by calling sys.exit(7) (importable by path, for the study's workers)."""
+
+    how = "exit"
+
+
+class Blocks(Wrong):
+    """Wrong by blocking for an hour (importable by path)."""
+
+    how = "block"

@@ -15,18 +15,22 @@ process with `register_algorithm("mine", MyPair)`.
 
 from __future__ import annotations
 
+import functools
+import hashlib
 import importlib
 import json
 import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from beaconswarm import _core, core
 from beaconswarm.errors import UserError
+from beaconswarm.interrupts import is_ctrl_c, noting_ctrl_c
 
 PREFIX = "python:"
 NO_SOURCE = 2**32 - 1  # the source address of a padding entry among the robots heard
@@ -254,8 +258,11 @@ def resolve(name: str) -> type:
     if not colon or not module_name or not attr:
         raise UserError(f"algorithm {name!r}: expected python:package.module:Class")
     try:
-        module = _import(module_name)
-    except Exception as e:  # an import that fails for any reason is the user's module
+        with noting_ctrl_c():
+            module = _import(module_name)
+    except BaseException as e:  # an import that fails for any reason is the user's module
+        if is_ctrl_c(e):
+            raise
         raise UserError(f"algorithm {name!r}: cannot import {module_name} "
                         f"({type(e).__name__}: {e})") from None
     pair: Any = module
@@ -326,19 +333,51 @@ def run_trial(config: dict[str, Any]) -> dict[str, Any]:
     name = str(config["algorithm"])
     pair = resolve(name)
     ctx = context(config)
-    try:
-        controller = pair(ctx)
-    except Exception as e:  # the user's constructor
-        raise UserError(f"algorithm {name!r} failed before its first tick: {pair.__name__}"
-                        f"(context) raised {type(e).__name__}: {e}") from None
-    bridge = _Bridge(controller, _width(controller, name))
-    text = core._call(_core.run_batched, core._trial_json(config), bridge, bridge.width)
+    with noting_ctrl_c():
+        bridge = _bridge(pair, ctx, name)
+        text = core._call(_core.run_batched, core._trial_json(config), bridge, bridge.width)
     return json.loads(text)
 
 
-def _width(controller: Any, name: str) -> int:
+def _bridge(pair: type, ctx: Context, name: str) -> _Bridge:
+    """The bridge to a new controller of the pair (UserError if its constructor raises
+    anything, or its memory slot is no width)."""
+    try:
+        controller = pair(ctx)
+        width = getattr(controller, "memory_size", 0)
+    except BaseException as e:  # the user's constructor, whatever it raises
+        if is_ctrl_c(e):
+            raise
+        raise UserError(f"algorithm {name!r} failed before its first tick: {pair.__name__}"
+                        f"(context) raised {type(e).__name__}: {e}") from None
+    return _Bridge(controller, _width(width, name))
+
+
+def source_digest(name: str) -> str | None:
+    """A digest of the source file of the module that defines algorithm `name`'s pair class
+    (a study's condition key holds it, so that an edit of the pair is a new condition);
+    None where the class has no source file (defined interactively)."""
+    return _module_digest(resolve(name), name)
+
+
+@functools.cache
+def _module_digest(pair: type, name: str) -> str | None:
+    """`source_digest` of a class, read once: the source of the code that was imported, even
+    if its file is edited while a study runs."""
+    module = sys.modules.get(getattr(pair, "__module__", None) or "")
+    path = getattr(module, "__file__", None)
+    if not path:
+        return None
+    try:
+        data = Path(path).read_bytes()
+    except OSError as e:
+        raise UserError(f"algorithm {name!r}: cannot read its module's source {path}: "
+                        f"{e.strerror or e}") from None
+    return hashlib.blake2b(data, digest_size=8).hexdigest()
+
+
+def _width(width: Any, name: str) -> int:
     """The controller's memory slot width, checked."""
-    width = getattr(controller, "memory_size", 0)
     if isinstance(width, bool) or not isinstance(width, (int, np.integer)) \
             or not 0 <= width <= MAX_MEMORY:
         raise UserError(f"algorithm {name!r}: memory_size must be a whole number from 0 to "
@@ -351,10 +390,15 @@ class ControllerError(Exception):
 
 
 def _guarded(call: Callable[[], Any]) -> Any:
-    """`call()`, its exception (an Exception) as a ControllerError saying what it raised."""
+    """`call()`; whatever it raises (SystemExit, KeyboardInterrupt and GeneratorExit too) as
+    a ControllerError saying what, which fails the trial only. A real Ctrl-C goes through."""
     try:
         return call()
-    except Exception as e:
+    except ControllerError:
+        raise
+    except BaseException as e:
+        if is_ctrl_c(e):
+            raise
         raise ControllerError(f"raised {type(e).__name__}: {e}") from None
 
 
@@ -367,20 +411,18 @@ class _Bridge:
 
     def base_memory(self) -> tuple[bytes]:
         """The base beacon's slot."""
-        slot = _guarded(self.controller.base_memory)
-        return (_floats(slot, (self.width,), "memory", None).tobytes(),)
+        return (_guarded(lambda: _floats(self.controller.base_memory(), (self.width,),
+                                         "memory", None).tobytes()),)
 
     def explore(self, sizes: tuple[int, float, int, int, int], *arrays: bytes) -> list[bytes]:
         """One tick of the explorers."""
         obs = _observation(ExplorerObs, sizes, arrays)
-        out = _guarded(lambda: self.controller.explore(obs))
-        return _explorer_bytes(out, obs)
+        return _guarded(lambda: _explorer_bytes(self.controller.explore(obs), obs))
 
     def relay(self, sizes: tuple[int, float, int, int, int], *arrays: bytes) -> list[bytes]:
         """One tick of the beacons."""
         obs = _observation(BeaconObs, sizes, arrays)
-        out = _guarded(lambda: self.controller.relay(obs))
-        return _beacon_bytes(out, obs)
+        return _guarded(lambda: _beacon_bytes(self.controller.relay(obs), obs))
 
 
 def _observation(kind: type, sizes: tuple[int, float, int, int, int],

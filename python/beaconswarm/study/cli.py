@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -11,6 +12,7 @@ from typing import TYPE_CHECKING
 from beaconswarm.errors import UserError, output_path, writing
 
 MAX_WORKERS = 1024
+INTERRUPT_GRACE_S = 0.5  # how long an interrupted run waits for the trials in flight
 
 if TYPE_CHECKING:
     from beaconswarm.study.runner import Executor
@@ -121,21 +123,21 @@ def cmd_run(args: argparse.Namespace) -> int:
     db = Path(args.db) if args.db else Path(Path(args.study_file).stem + ".sqlite")
     output_path(db, "--db")
     execute = _executor(args)
-    with Store(db, writer=True) as store:
-        # before anything is deleted
-        forgotten = claim_store(store, study, force=args.force, update=args.update)
-        if forgotten and not args.quiet:
-            print(f"{db}: forgot {forgotten} trials of conditions the study no longer has",
-                  file=sys.stderr)
-        if args.retry_failed:
-            store.delete_failed()
-        try:
+    try:
+        with Store(db, writer=True) as store:
+            # before anything is deleted
+            forgotten = claim_store(store, study, force=args.force, update=args.update)
+            if forgotten and not args.quiet:
+                print(f"{db}: forgot {forgotten} trials of conditions the study no longer has",
+                      file=sys.stderr)
+            if args.retry_failed:
+                store.delete_failed()
             summary = run_study(study, store, execute, quiet=args.quiet, force=args.force)
-        except KeyboardInterrupt:
-            print(f"interrupted; finished trials are stored in {db}: run again to resume",
-                  file=sys.stderr)
-            return 130
-        counts, versions = store.counts(), store.code_versions()
+            counts, versions = store.counts(), store.code_versions()
+    except KeyboardInterrupt:
+        print(f"interrupted; finished trials are stored in {db}: run again to resume",
+              file=sys.stderr)
+        return _interrupted()
     if len(versions) > 1:
         print(f"warning: {db} mixes trials of {len(versions)} code versions: "
               + " | ".join(versions), file=sys.stderr)
@@ -143,6 +145,19 @@ def cmd_run(args: argparse.Namespace) -> int:
           f"{summary.ran} run now in {summary.wall_s:.1f} s; {db} holds "
           f"{counts.get('ok', 0)} finished and {counts.get('failed', 0)} failed trials")
     return 0 if summary.lost == 0 and not counts.get("failed") else 1
+
+
+def _interrupted() -> int:
+    """Exit status 130 after Ctrl-C, the store closed; at once if a worker thread still runs
+    a trial after a moment (a Python pair can block for ever, and the interpreter would wait
+    for its thread at exit): every finished trial is committed already."""
+    from beaconswarm.study.runner import trials_still_running
+
+    if trials_still_running(INTERRUPT_GRACE_S):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(130)
+    return 130
 
 
 def cmd_report(args: argparse.Namespace) -> int:

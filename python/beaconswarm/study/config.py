@@ -41,6 +41,8 @@ SIZE_APPLIES = {
     "mixed": {"corridor_cells", "rooms", "room_side", "grid"},
     "open": {"open_width", "open_height", "obstacle_count"},
 }
+# The seeds' rule of a study with `pair_ilps = true`, as its keys name it.
+PAIRED_SEEDS = "ilp-paired"
 GROUP_NAME = re.compile(r"[A-Za-z0-9][A-Za-z0-9_.-]{0,99}")
 STUDY_NAME_MAX = 200
 
@@ -72,6 +74,9 @@ class Condition:
     ilp_paired: bool = False
     # A floor plan's raster and base (a group's `map` of a plan file; then map_text is None).
     plan: FloorPlan | None = None
+    # A digest of a Python pair's module source (its algorithm's code, which the core's
+    # version does not cover): an edit of the pair is another condition.
+    pair_source: str | None = None
 
     @property
     def level(self) -> str:
@@ -89,9 +94,10 @@ class Condition:
         """A canonical string of what is simulated (not the labels); seeds hash it.
 
         `paired` leaves out what conditions compared paired differ in: the beacon mode, the
-        model values, the algorithm and the profile, and the ILP in a study that pairs
-        ILPs. Those come last and only when given, so the keys of conditions without them
-        are those of earlier versions.
+        model values, the algorithm (and its Python pair's source digest) and the profile,
+        and the ILP in a study that pairs ILPs; and the seeds' rule (`seeds=ilp-paired`),
+        which the seeds follow rather than hash. Those come last and only when given, so the
+        keys of conditions without them are those of earlier versions.
         """
         if self.plan is not None:
             parts = [f"map={self.plan.digest()}"]
@@ -114,8 +120,12 @@ class Condition:
             parts += study_model.spec_parts(self.model)
             if self.algorithm is not None:
                 parts.append(f"algorithm={self.algorithm}")
+            if self.pair_source is not None:
+                parts.append(f"source={self.pair_source}")
             if self.profile is not None:
                 parts.append(f"profile={self.profile}")
+            if self.ilp_paired:
+                parts.append(f"seeds={PAIRED_SEEDS}")
         return ";".join(parts)
 
     def seed_spec(self) -> str:
@@ -322,6 +332,7 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
     ilps = check.ilps(table["ilp_s"], f"{where}ilp_s")
     algorithm = (study_model.algorithm(table["algorithm"], check.fail, f"{where}algorithm")
                  if "algorithm" in table else None)
+    common["pair_source"] = study_model.pair_source(algorithm, check.fail, f"{where}algorithm")
     profile = (study_model.profile(table["profile"], check.fail, f"{where}profile")
                if "profile" in table else None)
     models = study_model.assignments(table.get("model", {}), check.fail, f"{where}model")

@@ -105,6 +105,18 @@ def algorithm(value: Any, fail: Fail, key: str) -> str | None:
     return None if value == defaults["algorithm"] else value
 
 
+def pair_source(name: str | None, fail: Fail, key: str) -> str | None:
+    """The source digest of a Python pair's module (None for the core's algorithms)."""
+    from beaconswarm import controllers
+
+    if name is None or not controllers.is_python(name):
+        return None
+    try:
+        return controllers.source_digest(name)
+    except UserError as e:
+        raise fail(key, str(e).removeprefix(f"algorithm {name!r}: ")) from None
+
+
 def profile(value: Any, fail: Fail, key: str) -> str | None:
     """A profile's name (`beaconswarm params --profile`); None for the defaults."""
     from beaconswarm import core

@@ -96,12 +96,14 @@ def stored_condition(store: Store, row: dict[str, Any]) -> Condition:
     if text is None or source is None:
         raise UserError(f"{store.path}: keeps no study file (written by an older version): "
                         "cannot re-run its trials")
+    from beaconswarm.study.runner import earlier_key
+
     study = parse_study(text, source, Path(source).parent)
     for cond in study.conditions:
-        if cond.key == row["condition"]:
+        if row["condition"] in (cond.key, earlier_key(cond)):  # a store of an earlier version
             return cond
     raise UserError(f"{store.path}: the study file kept in it has no condition "
-                    f"{row['condition']!r} (its map file changed?)")
+                    f"{row['condition']!r} (its map file or its Python pair changed?)")
 
 
 def rerun(store: Store, row: dict[str, Any]) -> tuple[dict[str, Any], str | None]:

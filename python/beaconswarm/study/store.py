@@ -49,6 +49,9 @@ CREATE TABLE IF NOT EXISTS trials (
     UNIQUE (condition, seed)
 );
 """
+# Looks a trial up by its condition and index (a stored set never gains a second copy);
+# made by every writer, so stores of earlier versions get it too.
+INDEX = "CREATE INDEX IF NOT EXISTS trials_by_index ON trials (condition, trial_index)"
 COLUMNS = (
     "condition", "seed", "trial_index", "group_name", "family", "kind", "level", "map_path",
     "robots", "ilp_s", "beacon_mode", "status", "error", "metrics", "code_version", "wall_s",
@@ -173,6 +176,8 @@ class Store:
             self.db.executescript(SCHEMA)
             self.db.execute(f"PRAGMA application_id = {APPLICATION_ID}")
             self.set_meta("schema_version", SCHEMA_VERSION)
+        with self.db:
+            self.db.execute(INDEX)
 
     def _connect(self, writer: bool) -> sqlite3.Connection:
         """A connection: read-write for the writer; read-only for a reader, and on media that
@@ -309,10 +314,43 @@ class Store:
                        for c in self.conditions() if c not in keep)
 
     @_database_errors
+    def seeds_of(self, condition: str) -> list[tuple[int, int]]:
+        """The (trial index, seed) of every stored trial of `condition`."""
+        return list(self.db.execute("SELECT trial_index, seed FROM trials WHERE condition = ?",
+                                    (condition,)))
+
+    @_database_errors
+    def rename_condition(self, old: str, new: str) -> int:
+        """Give the trials of condition `old` the key `new` (a key's format of an earlier
+        version); how many trials."""
+        with self.db:
+            return self.db.execute("UPDATE trials SET condition = ? WHERE condition = ?",
+                                   (new, old)).rowcount
+
+    @_database_errors
+    def relabel(self, condition: str, map_path: str | None, family: str) -> int:
+        """Set the labels that are no part of a trial's key (its map file's name and the
+        family named after it) on the trials of `condition`; how many changed."""
+        with self.db:
+            return self.db.execute(
+                "UPDATE trials SET map_path = ?, family = ? WHERE condition = ? "
+                "AND (map_path IS NOT ? OR family IS NOT ?)",
+                (map_path, family, condition, map_path, family)).rowcount
+
+    @_database_errors
     def add(self, record: TrialRecord) -> bool:
-        """Store one trial and commit at once; False if that key was already stored."""
+        """Store one trial and commit at once; False if that key was already stored.
+
+        Refuses (UserError) a trial whose condition holds its index with another seed: a
+        second copy of a stored set (the seeds' rule changed, but not the key)."""
         placeholders = ", ".join("?" for _ in COLUMNS)
         with self.db:
+            other = self.db.execute(
+                "SELECT seed FROM trials WHERE condition = ? AND trial_index = ? AND seed != ?",
+                (record.condition, record.trial_index, record.seed)).fetchone()
+            if other is not None:
+                raise UserError(f"{self.path}: already holds trial {record.trial_index} of "
+                                f"{record.condition!r} with seed {other[0]}, not {record.seed}")
             cur = self.db.execute(
                 f"INSERT INTO trials ({', '.join(COLUMNS)}) VALUES ({placeholders}) "
                 "ON CONFLICT (condition, seed) DO NOTHING", record.row())
