@@ -125,7 +125,7 @@ def test_python_steers_an_external_explorer_and_it_attaches_when_it_stops():
     sim.set_actions({i: np.zeros(2)})
     sim.step(2)
     assert LIFE_STATES[sim.state().life[i]] in ("attaching", "beacon")
-    with pytest.raises(ValueError, match="not finite"):
+    with pytest.raises(ValueError, match="finite"):
         sim.set_actions({i: (np.nan, 0.0)})
 
 

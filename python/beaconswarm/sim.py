@@ -17,7 +17,7 @@ from typing import Any
 
 import numpy as np
 
-from beaconswarm import _core, core
+from beaconswarm import _core, checks, core
 from beaconswarm.api import Energy, TrialConfig, TrialResult
 from beaconswarm.errors import UserError
 
@@ -219,8 +219,5 @@ class Sim:
 
 def _action(i: Any, t: Any) -> tuple[float, float]:
     """One action as (tx, ty) floats; UserError naming the robot if it is not two numbers."""
-    try:
-        tx, ty = t
-        return float(tx), float(ty)
-    except (TypeError, ValueError):
-        raise UserError(f"robot {i!r}'s action {t!r}: expected two numbers (tx, ty)") from None
+    a = checks.actions(t, (2,), f"robot {i!r}'s action (tx, ty)")
+    return float(a[0]), float(a[1])
