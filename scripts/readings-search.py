@@ -326,6 +326,29 @@ def runs_table(stage: str) -> list[str]:
     return lines
 
 
+def pareto(stage: str) -> list[dict[str, object]]:
+    """A stage's readings that no other beats on all of claims held (more), livelocked
+    trials (fewer) and departures (fewer)."""
+    runs = [r for r in all_runs() if r["stage"] == stage]
+
+    def key(r: dict[str, object]) -> tuple[int, int, int]:
+        return (-int(r["held"]), int(r["livelocks"]), int(r["departures"]))
+
+    def beaten(r: dict[str, object]) -> bool:
+        return any(all(a <= b for a, b in zip(key(o), key(r), strict=True)) and key(o) != key(r)
+                   for o in runs)
+
+    return sorted((r for r in runs if not beaten(r)), key=key)
+
+
+def pareto_table(stage: str) -> list[str]:
+    """The Pareto set of a stage as a table."""
+    lines = ["| reading | claims held | livelocked trials | departures |", "|---|---|---|---|"]
+    lines += [f"| {r['name']} | {r['held']}/{r['measured']} | {r['livelocks']} | "
+              f"{r['departures']} |" for r in pareto(stage)]
+    return lines
+
+
 def effects(_: argparse.Namespace) -> None:
     """Prints stage 1's main effects."""
     print("\n".join(effects_table()))
@@ -352,6 +375,9 @@ def page(_: argparse.Namespace) -> None:
                                      "base seed 3603)")):
         if stage in stages:
             lines += [f"## {title}", "", *runs_table(stage), ""]
+            if stage == "sequential":
+                lines += ["The Pareto set of stage 2 (claims held, livelocked trials, "
+                          "departures):", "", *pareto_table(stage), ""]
     (DOCS / "results.md").write_text("\n".join(lines), encoding="utf-8")
     print(f"{DOCS / 'results.md'} written")
 
