@@ -349,6 +349,88 @@ def pareto_table(stage: str) -> list[str]:
     return lines
 
 
+def mechanism_rows(db: Path) -> list[str]:
+    """Where a reading's time and flight go, per condition (ceiling beacons): the end's
+    parts (launching, redeploy waits, searching), redeployments, the end reasons, the
+    flight's parts and the beacon-to-flight seconds: what the failing claims rest on."""
+    import statistics as st
+    from collections import Counter, defaultdict
+
+    from beaconswarm.study.store import Store
+
+    by = defaultdict(list)
+    for r in Store(db).rows():
+        if r["status"] == "ok" and r["beacon_mode"] == "ceiling":
+            by[(r["group_name"], r["ilp_s"])].append(r["metrics"])
+    lines = ["| condition | ILP (s) | end (s): launching + redeploy waits + searching | "
+             "redeployments | exhausted / complete | flight (s): hold + redeploy + travel + "
+             "other | beacon s / flight s |", "|---|---|---|---|---|---|---|"]
+    for (group, ilp), ms in sorted(by.items()):
+        def mean(get: object, ms: list = ms) -> float:
+            return st.mean(get(m) for m in ms)
+        t = {p: mean(lambda m, p=p: m["time_parts_s"][p]) for p in ms[0]["time_parts_s"]}
+        f = {p: mean(lambda m, p=p: m["flight_parts_s"][p]) for p in ms[0]["flight_parts_s"]}
+        flight = mean(lambda m: m["flight_time_s"])
+        other = flight - f["hold"] - f["redeploy"] - f["travel"]
+        ends = Counter(m["end_reason"] for m in ms)
+        beacon = mean(lambda m: sum(m["beacon_parts_s"].values()))
+        lines.append(f"| {group} | {ilp:g} | {mean(lambda m: m['sim_time_s']):.0f}: "
+                     f"{t['launching']:.0f} + {t['redeploy_wait']:.0f} + "
+                     f"{t['searching']:.0f} | {mean(lambda m: m['redeployments']):.1f} | "
+                     f"{ends['exhausted']} / {ends['complete']} of {len(ms)} | {flight:.0f}: "
+                     f"{f['hold']:.0f} + {f['redeploy']:.0f} + {f['travel']:.0f} + "
+                     f"{other:.0f} | {beacon / flight:.2f} |")
+    return lines
+
+
+def mechanisms(args: argparse.Namespace) -> None:
+    """Prints the mechanism table of one reading's study."""
+    print("\n".join(mechanism_rows(Path(args.db))))
+
+
+def alone_table() -> list[str]:
+    """Stage 2's first step: every switch flipped alone from the default (s0), on the same
+    buildings: the claims it gains and loses, and its livelocked trials. The census row
+    that keeps (or not) each departure of the default."""
+    runs = {r["name"]: r for r in all_runs() if r["stage"] == "sequential"}
+    base = runs.get("s0")
+    if base is None:
+        return []
+    lines = ["| flipped alone | claims held (default: "
+             f"{base['held']}) | livelocked trials (spent / >50 / cap) | claims gained | "
+             "claims lost |", "|---|---|---|---|---|"]
+    for name, r in runs.items():
+        if not name.startswith("s1-"):
+            continue
+        gained = sorted(c for c, v in r["verdicts"].items()
+                        if v == "holds" and base["verdicts"].get(c) != "holds")
+        lost = sorted(c for c, v in r["verdicts"].items()
+                      if v != "holds" and base["verdicts"].get(c) == "holds")
+        lines.append(f"| `{name[3:]}` | {r['held']} | {r['livelocks']} ({r['spent']} / "
+                     f"{r['over50']} / {r['time_cap']}) | {', '.join(gained) or '-'} | "
+                     f"{', '.join(lost) or '-'} |")
+    return lines
+
+
+def selection_lines() -> list[str]:
+    """The rule's outcome: the most literal stage-2 reading that holds every claim with no
+    livelock, or that none does (and where the mechanisms are)."""
+    runs = [r for r in all_runs() if r["stage"] == "sequential"]
+    if not runs:
+        return []
+    whole = [r for r in runs if r["held"] == r["measured"] and r["livelocks"] == 0]
+    if whole:
+        best = min(whole, key=lambda r: r["departures"])
+        return ["## Selection", "", f"**{best['name']}** holds every claim with no livelock "
+                f"and has the fewest departures ({best['departures']}).", ""]
+    top = max(r["held"] for r in runs)
+    return ["## Selection", "",
+            f"No reading of stage 2 holds every claim with no livelocked trial (the most held: "
+            f"{top} of {runs[0]['measured']}). By the rule, the default stays; the Pareto set "
+            "is above, and each claim that no reading holds has its mechanism in "
+            "[mechanisms.md](mechanisms.md).", ""]
+
+
 def effects(_: argparse.Namespace) -> None:
     """Prints stage 1's main effects."""
     print("\n".join(effects_table()))
@@ -376,8 +458,12 @@ def page(_: argparse.Namespace) -> None:
         if stage in stages:
             lines += [f"## {title}", "", *runs_table(stage), ""]
             if stage == "sequential":
+                lines += ["Each switch flipped alone from the default (step 1; the default's "
+                          "own row is s0), on the same buildings: the census of every "
+                          "departure on the ledger.", "", *alone_table(), ""]
                 lines += ["The Pareto set of stage 2 (claims held, livelocked trials, "
                           "departures):", "", *pareto_table(stage), ""]
+    lines += selection_lines()
     (DOCS / "results.md").write_text("\n".join(lines), encoding="utf-8")
     print(f"{DOCS / 'results.md'} written")
 
@@ -396,10 +482,11 @@ def main() -> None:
         if cmd == "confirm":
             p.add_argument("name")
     sub.add_parser("effects")
+    sub.add_parser("mechanisms").add_argument("db")
     sub.add_parser("page")
     args = ap.parse_args()
     commands = {"screen": screen, "sequential": sequential, "confirm": confirm,
-                "effects": effects, "page": page}
+                "effects": effects, "page": page, "mechanisms": mechanisms}
     commands[args.cmd](args)
 
 
