@@ -95,7 +95,7 @@ def test_ros_map_rules_unknown_is_wall_negate_and_scale(tmp_path):
 
 BAD_YAML = {
     "resolution": ("resolution: 0.05\n", "", "resolution: missing"),
-    "image": ("image: l30.pgm", "image: nowhere.pgm", "image: ", "not found"),
+    "image": ("image: l30.pgm", "image: nowhere.pgm", "image: ", "no such plan image"),
     "occupied_thresh": ("occupied_thresh: 0.65", "occupied_thresh: 1.5",
                         "occupied_thresh: expected a number from 0 to 1"),
     "free_thresh": ("free_thresh: 0.196", "free_thresh: 0.8", "is not below occupied_thresh"),

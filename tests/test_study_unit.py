@@ -194,7 +194,7 @@ def test_bad_study_files_name_file_key_and_problem(tmp_path, edit, key, message)
 
 
 def test_unreadable_and_invalid_toml_are_user_errors(tmp_path):
-    with pytest.raises(UserError, match="cannot read study file"):
+    with pytest.raises(UserError, match="no such study file"):
         load_study(tmp_path / "nope.toml")
     with pytest.raises(UserError, match=r"bad\.toml: invalid TOML"):
         load_study(write(tmp_path, "name = [", "bad.toml"))
@@ -213,7 +213,7 @@ def test_map_file_groups_read_the_map_relative_to_the_study(tmp_path, core):
     spec = next(runner.plan(study))
     assert runner.trial_config(spec)["map"] == cond.map_text
     missing = text.replace("office.txt", "gone.txt")
-    with pytest.raises(UserError, match=r"groups\.office\.map: map file not found"):
+    with pytest.raises(UserError, match=r"groups\.office\.map: .*gone.txt: no such map file"):
         load_study(write(tmp_path, missing))
 
 

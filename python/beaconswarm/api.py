@@ -77,7 +77,8 @@ class TrialConfig:
                                     f"{type(self.map).__name__}")
         if not isinstance(self.stop_at_complete, bool):
             raise checks.FieldError("stop_at_complete",
-                                    f"expected true or false, got {self.stop_at_complete!r}")
+                                    f"expected true or false, got "
+                                    f"{checks.short(self.stop_at_complete)}")
         checks.within(checked["robots"], "robots", "robots")
         checks.within(checked["time_cap_s"], "time_cap_s", "time_cap_s")
         for name, value in checked.items():
@@ -105,7 +106,7 @@ class TrialConfig:
 
     def set(self, **values: Any) -> TrialConfig:
         """A copy with model parameters changed: `cfg.set(radio__range_m=5.0)`."""
-        pairs = [(f"model.{key.replace('__', '.')}", v, f"{key}={v!r}")
+        pairs = [(f"model.{key.replace('__', '.')}", v, f"{key}={checks.short(v)}")
                  for key, v in values.items()]
         return self.with_model(nested(pairs, "set"))
 

@@ -1,17 +1,25 @@
 """The one validation path of a trial's config: the checks `TrialConfig` runs on every
 field, and those of a generated building. The command line builds a `TrialConfig` and
-so runs the same checks; it only words the keys as its flags (`FieldError.key`)."""
+so runs the same checks; it only words the keys as its flags (`FieldError.key`).
+
+Here too are the checks of what a user hands in besides: points in a map's frame
+(bounded, so no arithmetic on them overflows), input files (a regular file of a
+sensible size, checked before a byte is read) and a video's size and frames."""
 
 from __future__ import annotations
 
 import math
+import os
+import stat
+import sys
 from collections.abc import Callable, Mapping
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
 from beaconswarm import core
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, short
 
 BEACON_MODES = ("ceiling", "hover", "land")
 # Which building settings apply to which kind (the rest are refused, naming the key).
@@ -24,6 +32,13 @@ SIZE_KEYS = ("corridor_cells", "rooms", "room_side", "open_width", "open_height"
              "obstacle_count", "grid")
 GENERATORS = ("compact", "tree")
 MAX_REPLAY_HZ = 10.0
+# A place in a map's frame (m) lies within this of its origin: any frame on Earth (UTM's
+# northings reach 1e7 m), and far from where a float's arithmetic overflows.
+MAX_COORDINATE_M = 1e8
+TEXT_FILE_MAX_BYTES = 64 * 1024 * 1024  # a map, plan, study file or pair module
+VIDEO_FPS = (0.1, 240.0)  # frames per second of a video
+VIDEO_SIDE_MIN, VIDEO_PIXELS_MAX = 64, 3840 * 2160  # a video's side and its area (4K)
+MAX_VIDEO_FRAMES = 50_000  # 42 minutes at 20 frames per second
 
 
 class FieldError(UserError):
@@ -39,7 +54,7 @@ def whole(value: Any, key: str, low: int = 1) -> int:
     if hasattr(value, "dtype") and hasattr(value, "item"):
         value = value.item()
     if isinstance(value, bool) or not isinstance(value, int) or value < low:
-        raise FieldError(key, f"expected an integer of at least {low}, got {value!r}")
+        raise FieldError(key, f"expected an integer of at least {low}, got {short(value)}")
     return value
 
 
@@ -49,13 +64,16 @@ def number(value: Any, key: str, low: float = 0.0, high: float = math.inf,
     if hasattr(value, "dtype") and hasattr(value, "item"):
         value = value.item()
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise FieldError(key, f"expected a number, got {value!r}")
-    value = float(value)
+        raise FieldError(key, f"expected a number, got {short(value)}")
+    given = value  # an integer too big for a float is no finite number
+    huge = isinstance(value, int) and abs(value) > sys.float_info.max
+    value = math.inf if huge else float(value)
     above = value >= low if low_ok else value > low
     if not (math.isfinite(value) and above and value <= high):
         bound = f"at least {low:g}" if low_ok else f"above {low:g}"
         top = "" if math.isinf(high) else f" and at most {high:g}"
-        raise FieldError(key, f"expected a finite number {bound}{top}, got {value!r}")
+        raise FieldError(key, f"expected a finite number {bound}{top}, got "
+                         f"{short(value if isinstance(given, float) else given)}")
     return value
 
 
@@ -100,12 +118,89 @@ def trial_config(value: Any, key: str = "config") -> Any:
     return value
 
 
-def short(value: Any, most: int = 60) -> str:
-    """A value's repr, cut to its first `most` characters (a huge value stays one line)."""
-    if isinstance(value, np.ndarray):
-        return f"an array of shape {value.shape} ({value.dtype})"
-    text = repr(value)
-    return text if len(text) <= most else text[:most] + "..."
+def coordinate(value: Any, key: str) -> float:
+    """A coordinate in a map's frame (m): a finite number within MAX_COORDINATE_M of 0."""
+    return number(value, key, -MAX_COORDINATE_M, MAX_COORDINATE_M, low_ok=True)
+
+
+def point(value: Any, key: str) -> tuple[float, float]:
+    """A point (x, y) of two coordinates (m); FieldError naming `key`."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise FieldError(key, f"expected a point (x, y) of two numbers (m), got {short(value)}")
+    x, y = (coordinate(v, f"{key}[{i}]") for i, v in enumerate(value))
+    return x, y
+
+
+def input_file(path: str | os.PathLike[str], what: str, most: int) -> Path:
+    """An input file that exists and is a regular file (no folder, FIFO or device such as
+    /dev/zero) of at most `most` bytes: checked before a byte is read; UserError naming it."""
+    p = Path(path)
+    try:
+        info = p.stat()
+    except FileNotFoundError:
+        raise UserError(f"{p}: no such {what}") from None
+    except OSError as e:
+        raise UserError(f"{p}: cannot read {what}: {e.strerror or e}") from None
+    if not stat.S_ISREG(info.st_mode):
+        kind = "is a directory" if stat.S_ISDIR(info.st_mode) else "not a regular file"
+        raise UserError(f"{p}: {kind}, expected a {what}")
+    if info.st_size > most:
+        raise UserError(f"{p}: {info.st_size} bytes, too big for a {what} "
+                        f"(at most {most} bytes)")
+    return p
+
+
+def read_input(path: str | os.PathLike[str], what: str,
+               most: int = TEXT_FILE_MAX_BYTES) -> bytes:
+    """The bytes of an `input_file` (a file that grows past `most` while read is refused)."""
+    p = input_file(path, what, most)
+    try:
+        with open(p, "rb") as f:
+            data = f.read(most + 1)
+    except OSError as e:
+        raise UserError(f"{p}: cannot read {what}: {e.strerror or e}") from None
+    if len(data) > most:
+        raise UserError(f"{p}: too big for a {what} (at most {most} bytes)")
+    return data
+
+
+def read_text_input(path: str | os.PathLike[str], what: str,
+                    most: int = TEXT_FILE_MAX_BYTES) -> str:
+    """The UTF-8 text (a BOM allowed) of an `input_file`."""
+    data = read_input(path, what, most)
+    try:
+        return data.decode("utf-8-sig")
+    except UnicodeDecodeError as e:
+        raise UserError(f"{path}: not a UTF-8 text file ({e.reason} at byte {e.start})"
+                        ) from None
+
+
+def video_size(value: Any, key: str) -> tuple[int, int]:
+    """A video's (width, height) in pixels: each side at least 64, at most 3840 x 2160 in all."""
+    if not isinstance(value, (list, tuple)) or len(value) != 2:
+        raise FieldError(key, f"expected (width, height) in pixels, got {short(value)}")
+    width, height = (whole(v, key, 0) for v in value)
+    if min(width, height) < VIDEO_SIDE_MIN or width * height > VIDEO_PIXELS_MAX:
+        raise FieldError(key, f"expected a size from 64x64 up to 3840x2160 pixels, got "
+                         f"{width}x{height}")
+    return width, height
+
+
+def video_frames(duration_s: float, fps: Any, speed: Any, name: Callable[[str], str] = str,
+                 most: int = MAX_VIDEO_FRAMES, why: str = "") -> int:
+    """The frames of a video of `duration_s` simulated seconds at `fps` frames per second,
+    `speed` simulated seconds per video second: refused (naming both) above `most`
+    (`why`: what sets that limit, if not MAX_VIDEO_FRAMES)."""
+    fps = number(fps, name("fps"), VIDEO_FPS[0], VIDEO_FPS[1], low_ok=True)
+    speed = number(speed, name("speed"))
+    count = math.ceil(max(0.0, duration_s) * fps / speed - 1e-9) + 1
+    if count > most:
+        raise UserError(f"{name('fps')} {fps:g} with {name('speed')} {speed:g}: {count:,} "
+                        f"frames for {duration_s:g} s of trial, above the limit of {most:,}"
+                        f"{why}: "
+                        f"lower {name('fps')} or raise {name('speed')}")
+    return count
+
 
 
 def algorithm(value: Any, key: str) -> str:
@@ -114,7 +209,7 @@ def algorithm(value: Any, key: str) -> str:
     from beaconswarm import controllers
 
     if not controllers.known(value):
-        raise FieldError(key, f"expected {controllers.describe_known()}, got {value!r}")
+        raise FieldError(key, f"expected {controllers.describe_known()}, got {short(value)}")
     if controllers.is_python(value):
         try:
             controllers.resolve(value)
@@ -134,7 +229,7 @@ def within(value: float, limit: str, key: str) -> None:
 def choice(value: Any, options: tuple[str, ...] | list[str], key: str) -> str:
     """One of a few strings."""
     if not isinstance(value, str) or value not in options:
-        raise FieldError(key, f"expected one of {', '.join(options)}, got {value!r}")
+        raise FieldError(key, f"expected one of {', '.join(options)}, got {short(value)}")
     return value
 
 
@@ -145,14 +240,14 @@ def model_values(model: Any) -> dict[str, dict[str, Any]]:
     JSON scalar (bytes, a list, ...) and of a NaN or infinity; the core then checks every
     value's type and range against its parameter tree, naming the key path too."""
     if not isinstance(model, Mapping):
-        raise FieldError("model", f"expected a table of sections, got {model!r}")
+        raise FieldError("model", f"expected a table of sections, got {short(model)}")
     out: dict[str, dict[str, Any]] = {}
     for section, entries in model.items():
         where = f"model.{section}"
         if not isinstance(section, str):
-            raise FieldError("model", f"section names are strings, got {section!r}")
+            raise FieldError("model", f"section names are strings, got {short(section)}")
         if not isinstance(entries, Mapping):
-            raise FieldError(where, f"expected a table of parameters, got {entries!r}")
+            raise FieldError(where, f"expected a table of parameters, got {short(entries)}")
         out[section] = {_name(name, where): scalar(v, f"{where}.{name}")
                         for name, v in entries.items()}
     return out
@@ -161,7 +256,7 @@ def model_values(model: Any) -> dict[str, dict[str, Any]]:
 def _name(name: Any, where: str) -> str:
     """A parameter's name: a string."""
     if not isinstance(name, str):
-        raise FieldError(where, f"parameter names are strings, got {name!r}")
+        raise FieldError(where, f"parameter names are strings, got {short(name)}")
     return name
 
 
@@ -172,11 +267,11 @@ def scalar(value: Any, key: str) -> bool | int | float | str:
     if hasattr(value, "dtype") and hasattr(value, "item"):
         value = value.item()
     if isinstance(value, float) and math.isnan(value):
-        raise FieldError(key, f"not a number ({value!r})")
+        raise FieldError(key, f"not a number ({short(value)})")
     if isinstance(value, float) and math.isinf(value):
         return "inf" if value > 0 else "-inf"
     if not isinstance(value, (bool, int, float, str)):
-        raise FieldError(key, f"expected a number, true/false or a name, got {value!r}")
+        raise FieldError(key, f"expected a number, true/false or a name, got {short(value)}")
     return value
 
 

@@ -9,7 +9,7 @@ import os
 import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any, NoReturn
+from typing import IO, Any, NoReturn
 
 from beaconswarm import __version__
 from beaconswarm.errors import UserError, output_path, writing
@@ -38,6 +38,12 @@ class Parser(argparse.ArgumentParser):
     def error(self, message: str) -> NoReturn:
         """Print one line naming the problem and exit with status 2."""
         self.exit(2, f"{self.prog}: error: {message}\n")
+
+    def _print_message(self, message: str, file: IO[str] | None = None) -> None:
+        """Print the help or the version; a write that fails (a full disk) raises, where
+        argparse would ignore it and exit 0."""
+        if message:
+            (file or sys.stderr).write(message)
 
 
 def cmd_env_generate(args: argparse.Namespace) -> int:
@@ -96,7 +102,7 @@ def _print_stats(stats: dict[str, Any], as_json: bool) -> int:
 
 def _plan_stats(args: argparse.Namespace) -> dict[str, Any]:
     """One floor plan's measures (`env stats --map PLAN [--base X,Y]`)."""
-    from beaconswarm.flags import building_given
+    from beaconswarm.flags import FLAG_OF, building_given
     from beaconswarm.params import by_key
     from beaconswarm.plans import is_plan_path, parse_point, plan_stats, read_occupancy
 
@@ -107,11 +113,11 @@ def _plan_stats(args: argparse.Namespace) -> dict[str, Any]:
     if not is_plan_path(args.map):
         raise UserError(f"--map {args.map}: env stats measures floor plans (YAML, images, "
                         "polygons); a map of 3 m cells is measured by run and audit")
-    occupancy = read_occupancy(args.map, args.resolution)
+    occupancy = read_occupancy(args.map, args.resolution, FLAG_OF.__getitem__)
     base = None if args.base is None else parse_point(args.base, "--base")
     radius = float(by_key()["model.body.radius_m"].default)
     robots = args.robots or default_robots("map")
-    return plan_stats(occupancy, base, radius, robots)
+    return plan_stats(occupancy, base, radius, robots, name=FLAG_OF.__getitem__)
 
 
 def _check_replay_flags(args: argparse.Namespace) -> None:
@@ -371,14 +377,54 @@ def _add_bench(sub: Any) -> None:
     add_bench_parser(sub)
 
 
+INPUT_ARGS = ("map", "replay", "study_file", "db")  # the arguments that name input files
+
+
 def _quiet_broken_pipe() -> int:
     """A reader that went away (`| head`): stop quietly, as other command-line tools do."""
+    _stdout_to_devnull()
+    return 0
+
+
+def _stdout_to_devnull() -> None:
+    """Point file descriptor 1 at /dev/null: what is left unwritten goes nowhere, and the
+    interpreter's last flush cannot fail again."""
     try:
         devnull = os.open(os.devnull, os.O_WRONLY)
         os.dup2(devnull, sys.stdout.fileno())
+    except (OSError, ValueError):
+        pass
+
+
+def _flushed(code: int) -> int:
+    """`code` once standard output is written out; 2 and one line if it cannot be (a full
+    disk: `beaconswarm --version > /dev/full`)."""
+    try:
+        sys.stdout.flush()
+    except OSError as e:
+        return _unwritten(e)
+    return code
+
+
+def _unwritten(e: OSError) -> int:
+    """The status of a command whose output could not be written: 0 for a reader that went
+    away, 2 and one line otherwise."""
+    if isinstance(e, BrokenPipeError):
+        return _quiet_broken_pipe()
+    _stdout_to_devnull()
+    try:
+        print(f"beaconswarm: error: cannot write standard output: {e.strerror or e}",
+              file=sys.stderr)
     except OSError:
         pass
-    return 0
+    return 2
+
+
+def _too_deep(args: argparse.Namespace) -> str:
+    """The one line of a RecursionError no reader caught: it names the command's inputs."""
+    inputs = [str(v) for v in (getattr(args, k, None) for k in INPUT_ARGS) if v]
+    return (f"an input ({', '.join(inputs)}) is nested too deeply" if inputs
+            else "an input is nested too deeply")
 
 
 def _standard_streams() -> bool:
@@ -409,14 +455,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     if not _standard_streams():
         return 2
     parser = build_parser()
-    args = parser.parse_args(argv)
+    try:
+        args = parser.parse_args(argv)
+    except SystemExit as done:  # --help, --version, or a usage error (printed on stderr)
+        return _flushed(done.code if isinstance(done.code, int) else 2)
+    except OSError as e:  # the help or the version could not be written
+        return _unwritten(e)
     func: Callable[[argparse.Namespace], int] = args.func
     from beaconswarm.core import CoreError
 
     try:
-        code = func(args)
-        sys.stdout.flush()
-        return code
+        return _flushed(func(args))
     except UserError as e:
         print(f"beaconswarm: error: {e}", file=sys.stderr)
         return 2
@@ -436,7 +485,7 @@ def main(argv: Sequence[str] | None = None) -> int:
               file=sys.stderr)
         return 2
     except RecursionError:
-        print("beaconswarm: error: an input is nested too deeply", file=sys.stderr)
+        print(f"beaconswarm: error: {_too_deep(args)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("beaconswarm: interrupted", file=sys.stderr)

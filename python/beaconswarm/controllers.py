@@ -23,12 +23,11 @@ import os
 import sys
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from beaconswarm import _core, core
+from beaconswarm import _core, checks, core
 from beaconswarm.errors import UserError
 from beaconswarm.interrupts import is_ctrl_c, noting_ctrl_c
 
@@ -369,10 +368,9 @@ def _module_digest(pair: type, name: str) -> str | None:
     if not path:
         return None
     try:
-        data = Path(path).read_bytes()
-    except OSError as e:
-        raise UserError(f"algorithm {name!r}: cannot read its module's source {path}: "
-                        f"{e.strerror or e}") from None
+        data = checks.read_input(path, "Python source file")
+    except UserError as e:
+        raise UserError(f"algorithm {name!r}: its module's source: {e}") from None
     return hashlib.blake2b(data, digest_size=8).hexdigest()
 
 

@@ -6,18 +6,15 @@ import functools
 import json
 import math
 import os
-import stat
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 from beaconswarm import _core
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, short
 
 KINDS = ("corridor", "open", "mixed")
 LEVELS = ("low", "medium", "high")
 SEED_MAX = 2**64 - 1
-MAP_FILE_MAX_BYTES = 64 * 1024 * 1024
 
 # Each limit: the environment variable that raises it, and what it counts.
 LIMIT_VARS = {
@@ -69,7 +66,10 @@ def check_limit(value: float, name: str, what: str) -> None:
 
 
 def _num(value: float) -> str:
-    """A number as people write it: integers in full, others briefly."""
+    """A number as people write it: integers in full (a huge one by its length), others
+    briefly."""
+    if isinstance(value, int):
+        return short(value)
     return str(int(value)) if float(value).is_integer() else f"{value:g}"
 
 
@@ -178,26 +178,9 @@ def parse_map(text: str, source: str = "<map>") -> str:
 
 def read_map_text(path: str | os.PathLike[str]) -> str:
     """A map file's text: a regular UTF-8 file of sensible size (a BOM is allowed)."""
-    p = Path(path)
-    try:
-        info = p.stat()
-        if not stat.S_ISREG(info.st_mode):
-            raise UserError(f"{p}: not a regular file")
-        if info.st_size > MAP_FILE_MAX_BYTES:
-            raise UserError(f"{p}: {info.st_size} bytes, too big for a map file "
-                            f"(at most {MAP_FILE_MAX_BYTES} bytes)")
-        with open(p, "rb") as f:
-            data = f.read(MAP_FILE_MAX_BYTES + 1)
-    except FileNotFoundError:
-        raise UserError(f"{p}: no such map file") from None
-    except OSError as e:
-        raise UserError(f"{p}: cannot read: {e.strerror or e}") from None
-    if len(data) > MAP_FILE_MAX_BYTES:
-        raise UserError(f"{p}: too big for a map file (at most {MAP_FILE_MAX_BYTES} bytes)")
-    try:
-        return data.decode("utf-8-sig")
-    except UnicodeDecodeError as e:
-        raise UserError(f"{p}: not a UTF-8 text file ({e.reason} at byte {e.start})") from None
+    from beaconswarm.checks import read_text_input
+
+    return read_text_input(path, "map file")
 
 
 def load_map(path: str | os.PathLike[str]) -> str:

@@ -17,7 +17,7 @@ from contextlib import contextmanager
 from dataclasses import dataclass, field
 from typing import Any
 
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, short
 
 SEED_HELP = "seed of the building and of the trial (sensor noise, launches)"
 SET_HELP = ("a model parameter, e.g. model.radio.range_m=5 (repeatable, each key once; "
@@ -34,7 +34,7 @@ SIZE_FLAGS = (
 )
 FLAG_OF = {key: flags[0] for flags, key, _ in SIZE_FLAGS} | {
     "complexity": "--complexity", "obstacles": "--obstacles", "generator": "--generator",
-    "kind": "KIND", "seed": "--seed"}
+    "kind": "KIND", "seed": "--seed", "base": "--base", "resolution": "--resolution"}
 EXTERNAL = "stirling2010_external"  # its explorers are steered from Python (Sim) only
 
 
@@ -44,9 +44,9 @@ def _typed(text: str, convert: Callable[[str], Any], ok: Callable[[Any], bool],
     try:
         value = convert(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {short(text)}") from None
     if not ok(value):
-        raise argparse.ArgumentTypeError(f"expected {expected}, got {text}")
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text[:60]}")
     return value
 
 
@@ -87,7 +87,7 @@ def algorithm_arg(text: str) -> str:
     names = [n for n in trial_defaults()["algorithms"] if n not in STEERED]
     if text not in names:
         raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, or "
-                                         f"python:package.module:Class, got {text!r}")
+                                         f"python:package.module:Class, got {short(text)}")
     return text
 
 
@@ -97,7 +97,8 @@ def profile_arg(text: str) -> str:
 
     names = [p["name"] for p in core.profiles()]
     if text not in names:
-        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected one of {', '.join(names)}, got "
+                                         f"{short(text)}")
     return text
 
 
@@ -277,7 +278,7 @@ def map_file(args: argparse.Namespace) -> Any:
     if not args.map:
         raise UserError("--map: empty path")
     base = None if args.base is None else parse_point(args.base, "--base")
-    return load_map_file(args.map, base, args.resolution)
+    return load_map_file(args.map, base, args.resolution, FLAG_OF.__getitem__)
 
 
 def refuse_plan_flags(args: argparse.Namespace) -> None:

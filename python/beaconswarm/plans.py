@@ -14,7 +14,8 @@ import hashlib
 import json
 import math
 import os
-from collections.abc import Iterator, Sequence
+import struct
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -22,8 +23,9 @@ from typing import Any
 
 import numpy as np
 
-from beaconswarm import core
-from beaconswarm.errors import UserError
+from beaconswarm import checks, core
+from beaconswarm.checks import short
+from beaconswarm.errors import UserError, parsing
 
 YAML_SUFFIXES = (".yaml", ".yml")
 POLYGON_SUFFIXES = (".json", ".geojson")
@@ -39,7 +41,12 @@ GEOJSON_TYPES = ("FeatureCollection", "Feature", "GeometryCollection", "LineStri
                  "MultiLineString", "Polygon", "MultiPolygon")
 POLYGON_KEYS = ("walls", "solids", "wall_thickness_m", "resolution_m", "description")
 FOUR_NEIGHBOURS = np.array([[0, 1, 0], [1, 1, 1], [0, 1, 0]])
+IMAGE_FILE_MAX_BYTES = 256 * 1024 * 1024  # above a 25 Mpixel raster of 16-bit colour
+MAX_COLLECTION_DEPTH = 16  # GeometryCollections within GeometryCollections
 Point = tuple[float, float]
+# How a plan's settings are named to the user: `str` in Python (the arguments' names), the
+# flags on the command line (flags.FLAG_OF), the group's keys in a study file.
+Names = Callable[[str], str]
 
 
 def is_plan_path(path: str | os.PathLike[str]) -> bool:
@@ -71,11 +78,11 @@ class Occupancy:
         row = rows - 1 - math.floor((y - self.origin[1]) / self.resolution_m)
         return (row, col) if 0 <= row < rows and 0 <= col < cols else None
 
-    def place(self, base: Sequence[float]) -> FloorPlan:
+    def place(self, base: Sequence[float], name: Names = str) -> FloorPlan:
         """The plan with its base beacon at `base` (map frame, m): the floor is what a
         path of free pixels joins to the base; the rest of the free pixels become walls."""
-        x, y = _point(base, f"{self.source}: base")
-        where = f"{self.source}: base ({x:g}, {y:g}) m"
+        x, y = checks.point(base, f"{self.source}: {name('base')}")
+        where = f"{self.source}: {name('base')} ({x:g}, {y:g}) m"
         at = self.pixel(x, y)
         if at is None:
             w, h = self.extent_m
@@ -161,37 +168,27 @@ def reachable(free: np.ndarray, at: tuple[int, int]) -> np.ndarray:
     return labels == labels[at]
 
 
-def _point(value: Any, where: str) -> tuple[float, float]:
-    """A point (x, y) of two finite numbers."""
-    ok = (isinstance(value, (list, tuple)) and len(value) == 2
-          and all(_is_number(v) and math.isfinite(v) for v in value))
-    if not ok:
-        raise UserError(f"{where}: expected a point X,Y of two numbers (m), got {value!r}")
-    return float(value[0]), float(value[1])
-
-
-def _is_number(value: Any) -> bool:
-    """A real number (not a boolean)."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool)
-
-
 # ---------- reading ----------
 
 
-def read_occupancy(path: str | os.PathLike[str], resolution: float | None = None) -> Occupancy:
+def read_occupancy(path: str | os.PathLike[str], resolution: float | None = None,
+                   name: Names = str) -> Occupancy:
     """The raster of a plan file: ROS YAML (its own resolution), an image (`resolution`
-    needed), polygons (`resolution` over the file's, else 0.05 m)."""
+    needed), polygons (`resolution` over the file's, else 0.05 m). `name` words the
+    settings in errors (Names)."""
     p = Path(path)
     suffix = p.suffix.lower()
     if suffix in YAML_SUFFIXES:
         if resolution is not None:
-            raise UserError(f"{p}: a ROS map gives its own resolution: leave --resolution out")
+            raise UserError(f"{p}: a ROS map gives its own resolution: leave "
+                            f"{name('resolution')} out")
         return _read_ros_yaml(p)
     if suffix in POLYGON_SUFFIXES:
-        return _read_polygons(p, resolution)
+        return _read_polygons(p, resolution, name)
     if resolution is None:
-        raise UserError(f"{p}: an image needs its pixel's side: --resolution METRES")
-    _check_resolution(resolution, f"{p}: resolution")
+        raise UserError(f"{p}: an image needs its pixel's side in metres: give "
+                        f"{name('resolution')}")
+    _check_resolution(resolution, f"{p}: {name('resolution')}")
     return _threshold(_read_pixels(p, str(p), "image"), resolution, IMAGE_DEFAULTS, "trinary",
                       (0.0, 0.0), str(p))
 
@@ -206,7 +203,8 @@ def _read_ros_yaml(path: Path) -> Occupancy:
     import yaml
 
     try:
-        doc = yaml.safe_load(_load_text(path))
+        with parsing(str(path)):
+            doc = yaml.safe_load(_load_text(path))
     except yaml.YAMLError as exc:
         mark = getattr(exc, "problem_mark", None)
         where = f" (line {mark.line + 1}, column {mark.column + 1})" if mark else ""
@@ -230,11 +228,12 @@ def _read_ros_yaml(path: Path) -> Occupancy:
                         f"occupied_thresh {rules['occupied_thresh']:g}")
     mode = doc.get("mode", "trinary")
     if mode not in ("trinary", "scale"):
-        raise UserError(f"{where('mode')}: expected trinary or scale, got {mode!r}"
+        raise UserError(f"{where('mode')}: expected trinary or scale, got {short(mode)}"
                         + (" (raw is not supported)" if mode == "raw" else ""))
     image = doc["image"]
     if not isinstance(image, str) or not image:
-        raise UserError(f"{where('image')}: expected the image's file name, got {image!r}")
+        raise UserError(f"{where('image')}: expected the image's file name, got "
+                        f"{short(image)}")
     image_path = Path(image) if os.path.isabs(image) else path.parent / image
     pixels = _read_pixels(image_path, str(path), "image")
     return _threshold(pixels, resolution, rules, mode, origin, str(path))
@@ -243,35 +242,39 @@ def _read_ros_yaml(path: Path) -> Occupancy:
 def _check_resolution(value: Any, where: str) -> float:
     """A pixel's side in metres, in the core's range."""
     lo, hi = RESOLUTION_RANGE_M
-    if not (_is_number(value) and math.isfinite(value) and lo <= value <= hi):
-        raise UserError(f"{where}: expected a pixel's side of {lo:g} to {hi:g} m, got {value!r}")
-    return float(value)
+    return _within(value, lo, hi, where, f"a pixel's side of {lo:g} to {hi:g} m")
 
 
 def _origin(value: Any, where: str) -> tuple[float, float]:
     """ROS's origin [x, y, yaw]: the south-west corner's map-frame place; yaw must be 0."""
-    ok = (isinstance(value, list) and len(value) in (2, 3)
-          and all(_is_number(v) and math.isfinite(v) for v in value))
-    if not ok:
-        raise UserError(f"{where}: expected [x, y, yaw] of numbers, got {value!r}")
-    if len(value) == 3 and value[2] != 0:
-        raise UserError(f"{where}: a turned map (yaw {value[2]:g}) is not supported; "
+    if not (isinstance(value, list) and len(value) in (2, 3)):
+        raise UserError(f"{where}: expected [x, y, yaw] of numbers, got {short(value)}")
+    x, y = checks.point(value[:2], where)
+    yaw = checks.coordinate(value[2], f"{where}[2]") if len(value) == 3 else 0.0
+    if yaw != 0:
+        raise UserError(f"{where}: a turned map (yaw {yaw:g}) is not supported; "
                         "turn the image instead")
-    return float(value[0]), float(value[1])
+    return x, y
 
 
 def _negate(value: Any, where: str) -> bool:
     """ROS's negate: 0 or 1 (or a YAML boolean)."""
     if value in (0, 1) and not isinstance(value, float):
         return bool(value)
-    raise UserError(f"{where}: expected 0 or 1, got {value!r}")
+    raise UserError(f"{where}: expected 0 or 1, got {short(value)}")
 
 
 def _share(value: Any, where: str) -> float:
     """A threshold: a number from 0 to 1."""
-    if not (_is_number(value) and 0.0 <= value <= 1.0):
-        raise UserError(f"{where}: expected a number from 0 to 1, got {value!r}")
-    return float(value)
+    return _within(value, 0.0, 1.0, where, "a number from 0 to 1")
+
+
+def _within(value: Any, low: float, high: float, where: str, expected: str) -> float:
+    """A number from `low` to `high` (checks.number), refused in the words `expected`."""
+    try:
+        return checks.number(value, where, low, high, low_ok=True)
+    except checks.FieldError:
+        raise UserError(f"{where}: expected {expected}, got {short(value)}") from None
 
 
 @dataclass(frozen=True, eq=False)
@@ -302,18 +305,25 @@ def _read_pixels(path: Path, doc: str, key: str) -> _Pixels:
     from PIL import Image, UnidentifiedImageError
 
     where = f"{doc}: {key}" if doc != str(path) else str(path)
-    if not path.is_file():
-        raise UserError(f"{where}: {path} not found")
+    named = str(path) if where == str(path) else f"{where}: {path}"  # the file, as named
+    try:
+        checks.input_file(path, "plan image", IMAGE_FILE_MAX_BYTES)
+    except UserError as exc:
+        raise UserError(str(exc) if where == str(path) else f"{where}: {exc}") from None
     try:
         with _own_pixel_limit(), Image.open(path) as img:
             width, height = img.size
             core.check_limit(width * height, "raster_cells",
                              f"{where}: {path.name} ({width} x {height} pixels)")
             return _channels(img, where)
+    except UserError:
+        raise
     except UnidentifiedImageError:
-        raise UserError(f"{where}: {path} is not an image Pillow can read") from None
+        raise UserError(f"{named}: not an image Pillow can read") from None
+    except (ValueError, SyntaxError, EOFError, struct.error) as exc:  # Pillow's, on bad data
+        raise UserError(f"{named}: a damaged image ({str(exc)[:80]})") from None
     except OSError as exc:
-        raise UserError(f"{where}: {path}: cannot read: {exc}") from None
+        raise UserError(f"{named}: cannot read: {str(exc)[:80]}") from None
 
 
 def _channels(img: Any, where: str) -> _Pixels:
@@ -357,11 +367,12 @@ class Shapes:
     solids: tuple[tuple[tuple[tuple[float, float], ...], ...], ...] = ()  # rings: outer, holes
 
 
-def _read_polygons(path: Path, resolution: float | None) -> Occupancy:
+def _read_polygons(path: Path, resolution: float | None, name: Names = str) -> Occupancy:
     """Walls and solids of a polygon file (JSON of walls and solids, or GeoJSON), drawn."""
     text = _load_text(path)
     try:
-        doc = json.loads(text)
+        with parsing(str(path)):
+            doc = json.loads(text)
     except json.JSONDecodeError as exc:
         raise UserError(f"{path}: not valid JSON: {exc.msg} (line {exc.lineno}, column "
                         f"{exc.colno})") from None
@@ -372,9 +383,10 @@ def _read_polygons(path: Path, resolution: float | None) -> Occupancy:
         shapes = _geojson(doc, where, _thickness(doc, "wall_thickness_m", where))
     else:
         shapes = _wall_document(doc, where)
+    key = "resolution_m" if resolution is None else name("resolution")
     if resolution is None:
         resolution = doc.get("resolution_m", POLYGON_RESOLUTION_M)
-    res = _check_resolution(resolution, f"{where}: resolution_m")
+    res = _check_resolution(resolution, f"{where}: {key}")
     return rasterise(shapes, res, where)
 
 
@@ -396,10 +408,8 @@ def _wall_document(doc: dict[str, Any], where: str) -> Shapes:
 
 def _thickness(doc: dict[str, Any], key: str, where: str) -> float:
     """A wall thickness (m): positive and finite; WALL_THICKNESS_M if not given."""
-    value = doc.get(key, WALL_THICKNESS_M)
-    if not (_is_number(value) and math.isfinite(value) and value > 0):
-        raise UserError(f"{where}: {key}: expected a positive number of metres, got {value!r}")
-    return float(value)
+    return checks.number(doc.get(key, WALL_THICKNESS_M), f"{where}: {key}",
+                         high=checks.MAX_COORDINATE_M)
 
 
 def _list(value: Any, where: str) -> list[Any]:
@@ -414,7 +424,7 @@ def _polyline(value: Any, where: str, least: int) -> tuple[tuple[float, float], 
     points = _list(value, where)
     if len(points) < least:
         raise UserError(f"{where}: expected at least {least} points [x, y], got {len(points)}")
-    return tuple(_point(p, f"{where}[{j}]") for j, p in enumerate(points))
+    return tuple(checks.point(p, f"{where}[{j}]") for j, p in enumerate(points))
 
 
 def _geojson(doc: dict[str, Any], where: str, thick: float) -> Shapes:
@@ -424,13 +434,16 @@ def _geojson(doc: dict[str, Any], where: str, thick: float) -> Shapes:
     widths: list[float] = []
     solids: list[tuple[tuple[tuple[float, float], ...], ...]] = []
 
-    def geometry(g: Any, at: str, width: float) -> None:
+    def geometry(g: Any, at: str, width: float, depth: int = 0) -> None:
         if not isinstance(g, dict) or "type" not in g:
             raise UserError(f"{at}: expected a GeoJSON geometry")
         kind, coords = g["type"], g.get("coordinates")
         if kind == "GeometryCollection":
+            if depth == MAX_COLLECTION_DEPTH:
+                raise UserError(f"{where}: GeometryCollections nested more than "
+                                f"{MAX_COLLECTION_DEPTH} deep")
             for k, inner in enumerate(_list(g.get("geometries"), f"{at}.geometries")):
-                geometry(inner, f"{at}.geometries[{k}]", width)
+                geometry(inner, f"{at}.geometries[{k}]", width, depth + 1)
         elif kind in ("LineString", "MultiLineString"):
             lines = [coords] if kind == "LineString" else _list(coords, f"{at}.coordinates")
             for k, line in enumerate(lines):
@@ -442,7 +455,7 @@ def _geojson(doc: dict[str, Any], where: str, thick: float) -> Shapes:
                 solids.append(tuple(_polyline(r, f"{at}.coordinates[{k}][{j}]", 3)
                                     for j, r in enumerate(_list(rings, f"{at}.coordinates"))))
         elif kind not in ("Point", "MultiPoint"):
-            raise UserError(f"{at}: unsupported geometry type {kind!r}")
+            raise UserError(f"{at}: unsupported geometry type {short(kind)}")
 
     def feature(f: Any, at: str) -> None:
         if not isinstance(f, dict):
@@ -556,21 +569,22 @@ def occupancy_of_grid(text: str, resolution: float, source: str = "<map>"
 
 
 def load_map_file(path: str | os.PathLike[str], base: Sequence[float] | None = None,
-                  resolution: float | None = None) -> str | FloorPlan:
+                  resolution: float | None = None, name: Names = str) -> str | FloorPlan:
     """A map file: 3 m-cell text (its canonical form), or a floor plan placed at `base`
-    (map frame, m), which a plan needs and a text map refuses."""
+    (map frame, m), which a plan needs and a text map refuses. `name` words the settings
+    `base` and `resolution` in errors (Names)."""
     p = Path(path)
     if not is_plan_path(p):
         if base is not None or resolution is not None:
-            what = "base" if base is not None else "resolution"
+            what = name("base" if base is not None else "resolution")
             raise UserError(f"{p}: a map of 3 m cells has its base cell 'B' and no "
                             f"resolution: leave {what} out")
         return core.load_map(p)
-    occupancy = read_occupancy(p, resolution)
+    occupancy = read_occupancy(p, resolution, name)
     if base is None:
-        raise UserError(f"{p}: a floor plan needs the base beacon's place: a point X,Y in "
-                        "the map's frame (m), e.g. --base 3.2,4.5")
-    return occupancy.place(base)
+        raise UserError(f"{p}: a floor plan needs the base beacon's place, a point x, y in "
+                        f"the map's frame (m): give {name('base')}")
+    return occupancy.place(base, name)
 
 
 def parse_point(text: str, flag: str) -> tuple[float, float]:
@@ -579,14 +593,15 @@ def parse_point(text: str, flag: str) -> tuple[float, float]:
     try:
         x, y = (float(v) for v in parts)
     except ValueError:
-        raise UserError(f"{flag} {text}: expected X,Y, two numbers (m)") from None
-    if not (math.isfinite(x) and math.isfinite(y)):
-        raise UserError(f"{flag} {text}: expected X,Y, two finite numbers (m)")
-    return x, y
+        raise UserError(f"{flag} {text[:60]}: expected X,Y, two numbers (m)") from None
+    try:
+        return checks.point((x, y), flag)
+    except checks.FieldError as exc:
+        raise UserError(f"{flag} {text[:60]}: {exc.problem}") from None
 
 
 def plan_stats(occupancy: Occupancy, base: Sequence[float] | None, radius_m: float,
-               robots: int, spacing_m: float = 3.0) -> dict[str, Any]:
+               robots: int, spacing_m: float = 3.0, name: Names = str) -> dict[str, Any]:
     """A plan's measures: its free area and, with a base, what is reachable from it: the
     floor (joined to the base), where a robot of `radius_m` fits, the farthest flight
     from the base and the floor within `robots` lattice steps of it."""
@@ -599,7 +614,7 @@ def plan_stats(occupancy: Occupancy, base: Sequence[float] | None, radius_m: flo
     }
     if base is None:
         return out
-    plan = occupancy.place(base)
+    plan = occupancy.place(base, name)
     floor = plan.free()
     fits = _fits(floor, radius_m, res)
     at = occupancy.pixel(*plan.base)

@@ -117,7 +117,7 @@ class Sim:
         if isinstance(n, np.integer):
             n = int(n)
         if isinstance(n, bool) or not isinstance(n, int) or n < 0:
-            raise UserError(f"n: expected a whole number of ticks >= 0, got {n!r}")
+            raise UserError(f"n: expected a whole number of ticks >= 0, got {checks.short(n)}")
         return self._sim.step(min(n, MAX_TICKS))
 
     @property

@@ -7,13 +7,12 @@ import math
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from beaconswarm.errors import UserError, output_path
+from beaconswarm.errors import UserError, output_path, short
 from beaconswarm.robotics import is_export_path
 
 if TYPE_CHECKING:  # matplotlib loads only when a picture is drawn
     from beaconswarm.pictures.scene import SceneStyle, Track
 
-MAX_PIXELS = 3840 * 2160
 VIDEO_SPEED = 10.0  # simulated seconds per video second, by default
 OUT_HELP = "the snapshot's file: .svg or .pdf (vector), .png"
 SPEED_HELP = f"simulated seconds per video second (default {VIDEO_SPEED:g})"
@@ -24,14 +23,15 @@ REPLAY_HELP = ("a replay file: the viewer's HTML page (run --replay FILE.html, d
 def size_arg(text: str) -> tuple[int, int]:
     """An argparse type: a video size 'WIDTHxHEIGHT' in pixels."""
     parts = text.lower().split("x")
-    if len(parts) != 2 or not all(p.strip().isdigit() for p in parts):
+    if len(parts) != 2 or not all(p.strip().isdigit() and len(p) < 20 for p in parts):
         raise argparse.ArgumentTypeError(
-            f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720, got {text!r}")
-    width, height = (int(p) for p in parts)
-    if width < 64 or height < 64 or width * height > MAX_PIXELS:
-        raise argparse.ArgumentTypeError(
-            f"expected a size from 64x64 up to 3840x2160 pixels, got {text!r}")
-    return width, height
+            f"expected WIDTHxHEIGHT in pixels, e.g. 1280x720, got {short(text)}")
+    from beaconswarm import checks
+
+    try:
+        return checks.video_size([int(p) for p in parts], "--size")
+    except checks.FieldError as exc:
+        raise argparse.ArgumentTypeError(exc.problem) from None
 
 
 def _number(text: str, low: float, what: str) -> float:
@@ -41,7 +41,7 @@ def _number(text: str, low: float, what: str) -> float:
     except ValueError:
         value = math.nan
     if not math.isfinite(value) or value < low:
-        raise argparse.ArgumentTypeError(f"expected {what}, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected {what}, got {short(text)}")
     return value
 
 
@@ -49,7 +49,7 @@ def _positive(text: str) -> float:
     """An argparse type: a finite number above 0."""
     value = _number(text, 0.0, "a finite number above 0")
     if value == 0:
-        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {text!r}")
+        raise argparse.ArgumentTypeError(f"expected a finite number above 0, got {short(text)}")
     return value
 
 
@@ -66,7 +66,8 @@ def snapshot_time(text: str) -> float:
     try:
         return _seconds(value)
     except argparse.ArgumentTypeError:
-        raise argparse.ArgumentTypeError(f"expected t=SECONDS or t=end, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected t=SECONDS or t=end, got {short(text)}"
+                                         ) from None
 
 
 def add_picture_args(p: argparse.ArgumentParser, video_help: str, out_help: str = OUT_HELP,
@@ -110,6 +111,10 @@ def check_picture_args(args: argparse.Namespace) -> None:
     if args.video:
         output_path(args.video, "--video")
         check_video_path(args.video, "--video")
+        if args.fps is not None:  # the frames' count waits for the trial's length
+            from beaconswarm import checks
+
+            checks.number(args.fps, "--fps", *checks.VIDEO_FPS, low_ok=True)
 
 
 def style_of(args: argparse.Namespace) -> SceneStyle:
@@ -134,7 +139,8 @@ def export_pictures(track: Track, args: argparse.Namespace) -> list[Path]:
         written.append(write_video(track, args.video, fps=args.fps,
                                    speed=args.speed or VIDEO_SPEED,
                                    size=args.size, style=style_of(args),
-                                   progress=False if args.quiet else None))
+                                   progress=False if args.quiet else None,
+                                   name=lambda key: f"--{key}"))
     return written
 
 
@@ -159,7 +165,7 @@ def cmd_replay_export(args: argparse.Namespace) -> int:
     else:
         check_picture_args(args)
     replay, summary = load_replay(args.replay)
-    if args.video:
+    if wants_pictures(args):
         for path in export_pictures(Track.from_replay(replay, summary), args):
             print(f"wrote {path}")
     if robotics:

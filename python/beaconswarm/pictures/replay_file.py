@@ -13,10 +13,14 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from beaconswarm.errors import UserError, os_reason, writing
+from beaconswarm.checks import read_text_input
+from beaconswarm.errors import UserError, parsing, writing
 from beaconswarm.viewer.compact import expand_replay, validate_replay
 
 _DATA = re.compile(r'<script id="bs-data" type="application/json">(.*?)</script>', re.S)
+# The biggest replay file read: well above what the default replay limit (10 million
+# robot-frames) writes as JSON or as a page.
+REPLAY_FILE_MAX_BYTES = 2 * 1024**3
 
 
 def write_replay(result: dict[str, Any], path: str | os.PathLike[str], flag: str,
@@ -33,18 +37,6 @@ def write_replay(result: dict[str, Any], path: str | os.PathLike[str], flag: str
             out.parent.mkdir(parents=True, exist_ok=True)
         out.write_text(json.dumps(result, separators=(",", ":")), encoding="utf-8")
     return out
-
-
-def _read_text(path: Path) -> str:
-    """The file's text, or a UserError naming it."""
-    try:
-        return path.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise UserError(f"{path}: no such replay file") from None
-    except UnicodeDecodeError:
-        raise UserError(f"{path}: not a replay (not UTF-8 text)") from None
-    except OSError as exc:
-        raise UserError(f"{path}: cannot read: {os_reason(exc)}") from None
 
 
 def _from_html(text: str, path: Path) -> tuple[dict[str, Any], dict[str, Any]]:
@@ -95,9 +87,8 @@ def _checked(read: Callable[[], Any], path: Path) -> Any:
 def load_replay(path: str | os.PathLike[str]) -> tuple[dict[str, Any], dict[str, Any]]:
     """Read a replay file (viewer HTML or JSON): the core replay and the trial's metrics."""
     p = Path(path)
-    if p.is_dir():
-        raise UserError(f"{p}: is a directory, expected a replay file (.html or .json)")
-    text = _read_text(p)
-    if text.lstrip().startswith(("{", "[")):
-        return _from_json(text, p)
-    return _from_html(text, p)
+    text = read_text_input(p, "replay file (.html or .json)", REPLAY_FILE_MAX_BYTES)
+    with parsing(str(p)):
+        if text.lstrip().startswith(("{", "[")):
+            return _from_json(text, p)
+        return _from_html(text, p)

@@ -16,12 +16,14 @@ from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 from tqdm import tqdm
 
+from beaconswarm import checks
 from beaconswarm.errors import UserError, writing
 from beaconswarm.pictures.scene import Scene, SceneStyle, Track
 
 VIDEO_SUFFIXES = (".mp4", ".gif")
 DPI = 100
 INSTALL_FFMPEG = "pip install 'beaconswarm[video]'"
+GIF_MAX_BYTES = 2 * 1024**3  # a GIF's frames are kept (a byte a pixel) until it is written
 
 
 @dataclass(frozen=True)
@@ -138,19 +140,24 @@ def _rgb(frame: np.ndarray) -> Any:
 def write_video(track: Track, path: str | os.PathLike[str], *, fps: float | None = None,
                 speed: float = 10.0, size: tuple[int, int] | None = None,
                 style: SceneStyle | None = None, progress: bool | None = None,
-                flag: str = "--video") -> Path:
+                flag: str = "--video", name: Callable[[str], str] = str) -> Path:
     """Write the track as an mp4 or a GIF (by the suffix) and return the path.
 
     `speed` is simulated seconds per video second; `fps` and `size` default by format
     (mp4 20 fps at 1280x720, GIF 10 fps at 640x360). `progress` None shows a bar on a
-    terminal only.
+    terminal only. The frames and the size are checked before any is drawn (errors name
+    them by `name`: the arguments', or the command line's flags).
     """
     out = Path(path)
     fmt = video_format(out, flag)
-    if speed <= 0 or not math.isfinite(speed):
-        raise UserError(f"--speed: expected a finite number above 0, got {speed}")
-    fps = fps or fmt.fps
-    renderer = FrameRenderer(track, size or fmt.size, style or SceneStyle())
+    size = checks.video_size(size or fmt.size, name("size"))
+    fps = fmt.fps if fps is None else fps
+    most, why = checks.MAX_VIDEO_FRAMES, ""
+    kept = GIF_MAX_BYTES // (size[0] * size[1])  # a GIF's frames wait in memory
+    if out.suffix.lower() == ".gif" and kept < most:
+        most, why = kept, f" (of a GIF of {size[0]}x{size[1]} pixels)"
+    checks.video_frames(track.end - track.start, fps, speed, name, most, why)
+    renderer = FrameRenderer(track, size, style or SceneStyle())
     times = frame_times(track.start, track.end, fps, speed)
     with writing(out, flag):
         if out.parent != Path(""):

@@ -11,10 +11,11 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from beaconswarm.checks import read_text_input, short
 from beaconswarm.core import check_limit, check_sizes
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, parsing
 from beaconswarm.params import default_robots
-from beaconswarm.plans import FloorPlan
+from beaconswarm.plans import FloorPlan, is_plan_path, load_map_file
 from beaconswarm.study import model as study_model
 
 if sys.version_info >= (3, 11):
@@ -177,14 +178,14 @@ class _Checker:
     def positive_int(self, value: Any, key: str) -> int:
         """A positive integer."""
         if isinstance(value, bool) or not isinstance(value, int) or value < 1:
-            raise self.fail(key, f"expected a positive integer, got {value!r}")
+            raise self.fail(key, f"expected a positive integer, got {short(value)}")
         return value
 
     def positive_number(self, value: Any, key: str) -> float:
         """A positive finite number (nan and inf refused)."""
         if (isinstance(value, bool) or not isinstance(value, (int, float))
                 or not (math.isfinite(value) and value > 0)):
-            raise self.fail(key, f"expected a positive finite number, got {value!r}")
+            raise self.fail(key, f"expected a positive finite number, got {short(value)}")
         return float(value)
 
     def within(self, value: float, limit: str, key: str) -> None:
@@ -197,31 +198,23 @@ class _Checker:
     def choice(self, value: Any, options: tuple[str, ...], key: str) -> str:
         """One of a few strings."""
         if value not in options:
-            raise self.fail(key, f"expected one of {', '.join(options)}, got {value!r}")
+            raise self.fail(key, f"expected one of {', '.join(options)}, got {short(value)}")
         return value
 
     def ilps(self, value: Any, key: str) -> list[float]:
         """A non-empty list of distinct positive inter-launch periods."""
         if not isinstance(value, list) or not value:
-            raise self.fail(key, f"expected a non-empty list of seconds, got {value!r}")
+            raise self.fail(key, f"expected a non-empty list of seconds, got {short(value)}")
         ilps = [self.positive_number(v, f"{key}[{i}]") for i, v in enumerate(value)]
         if len(set(ilps)) != len(ilps):
-            raise self.fail(key, f"inter-launch periods repeat: {value!r}")
+            raise self.fail(key, f"inter-launch periods repeat: {short(value)}")
         return ilps
 
 
 def load_study(path: str | Path, trials_override: int | None = None) -> Study:
     """Read and validate a study file; raise UserError naming file, key and problem."""
     path = Path(path)
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        raise UserError(f"{path}: cannot read study file: {exc.strerror or exc}") from None
-    try:
-        text = data.decode("utf-8-sig")
-    except UnicodeDecodeError as exc:
-        raise UserError(f"{path}: not a UTF-8 text file ({exc.reason} at byte {exc.start})"
-                        ) from None
+    text = read_text_input(path, "study file")
     return parse_study(text, str(path), path.parent, trials_override)
 
 
@@ -230,16 +223,15 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
     """Parse study TOML text; map paths are relative to base_dir."""
     check = _Checker(source)
     try:
-        doc = tomllib.loads(text)
+        with parsing(f"{source}: invalid TOML"):
+            doc = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise UserError(f"{source}: invalid TOML: {exc}") from None
-    except RecursionError:
-        raise UserError(f"{source}: invalid TOML: nested too deeply") from None
     check.known_keys(doc, TOP_KEYS, "")
     name = _study_name(check, doc.get("name", Path(source).stem))
     base_seed = doc.get("base_seed")
     if isinstance(base_seed, bool) or not isinstance(base_seed, int) or base_seed < 0:
-        raise check.fail("base_seed", f"expected a non-negative integer, got {base_seed!r}")
+        raise check.fail("base_seed", f"expected a non-negative integer, got {short(base_seed)}")
     defaults = {
         "trials": check.positive_int(doc.get("trials", 100), "trials"),
         "time_cap_s": _optional_number(check, doc, "time_cap_s", None, ""),
@@ -263,17 +255,17 @@ def parse_study(text: str, source: str = "<study>", base_dir: Path | None = None
 def _flag(check: _Checker, value: Any, key: str) -> bool:
     """A true or false."""
     if not isinstance(value, bool):
-        raise check.fail(key, f"expected true or false, got {value!r}")
+        raise check.fail(key, f"expected true or false, got {short(value)}")
     return value
 
 
 def _study_name(check: _Checker, name: Any) -> str:
     """The study's name: one line of printable text (it goes into reports)."""
     if not isinstance(name, str) or not name.strip():
-        raise check.fail("name", f"expected a non-empty string, got {name!r}")
+        raise check.fail("name", f"expected a non-empty string, got {short(name)}")
     if not name.isprintable() or len(name) > STUDY_NAME_MAX:
         raise check.fail("name", f"expected one line of at most {STUDY_NAME_MAX} printable "
-                         f"characters, got {name!r}")
+                         f"characters, got {short(name)}")
     return name
 
 
@@ -290,7 +282,7 @@ def _group_conditions(check: _Checker, gname: str, table: Any, defaults: dict[st
     """Expand one [groups.NAME] table into its conditions (one per ILP)."""
     where = f"groups.{gname}."
     if not GROUP_NAME.fullmatch(gname):
-        raise check.fail(f"groups.{gname!r}", "group names use up to 100 letters, digits, "
+        raise check.fail(f"groups.{short(gname)}", "group names use up to 100 letters, digits, "
                          "'_', '.', '-', starting with a letter or digit")
     if not isinstance(table, dict):
         raise check.fail(f"groups.{gname}", "expected a table")
@@ -350,7 +342,7 @@ def _levels_apply(check: _Checker, table: dict[str, Any], kind: str, where: str)
 def _size(check: _Checker, table: Any, key: str, kind: str) -> tuple[tuple[str, int], ...]:
     """The generator's size parameters (canonical names, sorted), e.g. {corridor_cells = 10}."""
     if not isinstance(table, dict):
-        raise check.fail(key, f"expected a table of generator sizes, got {table!r}")
+        raise check.fail(key, f"expected a table of generator sizes, got {short(table)}")
     if table and kind == "map":
         raise check.fail(key, "not allowed together with 'map'")
     size: dict[str, int] = {}
@@ -389,7 +381,7 @@ def _environment(check: _Checker, table: dict[str, Any], where: str,
                 raise check.fail(f"{where}{key}", "not allowed together with 'map'")
         value = table["map"]
         if not isinstance(value, str) or not value:
-            raise check.fail(f"{where}map", f"expected a path to a map file, got {value!r}")
+            raise check.fail(f"{where}map", f"expected a path to a map file, got {short(value)}")
         map_path = Path(value) if base_dir is None else base_dir / value
         return "map", str(map_path), _read_map(check, map_path, table, where)
     if "kind" not in table:
@@ -400,24 +392,24 @@ def _environment(check: _Checker, table: dict[str, Any], where: str,
 def _read_map(check: _Checker, path: Path, table: dict[str, Any],
               where: str) -> str | FloorPlan:
     """Read a map file: text through the core, which validates it, or a floor plan at the
-    group's `base` (errors name the file and its field)."""
-    if not path.is_file():
-        raise check.fail(f"{where}map", f"map file not found: {path}")
-    from beaconswarm.plans import is_plan_path, load_map_file
-
-    if not is_plan_path(path):
-        for key in ("base", "resolution"):
-            if key in table:
-                raise check.fail(f"{where}{key}", "applies to a floor plan, not to a map of "
-                                 "3 m cells")
-        return load_map_file(path)
-    if "base" not in table:
+    group's `base` (and `resolution`). A mistake in the file names the study file, the
+    group's `map` and the map file's own field; a setting, the group's key for it (e.g.
+    groups.a.resolution), never a flag."""
+    plan = is_plan_path(path)
+    for key in ("base", "resolution"):
+        if key in table and not plan:
+            raise check.fail(f"{where}{key}", "applies to a floor plan, not to a map of "
+                             "3 m cells")
+    if plan and "base" not in table:
         raise check.fail(f"{where}base", "missing: a floor plan needs the base beacon's "
                          "place, [x, y] in the map's frame (m)")
-    base = table["base"]
-    if not (isinstance(base, list) and len(base) == 2):
-        raise check.fail(f"{where}base", f"expected [x, y] (m), got {base!r}")
+    base = table.get("base")
+    if plan and not (isinstance(base, list) and len(base) == 2):
+        raise check.fail(f"{where}base", f"expected [x, y] (m), got {short(base)}")
     resolution = table.get("resolution")
     if resolution is not None:
         resolution = check.positive_number(resolution, f"{where}resolution")
-    return load_map_file(path, base, resolution)
+    try:
+        return load_map_file(path, base, resolution, lambda key: f"{where}{key}")
+    except UserError as exc:
+        raise check.fail(f"{where}map", str(exc)) from None

@@ -8,6 +8,7 @@ levels in their natural order; energy in kJ; every figure says its n and its err
 
 from __future__ import annotations
 
+import hashlib
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -33,6 +34,10 @@ LEGEND_IN = 1.0  # width kept free at the right of panel figures for their legen
 MAX_LINES = 24  # lines (or panels) of one figure: groups and their settings
 MAX_BARS = 60  # bars of one comparison figure
 MAX_SECTION_FIGURES = 40  # figures of one extra section (swept parameters, failures)
+# A figure's file stem, in bytes: beyond it a name (a family after a map named in 240
+# characters) loses its middle to a hash of the whole, within every file system's 255.
+FIGURE_STEM_MAX = 150
+FIGURE_STEM_TAIL = 40  # bytes of a cut stem's end kept (what the figure shows)
 
 
 @dataclass(frozen=True)
@@ -85,7 +90,8 @@ def family_figures(family: str, part: pd.DataFrame, trials: pd.DataFrame,
                    out: Path) -> list[Path]:
     """One family's figures: coverage time, completion, flight, collisions, coverage, energy."""
     figures = draw_family(part, trials)
-    return [save_png(fig, out / f"fig_{family}_{name}.png") for name, fig in figures.items()]
+    return [save_png(fig, figure_path(out, f"fig_{family}_{name}"))
+            for name, fig in figures.items()]
 
 
 def draw_family(part: pd.DataFrame, trials: pd.DataFrame) -> dict[str, plt.Figure]:
@@ -377,6 +383,20 @@ def caption_below(fig: plt.Figure, caption: str, right: float = 1.0) -> plt.Figu
     fig.text(0.01, 0.01, caption, fontsize="small", va="bottom", ha="left")
     fig.tight_layout(rect=(0, bottom, right, 1))
     return fig
+
+
+def figure_path(out: Path, stem: str) -> Path:
+    """`out/STEM.png`; a stem longer than FIGURE_STEM_MAX bytes keeps its start and its
+    end (what the figure shows), cut on characters, with a hash of the whole between them:
+    two long names stay two files."""
+    raw = stem.encode("utf-8", "surrogateescape")
+    if len(raw) > FIGURE_STEM_MAX:
+        digest = hashlib.blake2b(raw, digest_size=5).hexdigest()
+        head = FIGURE_STEM_MAX - FIGURE_STEM_TAIL - len(digest) - 2
+        start = raw[:head].decode("utf-8", "ignore")
+        end = raw[-FIGURE_STEM_TAIL:].decode("utf-8", "ignore")
+        stem = f"{start}-{digest}-{end}"
+    return out / f"{stem}.png"
 
 
 def save_png(fig: plt.Figure, path: Path) -> Path:

@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable
 from typing import Any
 
+from beaconswarm.checks import short
 from beaconswarm.errors import UserError
 
 Assignment = tuple[tuple[str, Any], ...]  # (("radio.range_m", 5.0), ...), sorted by key
@@ -96,7 +97,7 @@ def algorithm(value: Any, fail: Fail, key: str) -> str | None:
 
     defaults = trial_defaults()
     if not isinstance(value, str) or not controllers.known(value):
-        raise fail(key, f"expected {controllers.describe_known()}, got {value!r}")
+        raise fail(key, f"expected {controllers.describe_known()}, got {short(value)}")
     if controllers.is_python(value):
         try:
             controllers.resolve(value)
@@ -123,14 +124,14 @@ def profile(value: Any, fail: Fail, key: str) -> str | None:
 
     names = [p["name"] for p in core.profiles()]
     if not isinstance(value, str) or value not in names:
-        raise fail(key, f"expected one of {', '.join(names)}, got {value!r}")
+        raise fail(key, f"expected one of {', '.join(names)}, got {short(value)}")
     return None if value == "default" else value
 
 
 def assignments(table: Any, fail: Fail, where: str) -> list[Assignment]:
     """Every combination of the table's values (lists sweep, scalars fix); one if no list."""
     if not isinstance(table, dict):
-        raise fail(where, f"expected a table of model parameters, got {table!r}")
+        raise fail(where, f"expected a table of model parameters, got {short(table)}")
     leaves = _leaves(table, "", fail, where)
     keys: dict[tuple[str, str], str] = {}  # (path, value) -> where the file gives that value
     choices = {path: _values(path, raw, fail, f"{where}.{path}", keys)
@@ -170,7 +171,7 @@ def _values(path: str, raw: Any, fail: Fail, key: str,
         raise fail(key, "expected a value or a non-empty list of values, got []")
     values = [_value(path, v, fail, f"{key}[{i}]") for i, v in enumerate(raw)]
     if len({json.dumps(v) for v in values}) != len(values):
-        raise fail(key, f"values repeat: {raw!r}")
+        raise fail(key, f"values repeat: {short(raw)}")
     for i, v in enumerate(values):
         keys[(path, json.dumps(v))] = f"{key}[{i}]"
     return values
@@ -195,11 +196,11 @@ def _value(path: str, value: Any, fail: Fail, key: str) -> Any:
     """One value in the parameter's type (an integer for a real parameter becomes a float)."""
     default = reference()[path]["default"]
     if isinstance(value, (dict, list)):
-        raise fail(key, f"expected a single value, got {value!r}")
+        raise fail(key, f"expected a single value, got {short(value)}")
     if isinstance(default, float) and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if isinstance(value, float) and math.isnan(value):
-        raise fail(key, f"expected a finite number, got {value!r}")
+        raise fail(key, f"expected a finite number, got {short(value)}")
     if isinstance(value, float) and math.isinf(value):
         # JSON has no such number: the core reads the word and checks the parameter allows it.
         value = "inf" if value > 0 else "-inf"

@@ -63,7 +63,7 @@ def factor_figure(f: Factor, out: Path, skipped: list[str]) -> list[str]:
     fig.legend(handles, labels, fontsize="small", loc="center right")
     fig.suptitle(f"{f.group} ({f.family}): {f.parameter} swept")
     caption = factor_caption(f)
-    path = out / f"{f.stem}.png"
+    path = figures.figure_path(out, f.stem)
     figures.save_png(figures.caption_below(fig, caption, right=1 - figures.LEGEND_IN / 13), path)
     return [str(path)]
 
@@ -140,7 +140,7 @@ def failure_figure(f: Failures, out: Path, skipped: list[str]) -> list[str]:
     handles, labels = figures.unique_legend(axes.flat)
     fig.legend(handles, labels, fontsize="small", loc="center right")
     fig.suptitle(f"{f.family}: robot failures ({f.parameter}), with and without repair")
-    path = out / f"{f.stem}.png"
+    path = figures.figure_path(out, f.stem)
     right = 1 - 1.6 / 13
     figures.save_png(figures.caption_below(fig, failure_caption(f), right=right), path)
     return [str(path)]
@@ -221,6 +221,6 @@ def compare_figure(c: Comparison, out: Path, skipped: list[str]) -> list[str]:
     caption = ("Bars: medians; whiskers: 25th and 75th percentiles. Time to complete: over "
                "complete trials only (none: no bar). Settings of each group: summary.md.\n"
                f"Trials per group: {n}. The groups fly the same buildings.")
-    path = out / f"{c.stem}.png"
+    path = figures.figure_path(out, c.stem)
     figures.save_png(figures.caption_below(fig, caption), path)
     return [str(path)]

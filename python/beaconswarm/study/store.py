@@ -14,7 +14,7 @@ from typing import Any, TypeVar
 
 from filelock import FileLock, Timeout
 
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, parsing
 
 try:  # POSIX: a lock on the database file itself (its inode), however the file is reached
     import fcntl
@@ -117,12 +117,14 @@ def database_problem(exc: sqlite3.Error) -> str:
 
 
 def _database_errors(method: Callable[..., T]) -> Callable[..., T]:
-    """A store method whose SQLite or JSON failures become one-line UserErrors."""
+    """A store method whose SQLite or JSON failures become one-line UserErrors (metrics
+    nested thousands deep or holding a number of thousands of digits too)."""
 
     @wraps(method)
     def wrapper(self: Store, *args: Any, **kwargs: Any) -> T:
         try:
-            return method(self, *args, **kwargs)
+            with parsing(f"{self.path}: damaged study database (bad metrics)"):
+                return method(self, *args, **kwargs)
         except sqlite3.Error as exc:
             raise UserError(f"{self.path}: {database_problem(exc)}") from None
         except (json.JSONDecodeError, TypeError) as exc:
