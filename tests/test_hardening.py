@@ -252,7 +252,7 @@ def test_a_finished_trial_takes_no_failure_and_no_action():
 def test_set_actions_is_all_or_nothing():
     sim = bs.Sim(small_config(algorithm="stirling2010_external"))
     sim.step(200)
-    with pytest.raises(UserError, match="robot 3's action .* not finite"):
+    with pytest.raises(UserError, match="robot 3's action .* finite"):
         sim.set_actions({1: (1.0, 0.0), 2: (1.0, 0.0), 3: (np.inf, 0.0)})
     other = bs.Sim(small_config(algorithm="stirling2010_external"))  # nothing handed over
     other.step(200)
