@@ -110,6 +110,8 @@ def inputs(tmp_path_factory) -> Path:
     (["study", "run", "fifo", "--db", "x.sqlite"], ["fifo", "not a regular file"]),
     (["study", "run", "huge.toml", "--db", "x.sqlite"], ["huge.toml", "too big for a study"]),
     (["run", "--map", "fifo"], ["fifo", "not a regular file", "map file"]),
+    (["study", "report", "/dev/zero"], ["/dev/zero", "not a regular file", "study database"]),
+    (["study", "report", "fifo"], ["fifo", "not a regular file", "study database"]),
 ])
 def test_every_input_file_is_a_regular_file_of_a_sensible_size_before_it_is_read(
         inputs, args, words):
@@ -352,3 +354,72 @@ def test_output_to_a_full_disk_is_one_line_and_status_2(args):
     assert len(done.stderr.splitlines()) == 1 and "No space left on device" in done.stderr
     if args != ["params"]:  # argparse's own output, written before any command runs
         assert done.stderr.startswith("beaconswarm: error: cannot write standard output")
+
+
+# ---------------------------------------------------------------- found by the fuzz script
+
+
+class _Unprintable(Exception):
+    """An exception whose message cannot be printed."""
+
+    def __str__(self) -> str:
+        raise RuntimeError("no")
+
+
+@pytest.mark.parametrize("raised", [OverflowError("x" * 100_000), ValueError("a\n\nb"),
+                                    _Unprintable()])
+def test_a_pair_raising_a_huge_or_odd_message_fails_its_trial_in_one_short_line(raised):
+    from beaconswarm import controllers
+    from beaconswarm import controllers as c
+
+    class Odd(c.Controller):
+        def explore(self, obs: c.ExplorerObs) -> c.ExplorerActions:
+            raise raised
+
+        def relay(self, obs: c.BeaconObs) -> c.BeaconActions:
+            return c.BeaconActions(msg=c.Messages.beacons(0, 0, 1, 0))
+
+    controllers.register_algorithm("odd", Odd)
+    cfg = bs.TrialConfig(map=core.generate_map("corridor", 1, corridor_cells=5), robots=3,
+                         time_cap_s=20.0, algorithm="odd")
+    with pytest.raises(UserError, match=f"explore: raised {type(raised).__name__}") as err:
+        cfg.run()
+    assert "\n" not in str(err.value) and len(str(err.value)) < 400
+
+
+def test_a_geojson_polygon_without_rings_is_refused_by_key(tmp_path):
+    doc = {"type": "FeatureCollection", "features": [
+        {"type": "Feature", "properties": {}, "geometry": {"type": "Polygon",
+                                                         "coordinates": []}}]}
+    (tmp_path / "g.geojson").write_text(json.dumps(doc))
+    with pytest.raises(UserError, match=r"features\[0\]\.geometry\.coordinates\[0\]: "
+                                        "expected its rings"):
+        load_map_file(tmp_path / "g.geojson", (1.0, 1.0))
+
+
+def test_short_is_one_line_for_an_object_whose_repr_spans_lines():
+    import numpy as np
+
+    text = checks.short(np.array(10**70, dtype=object))
+    assert "\n" not in text and len(text) <= 63
+
+
+@pytest.mark.parametrize(("edit", "words"), [
+    (lambda r: r.update(cell_m=[]), "cell_m: expected a number"),
+    (lambda r: r.update(hz=float("nan")), "hz: expected a finite number"),
+    (lambda r: r["coverage_grid"].update(cols=10**9, rows=10**9), "coverage_grid: "),
+    (lambda r: r.update(robots=10**9), "robots: "),
+    (lambda r: r["frames"][1].update(x=["a"] * len(r["frames"][1]["x"])), "'x'"),
+    (lambda r: r["frames"][0].update(state=[300] * len(r["frames"][0]["state"])),
+     "'state' holds a value that is no integer from 0 to 255"),
+    (lambda r: r["frames"][0].update(t=10**400), "'t'"),
+    (lambda r: r.update(map=[1, 2]), "map: expected a list of rows"),
+    (lambda r: r["frames"].__setitem__(0, []), "frame 0: expected an object"),
+])
+def test_a_replay_of_values_of_the_wrong_kind_is_named_damaged(inputs, tmp_path, edit, words):
+    result = json.loads((inputs / "r.json").read_text())
+    edit(result["replay"])
+    (tmp_path / "bad.json").write_text(json.dumps(result))
+    done = cli_in(tmp_path, "replay", "export", "bad.json", "--snapshot", "t=end", "--out",
+                  "s.png")
+    one_line_error(done, "bad.json: damaged replay", words)

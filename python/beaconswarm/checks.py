@@ -131,9 +131,10 @@ def point(value: Any, key: str) -> tuple[float, float]:
     return x, y
 
 
-def input_file(path: str | os.PathLike[str], what: str, most: int) -> Path:
+def input_file(path: str | os.PathLike[str], what: str, most: int | None = None) -> Path:
     """An input file that exists and is a regular file (no folder, FIFO or device such as
-    /dev/zero) of at most `most` bytes: checked before a byte is read; UserError naming it."""
+    /dev/zero) of at most `most` bytes (None: any size): checked before a byte is read;
+    UserError naming it."""
     p = Path(path)
     try:
         info = p.stat()
@@ -144,7 +145,7 @@ def input_file(path: str | os.PathLike[str], what: str, most: int) -> Path:
     if not stat.S_ISREG(info.st_mode):
         kind = "is a directory" if stat.S_ISDIR(info.st_mode) else "not a regular file"
         raise UserError(f"{p}: {kind}, expected a {what}")
-    if info.st_size > most:
+    if most is not None and info.st_size > most:
         raise UserError(f"{p}: {info.st_size} bytes, too big for a {what} "
                         f"(at most {most} bytes)")
     return p

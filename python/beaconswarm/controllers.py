@@ -28,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from beaconswarm import _core, checks, core
-from beaconswarm.errors import UserError
+from beaconswarm.errors import UserError, said
 from beaconswarm.interrupts import is_ctrl_c, noting_ctrl_c
 
 PREFIX = "python:"
@@ -348,7 +348,7 @@ def _bridge(pair: type, ctx: Context, name: str) -> _Bridge:
         if is_ctrl_c(e):
             raise
         raise UserError(f"algorithm {name!r} failed before its first tick: {pair.__name__}"
-                        f"(context) raised {type(e).__name__}: {e}") from None
+                        f"(context) raised {type(e).__name__}: {said(e)}") from None
     return _Bridge(controller, _width(width, name))
 
 
@@ -397,7 +397,7 @@ def _guarded(call: Callable[[], Any]) -> Any:
     except BaseException as e:
         if is_ctrl_c(e):
             raise
-        raise ControllerError(f"raised {type(e).__name__}: {e}") from None
+        raise ControllerError(f"raised {type(e).__name__}: {said(e)}") from None
 
 
 class _Bridge:

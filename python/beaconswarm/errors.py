@@ -41,6 +41,18 @@ def short(value: Any, most: int = 60) -> str:
     if hasattr(value, "dtype") and getattr(value, "ndim", 0):  # an array, not a scalar
         return f"an array of shape {value.shape} ({value.dtype})"
     text = _SHORT.repr(value)
+    if "\n" in text:  # an object's own repr over lines (a NumPy scalar array's)
+        text = " ".join(text.split())
+    return text if len(text) <= most else text[:most] + "..."
+
+
+def said(exc: BaseException, most: int = 200) -> str:
+    """What an exception says, as one line of at most `most` characters (the message of a
+    user's code may be huge, span lines, or fail to print)."""
+    try:
+        text = " ".join(str(exc).split())
+    except Exception:  # a __str__ that raises
+        text = "(its message cannot be printed)"
     return text if len(text) <= most else text[:most] + "..."
 
 

@@ -25,7 +25,7 @@ import numpy as np
 
 from beaconswarm import checks, core
 from beaconswarm.checks import short
-from beaconswarm.errors import UserError, parsing
+from beaconswarm.errors import UserError, parsing, said
 
 YAML_SUFFIXES = (".yaml", ".yml")
 POLYGON_SUFFIXES = (".json", ".geojson")
@@ -321,9 +321,9 @@ def _read_pixels(path: Path, doc: str, key: str) -> _Pixels:
     except UnidentifiedImageError:
         raise UserError(f"{named}: not an image Pillow can read") from None
     except (ValueError, SyntaxError, EOFError, struct.error) as exc:  # Pillow's, on bad data
-        raise UserError(f"{named}: a damaged image ({str(exc)[:80]})") from None
+        raise UserError(f"{named}: a damaged image ({said(exc, 80)})") from None
     except OSError as exc:
-        raise UserError(f"{named}: cannot read: {str(exc)[:80]}") from None
+        raise UserError(f"{named}: cannot read: {said(exc, 80)}") from None
 
 
 def _channels(img: Any, where: str) -> _Pixels:
@@ -452,8 +452,12 @@ def _geojson(doc: dict[str, Any], where: str, thick: float) -> Shapes:
         elif kind in ("Polygon", "MultiPolygon"):
             polys = [coords] if kind == "Polygon" else _list(coords, f"{at}.coordinates")
             for k, rings in enumerate(polys):
+                outline = _list(rings, f"{at}.coordinates[{k}]")
+                if not outline:
+                    raise UserError(f"{at}.coordinates[{k}]: expected its rings, the outline "
+                                    "first; got none")
                 solids.append(tuple(_polyline(r, f"{at}.coordinates[{k}][{j}]", 3)
-                                    for j, r in enumerate(_list(rings, f"{at}.coordinates"))))
+                                    for j, r in enumerate(outline)))
         elif kind not in ("Point", "MultiPoint"):
             raise UserError(f"{at}: unsupported geometry type {short(kind)}")
 

@@ -14,7 +14,7 @@ from pathlib import Path
 from typing import Any
 
 from beaconswarm.checks import read_text_input
-from beaconswarm.errors import UserError, parsing, writing
+from beaconswarm.errors import UserError, parsing, said, writing
 from beaconswarm.viewer.compact import expand_replay, validate_replay
 
 _DATA = re.compile(r'<script id="bs-data" type="application/json">(.*?)</script>', re.S)
@@ -79,8 +79,8 @@ def _checked(read: Callable[[], Any], path: Path) -> Any:
     """Run `read`; a replay that breaks the contract becomes a UserError naming the file."""
     try:
         return read()
-    except (ValueError, KeyError, TypeError, IndexError) as exc:
-        what = f"lacks {exc}" if isinstance(exc, KeyError) else str(exc)
+    except (ValueError, KeyError, TypeError, IndexError, OverflowError) as exc:
+        what = f"lacks {said(exc)}" if isinstance(exc, KeyError) else said(exc)
         raise UserError(f"{path}: damaged replay ({what})") from None
 
 

@@ -14,6 +14,7 @@ from typing import Any, TypeVar
 
 from filelock import FileLock, Timeout
 
+from beaconswarm.checks import input_file
 from beaconswarm.errors import UserError, parsing
 
 try:  # POSIX: a lock on the database file itself (its inode), however the file is reached
@@ -149,8 +150,8 @@ class Store:
         self._inode_lock: int | None = None
         if writer:
             self._take_lock()
-        elif not self.path.is_file():
-            raise UserError(f"{self.path}: no such study database")
+        else:
+            input_file(self.path, "study database")
         try:
             self._open(writer)
         except sqlite3.Error as exc:

@@ -26,6 +26,10 @@ _FRAME_KEYS = (*_ROBOT_KEYS, "t", "cov_new", "coverage", "collisions", "energy_j
 _TOP_KEYS = ("version", "hz", "cell_m", "map", "coverage_grid", "robots", "frames")
 _GRID_KEYS = ("res_m", "cols", "rows", "free")
 _RASTER_KEYS = ("resolution_m", "width", "height", "runs")
+# The numbers of a frame that readers take as integers, and their range (the arrays'
+# types in api.replay_arrays); the others must be finite.
+_FRAME_INTEGERS = {"state": (0, 255), "dir": (-128, 127), "fwd": (0, 255), "rev": (0, 255),
+                   "collisions": (0, 2**53), "flying": (0, 2**53)}
 
 
 def _require(mapping: dict[str, Any], keys: Iterable[str], where: str) -> None:
@@ -48,18 +52,64 @@ def _check_frame(frame: dict[str, Any], index: int, robots: int, cells: int) -> 
             raise ValueError(f"replay frame {index}: cov_new index {cell} outside the raster")
 
 
+def _check_sizes(replay: dict[str, Any]) -> int:
+    """Raise ValueError (a FieldError) unless the replay's scalars are numbers and its
+    sizes within the limits in force (before an array is made of them); its raster cells."""
+    from beaconswarm import checks
+
+    checks.number(replay["hz"], "hz")
+    checks.number(replay["cell_m"], "cell_m")
+    checks.number(replay.get("camera_radius_m", 3.5), "camera_radius_m", low_ok=True)
+    robots = checks.whole(replay["robots"], "robots", 0)
+    checks.within(robots, "robots", "robots")
+    if not isinstance(replay["map"], list) or not all(isinstance(r, str) for r in replay["map"]):
+        raise ValueError("replay map: expected a list of rows of text")
+    if not isinstance(replay.get("launches", []), list):
+        raise ValueError("replay launches: expected a list")
+    grid = replay["coverage_grid"]
+    checks.number(grid["res_m"], "coverage_grid.res_m")
+    cells = (checks.whole(grid["cols"], "coverage_grid.cols", 0)
+             * checks.whole(grid["rows"], "coverage_grid.rows", 0))
+    checks.within(cells, "raster_cells", "coverage_grid")
+    if not isinstance(replay["frames"], list) or not replay["frames"]:
+        raise ValueError("replay has no frames")
+    checks.within(len(replay["frames"]) * max(robots, 1), "replay_robot_frames", "frames")
+    return cells
+
+
+def _check_numbers(frames: list[dict[str, Any]]) -> None:
+    """Raise ValueError unless every frame's values are finite numbers, those that are
+    integers whole and in their type's range."""
+    import numpy as np
+
+    for key in (*_ROBOT_KEYS, "t", "coverage", "collisions", "energy_j", "flying"):
+        try:
+            values = np.array([f[key] for f in frames], dtype=np.float64)
+        except (ValueError, TypeError, OverflowError):  # text, a list, a 400-digit integer
+            raise ValueError(f"replay frames: '{key}' holds a value that is no number, or "
+                             "a list of another length") from None
+        if not np.isfinite(values).all():
+            raise ValueError(f"replay frames: '{key}' holds a value that is no finite number")
+        low, high = _FRAME_INTEGERS.get(key, (-np.inf, np.inf))
+        if key in _FRAME_INTEGERS and ((values != np.round(values)).any()
+                                       or values.min(initial=low) < low
+                                       or values.max(initial=high) > high):
+            raise ValueError(f"replay frames: '{key}' holds a value that is no integer from "
+                             f"{low} to {high}")
+
+
 def validate_replay(replay: dict[str, Any]) -> None:
     """Raise ValueError if a replay does not follow the core's replay contract."""
     _require(replay, _TOP_KEYS, "")
     if replay["version"] != FORMAT_VERSION:
         raise ValueError(f"replay version {replay['version']} is not supported (expected 1)")
     _require(replay["coverage_grid"], _GRID_KEYS, "coverage_grid")
-    if not replay["frames"]:
-        raise ValueError("replay has no frames")
-    grid = replay["coverage_grid"]
-    cells = int(grid["cols"]) * int(grid["rows"])
+    cells = _check_sizes(replay)
     for index, frame in enumerate(replay["frames"]):
+        if not isinstance(frame, dict):
+            raise ValueError(f"replay frame {index}: expected an object")
         _check_frame(frame, index, int(replay["robots"]), cells)
+    _check_numbers(replay["frames"])
     if replay.get("raster") is not None:
         _check_raster(replay["raster"])
     k = int(replay.get("directions", 4))
