@@ -66,3 +66,10 @@ echo "python: ${py_passing} passing examples (3 properties), 0 tracebacks"
 echo "python API: ${api_passing} passing examples (4 properties), only results and UserErrors"
 echo "python surface: ${surface_passing} passing examples (5 properties), only results and one-line errors; every update equal to a fresh run"
 echo "total: $((rust_props * rust_cases + py_passing + api_passing + surface_passing)) generated inputs in $(( $(date +%s) - start )) s"
+# A failing property fails the run (the stages' statuses are lost in their pipes).
+logs=(/tmp/beaconswarm-fuzz-python.log /tmp/beaconswarm-fuzz-api.log /tmp/beaconswarm-fuzz-surface.log)
+[ "$rust_cases" -gt 0 ] && logs+=(/tmp/beaconswarm-fuzz-rust.log)
+if grep -qE "[0-9]+ failed|test result: FAILED" "${logs[@]}"; then
+  echo "FAILED: $(grep -lE "[0-9]+ failed|test result: FAILED" "${logs[@]}" | tr '\n' ' ')"
+  exit 1
+fi

@@ -68,6 +68,8 @@ CALLS = st.tuples(st.sampled_from(["step", "actions", "fail", "observe", "state"
 @SOME
 @given(st.lists(CALLS, max_size=12), st.sampled_from(["stirling2010",
                                                       "stirling2010_external"]))
+@example(calls=[("step", 10**21, None), ("result", None, None), ("observe", 0, None),
+                ("state", None, None)], algorithm="stirling2010")  # asked after its result
 def test_any_sequence_of_sim_calls_ends_in_results_or_user_errors(calls, algorithm):
     sim = bs.Sim(bs.TrialConfig(map=MAP, robots=3, ilp_s=2.0, seed=1, time_cap_s=60.0,
                                 algorithm=algorithm))

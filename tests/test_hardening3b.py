@@ -423,3 +423,14 @@ def test_a_replay_of_values_of_the_wrong_kind_is_named_damaged(inputs, tmp_path,
     done = cli_in(tmp_path, "replay", "export", "bad.json", "--snapshot", "t=end", "--out",
                   "s.png")
     one_line_error(done, "bad.json: damaged replay", words)
+
+
+def test_a_sim_asked_for_observations_after_its_result_says_so_in_a_user_error():
+    sim = bs.Sim(bs.TrialConfig(map=core.generate_map("corridor", 1, corridor_cells=5),
+                                robots=3, time_cap_s=20.0))
+    sim.step(10**9)
+    sim.result()
+    assert sim.state().t == sim.time  # the final state stays readable
+    for ask in (lambda: sim.observations(0), lambda: sim.observation_dict(1)):
+        with pytest.raises(UserError, match="the trial is over"):
+            ask()

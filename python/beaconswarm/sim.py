@@ -155,7 +155,7 @@ class Sim:
 
     def state(self) -> SimState:
         """The whole swarm now (global state; no controller sees it)."""
-        d = self._sim.state()
+        d = core._call(self._sim.state)
         return SimState(
             t=d["t"], ticks=d["ticks"],
             pos=np.array(d["pos"], dtype=np.float64).reshape(-1, 3),
@@ -170,7 +170,7 @@ class Sim:
 
     def observations(self, i: int) -> Observation | None:
         """What robot `i`'s controller received at the last tick; None if it ran none."""
-        d = self._sim.observation(self._robot(i))
+        d = core._call(self._sim.observation, self._robot(i))
         return None if d is None else _observation(d)
 
     def observation_dict(self, i: int) -> dict[str, Any] | None:
@@ -179,24 +179,18 @@ class Sim:
         Keys: role, tick, source, dist (8 m), dt, flown_s, and heard: a list of
         (source, rel_x, rel_y, dz, (beacon, redeploying, dir, fwd, rev, room_rev, goal_cm)).
         """
-        return self._sim.observation(self._robot(i))
+        return core._call(self._sim.observation, self._robot(i))
 
     def set_actions(self, actions: Mapping[int, Any]) -> None:
         """Hands explorers their translation vectors T (m), `{robot: (tx, ty)}`, from the
         next tick on (until set again); only `stirling2010_external` takes them."""
         items = [(self._robot(i), *_action(i, t)) for i, t in actions.items()]
-        try:
-            self._sim.set_actions(items)  # all or none: the core checks every one first
-        except ValueError as e:
-            raise UserError(str(e)) from None
+        core._call(self._sim.set_actions, items)  # all or none: the core checks each first
 
     def fail(self, i: int) -> None:
         """Makes robot i fail now (a beacon, not the base, or a robot in the air): it
         stops sensing, sending and acting, and falls to the floor."""
-        try:
-            self._sim.fail(self._robot(i))
-        except ValueError as e:
-            raise UserError(str(e)) from None
+        core._call(self._sim.fail, self._robot(i))
 
     def serve(self, host: str = "127.0.0.1", port: int = 8765, speed: float = 1.0,
               wait: bool = True, keys: bool = False) -> TrialResult:
