@@ -113,6 +113,7 @@ pub(super) fn has_deeper_unblocked<const K: usize>(
 /// explorers that way (a room beside a corridor, steering by the reverse gradient,
 /// points at the door beacon while the door beacon, steering by the forwards one,
 /// points into the room: explorers crowd the door for ever).
+/// Always false with `skip_pointing_back` off (`beacon.skip_pointing_back`: Fig. 2's rule).
 pub(super) fn deeper_points_back<const K: usize>(
     mem: &BeaconMemory<K>,
     labels: &[Label; K],

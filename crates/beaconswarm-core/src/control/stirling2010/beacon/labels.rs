@@ -345,7 +345,9 @@ fn spot_clearance(scan: &[f64], d: usize, k: usize, spot: Vec2, p: &BeaconParams
 /// indices, bisectors at odd ones), the k/2 + 1 that span 90 degrees from some
 /// direction: its directions at least the obstacle threshold, its bisectors at least
 /// `diagonal_free_m`; and no two opposite directions meet walls (the paper's corridor).
-/// At k = 4: two adjacent cardinals and the diagonal between.
+/// At k = 4: two adjacent cardinals and the diagonal between. With `opposing_walls_test`
+/// (`beacon.corridor_test = "opposing_walls"`, 3.3): open space unless two opposite
+/// directions read walls closer than I_r.
 pub fn is_open_space(scan: &[f64], k: usize, p: &BeaconParams) -> bool {
     if p.opposing_walls_test {
         // 3.3: "two opposing walls ... closer than 3.0 m" form a corridor beacon.
